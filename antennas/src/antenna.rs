@@ -1,0 +1,105 @@
+//! An antenna: a field pattern, an orientation and a phase-centre offset.
+
+use std::sync::Arc;
+
+use glam::{DMat3, DVec3};
+use num_complex::Complex64;
+
+use crate::pattern::FieldPattern;
+
+/// A complex vector in the world frame (a polarised field).
+pub type CVec3 = [Complex64; 3];
+
+/// The paper's axis `e(alpha, beta) = (sin a cos b, sin a sin b, cos a)`.
+pub fn axis_from_tilt(alpha_rad: f64, beta_rad: f64) -> DVec3 {
+    DVec3::new(
+        alpha_rad.sin() * beta_rad.cos(),
+        alpha_rad.sin() * beta_rad.sin(),
+        alpha_rad.cos(),
+    )
+}
+
+/// Rotation taking local +z to `e(alpha, beta)`: `Rz(beta) * Ry(alpha)`.
+pub fn world_from_tilt(alpha_rad: f64, beta_rad: f64) -> DMat3 {
+    DMat3::from_rotation_z(beta_rad) * DMat3::from_rotation_y(alpha_rad)
+}
+
+/// An antenna placed in the world: its pattern, the rotation from its local frame to the
+/// world frame, and the offset of its phase centre from its mounting point (local frame).
+#[derive(Debug, Clone)]
+pub struct Antenna {
+    pub pattern: Arc<dyn FieldPattern>,
+    /// Columns are the antenna's local x, y, z axes in world coordinates.
+    pub world_from_antenna: DMat3,
+    /// Phase centre relative to the mounting (pivot) point, in the antenna's local frame,
+    /// metres. An AP antenna pivots at its base, so its element centre moves when it tilts.
+    pub phase_centre_local_m: DVec3,
+}
+
+impl Antenna {
+    /// An upright antenna (local frame = world frame), phase centre at the mounting point.
+    pub fn new(pattern: Arc<dyn FieldPattern>) -> Self {
+        Self {
+            pattern,
+            world_from_antenna: DMat3::IDENTITY,
+            phase_centre_local_m: DVec3::ZERO,
+        }
+    }
+
+    /// The same antenna with its axis tilted to `e(alpha, beta)`.
+    pub fn with_tilt(mut self, alpha_rad: f64, beta_rad: f64) -> Self {
+        self.world_from_antenna = world_from_tilt(alpha_rad, beta_rad);
+        self
+    }
+
+    pub fn with_rotation(mut self, world_from_antenna: DMat3) -> Self {
+        self.world_from_antenna = world_from_antenna;
+        self
+    }
+
+    pub fn with_phase_centre(mut self, phase_centre_local_m: DVec3) -> Self {
+        self.phase_centre_local_m = phase_centre_local_m;
+        self
+    }
+
+    /// The antenna's axis (local +z) in the world frame.
+    pub fn axis_world(&self) -> DVec3 {
+        self.world_from_antenna.z_axis
+    }
+
+    /// Phase-centre offset from the mounting point in the world frame, metres.
+    pub fn phase_centre_offset_world_m(&self) -> DVec3 {
+        self.world_from_antenna * self.phase_centre_local_m
+    }
+
+    /// The far-field pattern as a world-frame complex vector `C_theta theta_hat + C_phi phi_hat`
+    /// towards world direction `dir_world` (any length > 0); `|C|^2` is the gain.
+    pub fn field_world(&self, dir_world: DVec3) -> CVec3 {
+        let d_local = (self.world_from_antenna.transpose() * dir_world).normalize();
+        let theta = d_local.z.clamp(-1.0, 1.0).acos();
+        let phi = d_local.y.atan2(d_local.x);
+        let (c_theta, c_phi) = self.pattern.field_local(theta, phi);
+        let (theta_hat, phi_hat) = spherical_basis(d_local);
+        let th = self.world_from_antenna * theta_hat;
+        let ph = self.world_from_antenna * phi_hat;
+        [
+            c_theta * th.x + c_phi * ph.x,
+            c_theta * th.y + c_phi * ph.y,
+            c_theta * th.z + c_phi * ph.z,
+        ]
+    }
+}
+
+/// Unit vectors `(theta_hat, phi_hat)` at unit direction `d`. On the poles, where they are
+/// undefined, the limit along phi = 0 is used (theta_hat = +-x, phi_hat = y).
+pub fn spherical_basis(d: DVec3) -> (DVec3, DVec3) {
+    let rho = (d.x * d.x + d.y * d.y).sqrt();
+    let (cp, sp) = if rho < 1e-12 {
+        (1.0, 0.0)
+    } else {
+        (d.x / rho, d.y / rho)
+    };
+    let ct = d.z;
+    let st = rho;
+    (DVec3::new(ct * cp, ct * sp, -st), DVec3::new(-sp, cp, 0.0))
+}

@@ -1,0 +1,2 @@
+//! # estimator: measurement simulation and the Anteumbler pipeline
+#![forbid(unsafe_code)]

@@ -1,0 +1,2 @@
+//! # reports: figures, heatmaps, radio maps and the evaluation report
+#![forbid(unsafe_code)]

@@ -1,0 +1,35 @@
+//! The `anteumbler` command line: argument parsing and orchestration only; the physics lives
+//! in the library crates.
+#![forbid(unsafe_code)]
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+
+/// Ray-traced RF bench for measuring the 3-D orientation of WiFi AP antennas (Anteumbler).
+///
+/// Angles are in degrees, positions `X,Y,Z` in metres (world frame, z up).
+#[derive(Debug, Parser)]
+#[command(name = "anteumbler", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
+    Scene(cmd::scene::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Scene(args) => cmd::scene::run(args),
+    };
+    if let Err(err) = result {
+        // One clear line, non-zero exit: the chain of causes joined on one line.
+        eprintln!("error: {err:#}");
+        std::process::exit(1);
+    }
+}

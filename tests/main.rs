@@ -1,0 +1,2 @@
+//! Integration tests across crates: one binary, one module per subject.
+mod materials;
