@@ -1,2 +1,3 @@
 //! Integration tests across crates: one binary, one module per subject.
 mod materials;
+mod dat;

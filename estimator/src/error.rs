@@ -1,0 +1,73 @@
+//! The crate's error type: every variant names the file, field or record at fault.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `estimator`. Each variant names what is at fault (the
+/// file, the TOML field, the `.dat` record and its byte offset, the packet) so that the
+/// binary can print one clear line.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EstimatorError {
+    /// Reading or writing a file failed at the operating-system level.
+    #[error("{}: {source}", file.display())]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A `.dat` record runs past the end of the data (truncated capture).
+    #[error("{file}: record at byte offset {offset} is truncated: {what} needs {needed} bytes, {available} left")]
+    DatTruncated {
+        file: String,
+        /// Byte offset of the record's 2-byte length field.
+        offset: u64,
+        what: &'static str,
+        needed: usize,
+        available: usize,
+    },
+
+    /// A `.dat` bfee record whose fields are inconsistent.
+    #[error("{file}: record at byte offset {offset}: field {field}: {message}")]
+    DatCorrupt {
+        file: String,
+        /// Byte offset of the record's 2-byte length field.
+        offset: u64,
+        field: &'static str,
+        message: String,
+    },
+
+    /// A packet cannot be encoded as a bfee record.
+    #[error("{file}: packet {packet}: field {field}: {message}")]
+    DatEncode {
+        file: String,
+        packet: usize,
+        field: &'static str,
+        message: String,
+    },
+
+    /// The hardware TOML does not parse (syntax, type, unknown or missing field).
+    #[error("{file}: {message}")]
+    ConfigParse { file: String, message: String },
+
+    /// A hardware TOML field parses but has an invalid value.
+    #[error("{file}: field {field}: {message}")]
+    ConfigField {
+        file: String,
+        field: String,
+        message: String,
+    },
+
+    /// Bad input to a library function (array shapes, non-finite numbers, unknown names).
+    #[error("{what}: {message}")]
+    InvalidInput { what: String, message: String },
+}
+
+impl EstimatorError {
+    pub(crate) fn invalid(what: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::InvalidInput {
+            what: what.into(),
+            message: message.into(),
+        }
+    }
+}
