@@ -24,6 +24,14 @@ pub fn world_from_tilt(alpha_rad: f64, beta_rad: f64) -> DMat3 {
     DMat3::from_rotation_z(beta_rad) * DMat3::from_rotation_y(alpha_rad)
 }
 
+/// Full rotation `Rz(beta) * Ry(alpha) * Rz(roll)`: the antenna first turns by `roll_rad`
+/// about its own axis, then tilts to `e(alpha, beta)`. Needed for patterns that are not
+/// axially symmetric (a bent element, an MSI sector); with `roll = 0` it is
+/// [`world_from_tilt`].
+pub fn world_from_tilt_roll(alpha_rad: f64, beta_rad: f64, roll_rad: f64) -> DMat3 {
+    world_from_tilt(alpha_rad, beta_rad) * DMat3::from_rotation_z(roll_rad)
+}
+
 /// An antenna placed in the world: its pattern, the rotation from its local frame to the
 /// world frame, and the offset of its phase centre from its mounting point (local frame).
 #[derive(Debug, Clone)]
@@ -52,11 +60,40 @@ impl Antenna {
         self
     }
 
+    /// An AP antenna on a pivot at its base: tilted to `e(alpha, beta)`, element centre (the
+    /// phase centre) at `element_centre_height_m` along the antenna's own axis above the pivot,
+    /// so tilting the antenna moves its element centre by
+    /// `h (e(alpha, beta) - z)` relative to the upright position.
+    pub fn ap_mounted(
+        pattern: Arc<dyn FieldPattern>,
+        alpha_rad: f64,
+        beta_rad: f64,
+        element_centre_height_m: f64,
+    ) -> Self {
+        Self::new(pattern)
+            .with_tilt(alpha_rad, beta_rad)
+            .with_phase_centre(DVec3::new(0.0, 0.0, element_centre_height_m))
+    }
+
+    /// An antenna with an arbitrary rotation (columns: local x, y, z in world coordinates;
+    /// must be a proper rotation), phase centre at the mounting point.
+    pub fn rotated(pattern: Arc<dyn FieldPattern>, world_from_antenna: DMat3) -> Self {
+        Self::new(pattern).with_rotation(world_from_antenna)
+    }
+
+    /// The same antenna turned by [`world_from_tilt_roll`].
+    pub fn with_tilt_roll(mut self, alpha_rad: f64, beta_rad: f64, roll_rad: f64) -> Self {
+        self.world_from_antenna = world_from_tilt_roll(alpha_rad, beta_rad, roll_rad);
+        self
+    }
+
+    /// Replaces the rotation (columns: local axes in world coordinates).
     pub fn with_rotation(mut self, world_from_antenna: DMat3) -> Self {
         self.world_from_antenna = world_from_antenna;
         self
     }
 
+    /// Replaces the phase-centre offset (local frame, metres).
     pub fn with_phase_centre(mut self, phase_centre_local_m: DVec3) -> Self {
         self.phase_centre_local_m = phase_centre_local_m;
         self
@@ -70,6 +107,19 @@ impl Antenna {
     /// Phase-centre offset from the mounting point in the world frame, metres.
     pub fn phase_centre_offset_world_m(&self) -> DVec3 {
         self.world_from_antenna * self.phase_centre_local_m
+    }
+
+    /// Phase centre in the world for an antenna mounted at `mount_world_m`.
+    pub fn phase_centre_world_m(&self, mount_world_m: DVec3) -> DVec3 {
+        mount_world_m + self.phase_centre_offset_world_m()
+    }
+
+    /// Gain (linear) towards world direction `dir_world`: `|C|^2`.
+    pub fn gain_world(&self, dir_world: DVec3) -> f64 {
+        self.field_world(dir_world)
+            .iter()
+            .map(|c| c.norm_sqr())
+            .sum()
     }
 
     /// The far-field pattern as a world-frame complex vector `C_theta theta_hat + C_phi phi_hat`
