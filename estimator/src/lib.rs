@@ -3,10 +3,15 @@
 //! - [`csi`]: [`csi::CsiPacket`], one IWL5300 CSI record, and [`csi::scaled_csi`].
 //! - [`dat`]: the Linux 802.11n CSI Tool `.dat` log (read and write bfee records).
 //! - [`error`]: [`EstimatorError`], the crate's one error type.
+//! - [`pipeline`]: the Anteumbler orientation pipeline (NLoS check, power ratio, projection
+//!   per plane, dual-plane intersection, search strategies).
+//! - [`plan`]: estimate plans (`anteumbler estimate --plan FILE.toml`).
 #![forbid(unsafe_code)]
 
 pub mod csi;
 pub mod dat;
 pub mod error;
+pub mod pipeline;
+pub mod plan;
 
 pub use error::EstimatorError;
