@@ -1,2 +1,65 @@
 //! # reports: figures, heatmaps, radio maps and the evaluation report
+//!
+//! The output side of `anteumbler evaluate` and `anteumbler radiomap`. Inputs are plain
+//! data (slices and small structs), so this crate knows nothing of the estimator's or the
+//! ray tracer's types.
+//!
+//! - [`stats`]: [`median`], [`percentile`] (linear interpolation between order statistics,
+//!   "type 7") and the empirical CDF [`Ecdf`].
+//! - [`figures`]: PNG figures drawn with plotters and the embedded DejaVu Sans font:
+//!   [`cdf_plot`], [`line_plot`], [`grouped_bar_plot`], [`heatmap`] /
+//!   [`orientation_heatmap`], [`power_curve_plot`], [`radio_map`]. Colour maps are viridis,
+//!   series colours the Okabe-Ito palette.
+//! - [`report`]: [`Report`] (sections -> `report.md` and `results.json`),
+//!   [`ErrorSummary`] (the stable row keys), [`write_csv`], [`text_table`] and
+//!   [`OutputDir`], which stages a whole output folder and renames it into place only after
+//!   success.
+//!
+//! Every file is written atomically (temporary sibling + rename): [`write_atomic`].
+//!
+//! ```no_run
+//! use reports::{cdf_plot, OutputDir, Report, Section, Table, ErrorSummary};
+//! # fn main() -> Result<(), reports::ReportsError> {
+//! let errors_deg = [1.0, 2.5, 3.0, 4.2];
+//! OutputDir::write("out".as_ref(), |out| {
+//!     cdf_plot(&out.figure("r1_cdf.png"), "R1", "axis error (°)", &[("5 GHz", &errors_deg)])?;
+//!     let mut report = Report::new("Anteumbler bench", 1, true);
+//!     let summary = ErrorSummary::from_errors(&[], &[], &errors_deg)?;
+//!     let mut row = serde_json::Map::new();
+//!     row.insert("band".into(), "5g40".into());
+//!     summary.insert_into(&mut row);
+//!     report.push(Section {
+//!         id: "R1".into(),
+//!         title: "Baseline E_angle accuracy".into(),
+//!         rows: vec![row],
+//!         ..Section::default()
+//!     });
+//!     report.write(out.path())
+//! })?;
+//! # Ok(()) }
+//! ```
 #![forbid(unsafe_code)]
+
+mod error;
+pub mod figures;
+mod fsutil;
+pub mod report;
+pub mod stats;
+mod style;
+
+pub use error::ReportsError;
+pub use figures::{
+    cdf_plot, fmt_value, grouped_bar_plot, heatmap, line_plot, orientation_heatmap,
+    power_curve_plot, radio_map, radio_map_size_px, BarOptions, Grid, HeatmapSpec, LineOverlay,
+    Marker, MarkerKind, PlaneCurve, RadioMapSpec, Segment, SegmentKind,
+};
+pub use fsutil::write_atomic;
+pub use report::{
+    text_table, write_csv, Agreement, ErrorSummary, ExperimentResults, FigureRef, OutputDir,
+    Report, Results, Section, Table,
+};
+pub use stats::{median, percentile, Ecdf};
+pub use style::{
+    viridis, FIGURE_SIZE_PX, HEATMAP_SIZE_PX, RADIO_MAP_PLOT_HEIGHT_RANGE_PX,
+    RADIO_MAP_PLOT_WIDTH_PX,
+};

@@ -1,0 +1,243 @@
+//! Draws every figure type from synthetic data into a folder, to look at them:
+//! `cargo run --release -p reports --example gallery -- /tmp/gallery`.
+//! The data are made up (smooth functions and a fixed pseudo-random sequence); they show the
+//! layout, not results.
+
+use reports::*;
+use std::path::PathBuf;
+
+/// A small deterministic pseudo-random sequence in [0, 1) (xorshift), enough for a picture.
+fn uniform(n: usize, mut state: u64) -> Vec<f64> {
+    (0..n)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        })
+        .collect()
+}
+
+fn main() -> Result<(), ReportsError> {
+    let dir = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "gallery".into()));
+    std::fs::create_dir_all(&dir).map_err(|e| ReportsError::Io {
+        op: "create directory",
+        path: dir.clone(),
+        source: e,
+    })?;
+    let a: Vec<f64> = uniform(100, 1).iter().map(|u| 6.0 * u * u).collect();
+    let b: Vec<f64> = uniform(100, 2).iter().map(|u| 9.0 * u).collect();
+    cdf_plot(
+        &dir.join("cdf.png"),
+        "R1: axis error CDF (synthetic)",
+        "axis error (°)",
+        &[("5 GHz / 40 MHz", &a), ("2.4 GHz / 20 MHz", &b)],
+    )?;
+    let ours: Vec<(f64, f64)> = [3.0, 4.0, 5.0, 6.0]
+        .iter()
+        .map(|&d: &f64| (d, 2.0 + (d - 4.5).powi(2)))
+        .collect();
+    let paper = [(3.0, 4.0), (4.0, 2.5), (5.0, 2.8), (6.0, 4.5)];
+    line_plot(
+        &dir.join("line.png"),
+        "R1: median E_angle error vs distance (synthetic)",
+        "distance (m)",
+        "median E_angle error (°)",
+        &[("ours, 5 GHz", &ours)],
+        &LineOverlay {
+            reference: &[("paper, 5 GHz", &paper)],
+            hlines: &[("paper bound 6°", 6.0)],
+            y_from_zero: true,
+        },
+    )?;
+    grouped_bar_plot(
+        &dir.join("bars.png"),
+        "R4: median error by antenna type (synthetic)",
+        "median axis error (°)",
+        &["type 1", "type 2", "type 3", "type 4", "type 5", "type 6"],
+        &[
+            ("ours", &[2.0, 3.1, 4.2, 2.2, 5.0, 3.3]),
+            ("paper", &[3.0, f64::NAN, 4.0, 2.5, 5.5, 3.0]),
+        ],
+        &BarOptions {
+            hlines: &[("paper bound 6°", 6.0)],
+            value_labels: true,
+            ..BarOptions::default()
+        },
+    )?;
+    grouped_bar_plot(
+        &dir.join("bars_log.png"),
+        "R7: time cost per strategy",
+        "time at 1 s per state (s)",
+        &["traverse_3d", "traverse_2plane", "iterative_paper", "ours"],
+        &[("time", &[729000.0, 8281.0, 135.0, 60.0])],
+        &BarOptions {
+            log_y: true,
+            value_labels: true,
+            ..BarOptions::default()
+        },
+    )?;
+    let alpha: Vec<f64> = (0..46).map(|i| i as f64 * 2.0).collect();
+    let beta: Vec<f64> = (0..90).map(|i| -180.0 + i as f64 * 4.0).collect();
+    let (ta, tb) = (30.0f64.to_radians(), (-90.0f64).to_radians());
+    let target = [ta.sin() * tb.cos(), ta.sin() * tb.sin(), ta.cos()];
+    let mut values = Vec::new();
+    for &bd in &beta {
+        for &ad in &alpha {
+            let (ar, br) = (ad.to_radians(), bd.to_radians());
+            let e = [ar.sin() * br.cos(), ar.sin() * br.sin(), ar.cos()];
+            let c: f64 = (0..3).map(|k| e[k] * target[k]).sum();
+            values.push(10.0 * (c * c).max(1e-4).log10());
+        }
+    }
+    orientation_heatmap(
+        &dir.join("heatmap.png"),
+        "received power over the local antenna's orientation (cos² model)",
+        &Grid {
+            x: &alpha,
+            y: &beta,
+            values: &values,
+        },
+        (30.0, -90.0),
+        Some((32.0, -86.0)),
+    )?;
+    let states: Vec<f64> = (0..90).map(|i| -90.0 + 2.0 * i as f64).collect();
+    let noise = uniform(180, 3);
+    let curves: Vec<(Vec<f64>, Vec<(f64, f64)>)> = [20.0f64, -35.0]
+        .iter()
+        .enumerate()
+        .map(|(k, &p)| {
+            let fit: Vec<(f64, f64)> = states
+                .iter()
+                .map(|&s| {
+                    (
+                        s,
+                        10.0 * ((s - p).to_radians().cos().powi(2)).max(1e-3).log10(),
+                    )
+                })
+                .collect();
+            let meas = fit
+                .iter()
+                .enumerate()
+                .map(|(i, &(_, y))| y + 1.5 * (noise[k * 90 + i] - 0.5))
+                .collect();
+            (meas, fit)
+        })
+        .collect();
+    power_curve_plot(
+        &dir.join("power_curves.png"),
+        "received power ratio per plane (synthetic)",
+        "power ratio P1/P2 (dB)",
+        &[
+            PlaneCurve {
+                label: "plane β = 0°",
+                state_deg: &states,
+                ratio: &curves[0].0,
+                fit: &curves[0].1,
+                estimated_deg: Some(21.0),
+                true_deg: Some(20.0),
+            },
+            PlaneCurve {
+                label: "plane β = 90°",
+                state_deg: &states,
+                ratio: &curves[1].0,
+                fit: &curves[1].1,
+                estimated_deg: Some(-33.0),
+                true_deg: Some(-35.0),
+            },
+        ],
+    )?;
+    let xs: Vec<f64> = (0..60).map(|i| 0.25 + 0.5 * i as f64).collect();
+    let ys: Vec<f64> = (0..40).map(|i| 0.25 + 0.5 * i as f64).collect();
+    let ap = (8.0, 12.0);
+    let mut power = Vec::new();
+    for &y in &ys {
+        for &x in &xs {
+            let in_pillar = (14.0..15.0).contains(&x) && (6.0..7.0).contains(&y);
+            let d: f64 = ((x - ap.0).powi(2) + (y - ap.1).powi(2)).sqrt().max(0.3);
+            power.push(if in_pillar {
+                f64::NAN
+            } else {
+                -40.0 - 20.0 * d.log10()
+            });
+        }
+    }
+    let walls = [
+        Segment {
+            a_m: [0.0, 0.0],
+            b_m: [30.0, 0.0],
+            kind: SegmentKind::Wall,
+        },
+        Segment {
+            a_m: [30.0, 0.0],
+            b_m: [30.0, 20.0],
+            kind: SegmentKind::Wall,
+        },
+        Segment {
+            a_m: [30.0, 20.0],
+            b_m: [0.0, 20.0],
+            kind: SegmentKind::Wall,
+        },
+        Segment {
+            a_m: [0.0, 20.0],
+            b_m: [0.0, 0.0],
+            kind: SegmentKind::Wall,
+        },
+        Segment {
+            a_m: [14.0, 6.0],
+            b_m: [15.0, 6.0],
+            kind: SegmentKind::Obstacle,
+        },
+        Segment {
+            a_m: [15.0, 6.0],
+            b_m: [15.0, 7.0],
+            kind: SegmentKind::Obstacle,
+        },
+        Segment {
+            a_m: [15.0, 7.0],
+            b_m: [14.0, 7.0],
+            kind: SegmentKind::Obstacle,
+        },
+        Segment {
+            a_m: [14.0, 7.0],
+            b_m: [14.0, 6.0],
+            kind: SegmentKind::Obstacle,
+        },
+    ];
+    let markers = [
+        Marker {
+            x: ap.0,
+            y: ap.1,
+            label: "AP1",
+            kind: MarkerKind::AccessPoint,
+        },
+        Marker {
+            x: 12.5,
+            y: 12.0,
+            label: "R1",
+            kind: MarkerKind::Robot,
+        },
+        Marker {
+            x: 20.0,
+            y: 5.0,
+            label: "R2",
+            kind: MarkerKind::Robot,
+        },
+    ];
+    radio_map(
+        &dir.join("radio_map.png"),
+        &RadioMapSpec {
+            title: "hall from above, AP1 antenna 1 at 1.2 m (free-space model)",
+            grid: Grid {
+                x: &xs,
+                y: &ys,
+                values: &power,
+            },
+            value_range: None,
+            segments: &walls,
+            markers: &markers,
+        },
+    )?;
+    println!("figures written to {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,1585 @@
+//! PNG figures for the evaluation report, drawn with plotters into an RGB buffer, encoded
+//! with `image` and written atomically (temporary sibling + rename).
+//!
+//! Every function takes plain data (slices and the small structs of this module), checks it
+//! (non-empty, finite where required, matching lengths) and returns the pixel size written.
+//! Text uses the embedded DejaVu Sans font, so figures render on machines without fonts.
+//!
+//! | function | figure |
+//! |---|---|
+//! | [`cdf_plot`] | empirical CDFs of errors, several series |
+//! | [`line_plot`] | error vs parameter, with the paper's reference points and bound lines |
+//! | [`grouped_bar_plot`] | per-category values (e.g. medians: ours vs the paper's), optional log axis |
+//! | [`heatmap`] / [`orientation_heatmap`] | a value grid with a colour bar and markers |
+//! | [`power_curve_plot`] | power-ratio curves per plane with the fitted curve and the estimated projection |
+//! | [`radio_map`] | a room from above: power grid, walls and obstacles, APs and robot positions, equal aspect |
+
+use crate::fsutil::write_atomic;
+use crate::stats::Ecdf;
+use crate::style::*;
+use crate::ReportsError;
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::Path;
+
+type DrawResult = Result<(), String>;
+
+/// plotters' errors carry the backend's type; the figure code only needs their message.
+trait OrMessage<T> {
+    fn m(self) -> Result<T, String>;
+}
+
+impl<T, E: std::fmt::Display> OrMessage<T> for Result<T, E> {
+    fn m(self) -> Result<T, String> {
+        self.map_err(|e| e.to_string())
+    }
+}
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+/// Relative padding added to data ranges so that curves do not touch the frame.
+const RANGE_PAD_FRACTION: f64 = 0.04;
+/// Fraction of the plot width and per-entry height a legend is assumed to cover when
+/// choosing the corner with the least data under it.
+const LEGEND_WIDTH_FRACTION: f64 = 0.4;
+const LEGEND_ENTRY_HEIGHT_FRACTION: f64 = 0.065;
+
+// ---------------------------------------------------------------------------------------
+// Plain input types
+// ---------------------------------------------------------------------------------------
+
+/// A rectilinear grid of values: `values[iy * x.len() + ix]` is the value of the cell centred
+/// at `(x[ix], y[iy])`. `x` and `y` must be strictly increasing and finite (spacing may vary:
+/// cell edges lie halfway between centres, the outer edges half a spacing beyond the first and
+/// last centre). A NaN value marks a cell without data (drawn grey).
+#[derive(Debug, Clone, Copy)]
+pub struct Grid<'a> {
+    /// Cell centres along the horizontal axis.
+    pub x: &'a [f64],
+    /// Cell centres along the vertical axis.
+    pub y: &'a [f64],
+    /// Row-major values, `y.len()` rows of `x.len()` values.
+    pub values: &'a [f64],
+}
+
+/// What a marker stands for; decides its shape, colour and legend entry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum MarkerKind {
+    /// An access point (filled triangle).
+    AccessPoint,
+    /// A robot / measurement position (filled circle).
+    Robot,
+    /// The ground truth (cross).
+    Truth,
+    /// An estimate (hollow circle).
+    Estimate,
+}
+
+impl MarkerKind {
+    fn legend_name(self) -> &'static str {
+        match self {
+            MarkerKind::AccessPoint => "AP",
+            MarkerKind::Robot => "robot position",
+            MarkerKind::Truth => "true",
+            MarkerKind::Estimate => "estimate",
+        }
+    }
+}
+
+/// A labelled point drawn over a heatmap or radio map, in the grid's axis units.
+#[derive(Debug, Clone, Copy)]
+pub struct Marker<'a> {
+    /// Horizontal position (grid x units).
+    pub x: f64,
+    /// Vertical position (grid y units).
+    pub y: f64,
+    /// Text drawn beside the marker; empty for none.
+    pub label: &'a str,
+    /// Shape and legend group.
+    pub kind: MarkerKind,
+}
+
+/// What a line segment of a radio map stands for; decides its colour and legend entry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum SegmentKind {
+    /// A room wall (white, thick).
+    Wall,
+    /// An obstacle: pillar, board, furniture (orange).
+    Obstacle,
+    /// A person (magenta).
+    Person,
+    /// Anything else (black, thin).
+    Other,
+}
+
+impl SegmentKind {
+    fn legend_name(self) -> &'static str {
+        match self {
+            SegmentKind::Wall => "wall",
+            SegmentKind::Obstacle => "obstacle",
+            SegmentKind::Person => "person",
+            SegmentKind::Other => "other",
+        }
+    }
+
+    fn style(self) -> ShapeStyle {
+        let (color, width) = match self {
+            SegmentKind::Wall => (RGBColor(0xFF, 0xFF, 0xFF), 5),
+            SegmentKind::Obstacle => (RGBColor(0xE6, 0x9F, 0x00), 4),
+            SegmentKind::Person => (RGBColor(0xFF, 0x00, 0xFF), 4),
+            SegmentKind::Other => (RGBColor(0x00, 0x00, 0x00), 2),
+        };
+        color.stroke_width(width)
+    }
+}
+
+/// A 2-D line segment of a floor plan, in metres (world x, y).
+#[derive(Debug, Clone, Copy)]
+pub struct Segment {
+    /// First end point `[x_m, y_m]`.
+    pub a_m: [f64; 2],
+    /// Second end point `[x_m, y_m]`.
+    pub b_m: [f64; 2],
+    /// What it is.
+    pub kind: SegmentKind,
+}
+
+/// Extras for [`line_plot`]: the paper's values drawn beside ours and horizontal bounds.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LineOverlay<'a> {
+    /// Reference series (e.g. "paper"), drawn as hollow markers joined by a dashed line.
+    pub reference: &'a [(&'a str, &'a [(f64, f64)])],
+    /// Horizontal lines `(label, y)`, e.g. `("paper bound 6°", 6.0)`, drawn dashed.
+    pub hlines: &'a [(&'a str, f64)],
+    /// Start the y axis at 0 (errors, times) instead of just below the smallest value.
+    pub y_from_zero: bool,
+}
+
+/// Extras for [`grouped_bar_plot`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BarOptions<'a> {
+    /// Logarithmic y axis (all drawn values must then be > 0), e.g. for time costs spanning
+    /// 135 s to 729,000 s.
+    pub log_y: bool,
+    /// Horizontal lines `(label, y)`, drawn dashed.
+    pub hlines: &'a [(&'a str, f64)],
+    /// Print each bar's value above it.
+    pub value_labels: bool,
+}
+
+/// One vertical plane's received-power-ratio curve for [`power_curve_plot`].
+#[derive(Debug, Clone, Copy)]
+pub struct PlaneCurve<'a> {
+    /// Legend label, e.g. "plane β = 0°".
+    pub label: &'a str,
+    /// Motor states (local antenna 1's angle in the plane), degrees.
+    pub state_deg: &'a [f64],
+    /// Measured ratio at each state (same length as `state_deg`), in the plot's y unit.
+    pub ratio: &'a [f64],
+    /// Fitted curve as `(state_deg, ratio)` points, drawn as a line; empty for none.
+    pub fit: &'a [(f64, f64)],
+    /// The estimated projection angle (degrees): a solid vertical line.
+    pub estimated_deg: Option<f64>,
+    /// The true projection angle (degrees): a dotted vertical line.
+    pub true_deg: Option<f64>,
+}
+
+/// Everything a general [`heatmap`] needs.
+#[derive(Debug, Clone, Copy)]
+pub struct HeatmapSpec<'a> {
+    /// Figure title.
+    pub title: &'a str,
+    /// Horizontal axis description with unit.
+    pub x_label: &'a str,
+    /// Vertical axis description with unit.
+    pub y_label: &'a str,
+    /// Colour-bar description with unit, e.g. "received power (dB)".
+    pub colorbar_label: &'a str,
+    /// The values.
+    pub grid: Grid<'a>,
+    /// Colour range `(low, high)`; `None` uses the finite min and max of the grid.
+    pub value_range: Option<(f64, f64)>,
+    /// Points drawn on top, each kind once in the legend.
+    pub markers: &'a [Marker<'a>],
+}
+
+/// Everything [`radio_map`] needs: a room seen from above.
+#[derive(Debug, Clone, Copy)]
+pub struct RadioMapSpec<'a> {
+    /// Figure title, e.g. "hall, AP3 antenna 1, 1.2 m".
+    pub title: &'a str,
+    /// Received power over the floor: `grid.x` and `grid.y` in metres, values in dBm (NaN
+    /// inside walls or where not computed).
+    pub grid: Grid<'a>,
+    /// Colour range `(low_dbm, high_dbm)`; `None` uses the finite min and max.
+    pub value_range: Option<(f64, f64)>,
+    /// Walls and obstacles, in metres.
+    pub segments: &'a [Segment],
+    /// APs and robot positions, in metres.
+    pub markers: &'a [Marker<'a>],
+}
+
+// ---------------------------------------------------------------------------------------
+// Validation helpers
+// ---------------------------------------------------------------------------------------
+
+fn check_finite_slice(what: &str, values: &[f64]) -> Result<(), ReportsError> {
+    if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(ReportsError::NonFinite {
+            what: what.into(),
+            index,
+            value,
+        });
+    }
+    Ok(())
+}
+
+fn check_points(what: &str, points: &[(f64, f64)]) -> Result<(), ReportsError> {
+    if let Some((index, &(x, y))) = points
+        .iter()
+        .enumerate()
+        .find(|(_, (x, y))| !x.is_finite() || !y.is_finite())
+    {
+        return Err(ReportsError::NonFinite {
+            what: what.into(),
+            index,
+            value: if x.is_finite() { y } else { x },
+        });
+    }
+    Ok(())
+}
+
+fn check_increasing(what: &str, axis: &[f64]) -> Result<(), ReportsError> {
+    if axis.is_empty() {
+        return Err(ReportsError::Empty { what: what.into() });
+    }
+    check_finite_slice(what, axis)?;
+    if let Some(i) = (1..axis.len()).find(|&i| axis[i] <= axis[i - 1]) {
+        return Err(ReportsError::invalid(
+            what,
+            format!(
+                "must be strictly increasing, but value {} at index {i} follows {}",
+                axis[i],
+                axis[i - 1]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn check_grid(what: &str, grid: &Grid) -> Result<(), ReportsError> {
+    check_increasing(&format!("{what}: grid.x"), grid.x)?;
+    check_increasing(&format!("{what}: grid.y"), grid.y)?;
+    let expected = grid.x.len() * grid.y.len();
+    if grid.values.len() != expected {
+        return Err(ReportsError::invalid(
+            format!("{what}: grid.values"),
+            format!(
+                "has {} values, expected x.len() * y.len() = {} * {} = {expected}",
+                grid.values.len(),
+                grid.x.len(),
+                grid.y.len()
+            ),
+        ));
+    }
+    if let Some((index, &value)) = grid
+        .values
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.is_infinite())
+    {
+        return Err(ReportsError::NonFinite {
+            what: format!("{what}: grid.values (NaN means no data; infinities are rejected)"),
+            index,
+            value,
+        });
+    }
+    Ok(())
+}
+
+fn check_value_range(what: &str, range: Option<(f64, f64)>) -> Result<(), ReportsError> {
+    if let Some((lo, hi)) = range {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(ReportsError::invalid(
+                format!("{what}: value_range"),
+                format!("({lo}, {hi}) must be finite with low < high"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[lo, hi]` of the values, padded; a degenerate range is widened to a unit interval.
+fn padded_range(lo: f64, hi: f64) -> (f64, f64) {
+    if hi - lo <= f64::EPSILON * hi.abs().max(1.0) {
+        let half = (0.5 * lo.abs()).max(0.5);
+        return (lo - half, hi + half);
+    }
+    let pad = RANGE_PAD_FRACTION * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+fn min_max(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |acc, v| {
+            Some(match acc {
+                None => (v, v),
+                Some((lo, hi)) => (lo.min(v), hi.max(v)),
+            })
+        })
+}
+
+/// Cell edges from strictly increasing centres (midpoints; outer edges half a spacing out;
+/// a single centre gets a unit-wide cell).
+fn cell_edges(centres: &[f64]) -> Vec<f64> {
+    let n = centres.len();
+    if n == 1 {
+        return vec![centres[0] - 0.5, centres[0] + 0.5];
+    }
+    let mut edges = Vec::with_capacity(n + 1);
+    edges.push(centres[0] - 0.5 * (centres[1] - centres[0]));
+    for i in 1..n {
+        edges.push(0.5 * (centres[i - 1] + centres[i]));
+    }
+    edges.push(centres[n - 1] + 0.5 * (centres[n - 1] - centres[n - 2]));
+    edges
+}
+
+/// The legend corner with the fewest data points under an assumed legend box.
+fn best_legend_corner(
+    points: &[(f64, f64)],
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    entries: usize,
+) -> SeriesLabelPosition {
+    let box_h = (0.04 + LEGEND_ENTRY_HEIGHT_FRACTION * entries as f64).min(0.9);
+    let norm = |(x, y): (f64, f64)| {
+        (
+            (x - x_range.0) / (x_range.1 - x_range.0),
+            (y - y_range.0) / (y_range.1 - y_range.0),
+        )
+    };
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let count = |right: bool, upper: bool| {
+        points
+            .iter()
+            .map(|&p| norm(p))
+            .filter(|&(u, v)| {
+                let in_x = if right {
+                    u >= 1.0 - LEGEND_WIDTH_FRACTION
+                } else {
+                    u <= LEGEND_WIDTH_FRACTION
+                };
+                let in_y = if upper { v >= 1.0 - box_h } else { v <= box_h };
+                in_x && in_y
+            })
+            .count()
+    };
+    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+    for (pos, right, upper) in corners {
+        let c = count(right, upper);
+        if c < best.1 {
+            best = (pos, c);
+        }
+    }
+    best.0
+}
+
+/// Points along a polyline, densified so that the corner heuristic sees lines, not only
+/// their vertices.
+fn densify(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    const STEPS: usize = 8;
+    let mut out = Vec::with_capacity(points.len() * STEPS);
+    for w in points.windows(2) {
+        for k in 0..STEPS {
+            let t = k as f64 / STEPS as f64;
+            out.push((
+                w[0].0 + t * (w[1].0 - w[0].0),
+                w[0].1 + t * (w[1].1 - w[0].1),
+            ));
+        }
+    }
+    if let Some(&last) = points.last() {
+        out.push(last);
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------
+// Rendering skeleton
+// ---------------------------------------------------------------------------------------
+
+fn font(px: u32) -> FontDesc<'static> {
+    (FONT_FAMILY, px as f64).into_font()
+}
+
+/// Renders into an RGB buffer of `size_px`, encodes PNG and writes it atomically to `path`.
+fn render(
+    path: &Path,
+    size_px: (u32, u32),
+    draw: impl FnOnce(&Area) -> DrawResult,
+) -> Result<(u32, u32), ReportsError> {
+    ensure_font()?;
+    let (w, h) = size_px;
+    let mut buf = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size_px).into_drawing_area();
+        let plot_err = |message: String| ReportsError::Plot {
+            path: path.to_path_buf(),
+            message,
+        };
+        root.fill(&WHITE).map_err(|e| plot_err(e.to_string()))?;
+        draw(&root).map_err(plot_err)?;
+        root.present().map_err(|e| plot_err(e.to_string()))?;
+    }
+    let mut png = Vec::new();
+    {
+        use image::ImageEncoder;
+        image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(&buf, w, h, image::ExtendedColorType::Rgb8)
+            .map_err(|e| ReportsError::Png {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+    }
+    write_atomic(path, &png)?;
+    Ok(size_px)
+}
+
+/// Draws `title` centred in a band at the top and returns the area below it.
+fn titled<'a>(root: &Area<'a>, title: &str) -> Result<Area<'a>, String> {
+    let (band, rest) = root.split_vertically(TITLE_BAND_PX);
+    let (w, h) = band.dim_in_pixel();
+    band.draw(&Text::new(
+        title.to_string(),
+        ((w / 2) as i32, (h / 2 + 4) as i32),
+        TextStyle::from(font(TITLE_FONT_PX)).pos(Pos::new(HPos::Center, VPos::Center)),
+    ))
+    .m()?;
+    Ok(rest)
+}
+
+/// Legend sample of a solid line.
+fn legend_solid(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 36, y)], color.stroke_width(LINE_WIDTH_PX))
+}
+
+/// Legend sample of a dashed line.
+fn legend_dashed(
+    color: RGBColor,
+) -> impl Fn((i32, i32)) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, i32> {
+    move |(x, y)| {
+        DashedPathElement::new(
+            vec![(x, y), (x + 36, y)],
+            8,
+            6,
+            color.stroke_width(LINE_WIDTH_PX),
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// CDF
+// ---------------------------------------------------------------------------------------
+
+/// Empirical CDFs of several samples in one figure (e.g. axis errors per configuration).
+///
+/// Each series is drawn as the ECDF step function F(x) = #{x_i <= x} / n; its legend entry is
+/// the label followed by the sample's median and size. The y axis is the fraction of trials
+/// (0 to 1); thin dashed lines mark F = 0.5 and F = 0.9 (median and 90th percentile).
+/// Every series must be non-empty and finite. Size: [`FIGURE_SIZE_PX`].
+pub fn cdf_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    series: &[(&str, &[f64])],
+) -> Result<(u32, u32), ReportsError> {
+    if series.is_empty() {
+        return Err(ReportsError::Empty {
+            what: "cdf_plot: series".into(),
+        });
+    }
+    let mut ecdfs = Vec::with_capacity(series.len());
+    for (label, values) in series {
+        let e = Ecdf::new(values).map_err(|_| {
+            if values.is_empty() {
+                ReportsError::Empty {
+                    what: format!("cdf_plot: series '{label}'"),
+                }
+            } else {
+                let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                ReportsError::NonFinite {
+                    what: format!("cdf_plot: series '{label}'"),
+                    index,
+                    value: values[index],
+                }
+            }
+        })?;
+        ecdfs.push(e);
+    }
+    let (lo, hi) =
+        min_max(ecdfs.iter().flat_map(|e| e.sorted().iter().copied())).ok_or_else(|| {
+            ReportsError::Empty {
+                what: "cdf_plot: series".into(),
+            }
+        })?;
+    let lo = lo.min(0.0);
+    let (x0, x1) = padded_range(lo, hi);
+    let x0 = if lo >= 0.0 { 0.0 } else { x0 };
+    let steps: Vec<Vec<(f64, f64)>> = ecdfs
+        .iter()
+        .map(|e| {
+            let mut s = e.step_points();
+            s.push((x1, 1.0));
+            s
+        })
+        .collect();
+    let all: Vec<(f64, f64)> = steps.iter().flat_map(|s| densify(s)).collect();
+    let corner = best_legend_corner(&all, (x0, x1), (0.0, 1.02), series.len());
+    render(path, FIGURE_SIZE_PX, |root| {
+        let area = titled(root, title)?;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(MARGIN_PX)
+            .x_label_area_size(X_LABEL_AREA_PX)
+            .y_label_area_size(Y_LABEL_AREA_PX)
+            .build_cartesian_2d(x0..x1, 0.0..1.02)
+            .m()?;
+        configure_mesh(&mut chart, x_label, "fraction of trials ≤ x (CDF)").m()?;
+        for level in [0.5, 0.9] {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(x0, level), (x1, level)],
+                    6,
+                    6,
+                    RGBColor(0x90, 0x90, 0x90).stroke_width(1),
+                ))
+                .m()?;
+        }
+        for (i, ((label, _), s)) in series.iter().zip(&steps).enumerate() {
+            let color = series_color(i);
+            let med = ecdfs[i].percentile(50.0).unwrap_or(f64::NAN);
+            chart
+                .draw_series(LineSeries::new(
+                    s.iter().copied(),
+                    color.stroke_width(LINE_WIDTH_PX),
+                ))
+                .m()?
+                .label(format!(
+                    "{label} (median {}, n = {})",
+                    fmt_value(med),
+                    ecdfs[i].len()
+                ))
+                .legend(legend_solid(color));
+        }
+        draw_legend(&mut chart, corner).m()?;
+        Ok(())
+    })
+}
+
+/// A compact human-readable number: 3 significant digits, no exponent for everyday
+/// magnitudes.
+pub fn fmt_value(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if a >= 1e5 || a < 1e-3 {
+        format!("{v:.2e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+type Chart2d<'c, 'b> =
+    ChartContext<'c, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+fn configure_mesh(chart: &mut Chart2d<'_, '_>, x_label: &str, y_label: &str) -> DrawResult {
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style(font(AXIS_DESC_FONT_PX))
+        .label_style(font(TICK_FONT_PX))
+        .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
+        .light_line_style(RGBColor(0xF0, 0xF0, 0xF0))
+        .x_labels(10)
+        .y_labels(10)
+        .draw()
+        .m()?;
+    Ok(())
+}
+
+fn draw_legend<'c, 'b: 'c>(chart: &mut Chart2d<'c, 'b>, corner: SeriesLabelPosition) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(corner)
+        .margin(12)
+        .legend_area_size(44)
+        .background_style(WHITE.mix(0.88))
+        .border_style(RGBColor(0x60, 0x60, 0x60))
+        .label_font(font(LEGEND_FONT_PX))
+        .draw()
+        .m()?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// Line plot
+// ---------------------------------------------------------------------------------------
+
+/// Error-vs-parameter lines (ours), optionally with reference series (the paper's values:
+/// hollow markers, dashed) and horizontal bounds (e.g. the paper's 6° bound, dashed grey).
+///
+/// Each series is drawn in the order given, as a line with filled markers; every series must
+/// be non-empty with finite points. Size: [`FIGURE_SIZE_PX`].
+pub fn line_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, &[(f64, f64)])],
+    overlay: &LineOverlay,
+) -> Result<(u32, u32), ReportsError> {
+    if series.is_empty() {
+        return Err(ReportsError::Empty {
+            what: "line_plot: series".into(),
+        });
+    }
+    for (label, pts) in series.iter().chain(overlay.reference) {
+        if pts.is_empty() {
+            return Err(ReportsError::Empty {
+                what: format!("line_plot: series '{label}'"),
+            });
+        }
+        check_points(&format!("line_plot: series '{label}'"), pts)?;
+    }
+    for (label, y) in overlay.hlines {
+        if !y.is_finite() {
+            return Err(ReportsError::NonFinite {
+                what: format!("line_plot: hline '{label}'"),
+                index: 0,
+                value: *y,
+            });
+        }
+    }
+    let all_pts = || {
+        series
+            .iter()
+            .chain(overlay.reference)
+            .flat_map(|(_, p)| p.iter().copied())
+    };
+    let (xl, xh) = min_max(all_pts().map(|p| p.0)).unwrap_or((0.0, 1.0));
+    let (yl, yh) = min_max(
+        all_pts()
+            .map(|p| p.1)
+            .chain(overlay.hlines.iter().map(|h| h.1)),
+    )
+    .unwrap_or((0.0, 1.0));
+    let (x0, x1) = padded_range(xl, xh);
+    let (mut y0, mut y1) = padded_range(yl, yh);
+    if overlay.y_from_zero && yl >= 0.0 {
+        y0 = 0.0;
+    }
+    let entries = series.len() + overlay.reference.len() + overlay.hlines.len();
+    // Headroom for the legend: 6.5 % of the height per entry above the data.
+    y1 += (y1 - y0) * LEGEND_ENTRY_HEIGHT_FRACTION * entries as f64 * 0.6;
+    let mut dense: Vec<(f64, f64)> = series
+        .iter()
+        .chain(overlay.reference)
+        .flat_map(|(_, p)| densify(p))
+        .collect();
+    for (_, y) in overlay.hlines {
+        dense.extend((0..=20).map(|k| (x0 + (x1 - x0) * k as f64 / 20.0, *y)));
+    }
+    let corner = best_legend_corner(&dense, (x0, x1), (y0, y1), entries);
+    render(path, FIGURE_SIZE_PX, |root| {
+        let area = titled(root, title)?;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(MARGIN_PX)
+            .x_label_area_size(X_LABEL_AREA_PX)
+            .y_label_area_size(Y_LABEL_AREA_PX)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .m()?;
+        configure_mesh(&mut chart, x_label, y_label).m()?;
+        for (label, y) in overlay.hlines {
+            let grey = RGBColor(0x55, 0x55, 0x55);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(x0, *y), (x1, *y)],
+                    10,
+                    8,
+                    grey.stroke_width(2),
+                ))
+                .m()?
+                .label(*label)
+                .legend(legend_dashed(grey));
+        }
+        for (i, (label, pts)) in series.iter().enumerate() {
+            let color = series_color(i);
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().copied(),
+                    color.stroke_width(LINE_WIDTH_PX),
+                ))
+                .m()?
+                .label(*label)
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (36, 0)], color.stroke_width(LINE_WIDTH_PX))
+                        + Circle::new((18, 0), 5, color.filled())
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))
+                .m()?;
+        }
+        for (j, (label, pts)) in overlay.reference.iter().enumerate() {
+            let color = series_color(series.len() + j);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    pts.iter().copied(),
+                    10,
+                    6,
+                    color.stroke_width(2),
+                ))
+                .m()?
+                .label(*label)
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (12, 0)], color.stroke_width(2))
+                        + PathElement::new(vec![(24, 0), (36, 0)], color.stroke_width(2))
+                        + Rectangle::new([(12, -6), (24, 6)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&(x, y)| {
+                    EmptyElement::at((x, y))
+                        + Rectangle::new([(-6, -6), (6, 6)], color.stroke_width(2))
+                }))
+                .m()?;
+        }
+        draw_legend(&mut chart, corner).m()?;
+        Ok(())
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Grouped bars
+// ---------------------------------------------------------------------------------------
+
+/// Grouped bars: one group of bars per category, one bar per series (e.g. "ours" and
+/// "paper" per antenna type). `groups[k].1[c]` is series k's value for `categories[c]`; a NaN
+/// value leaves that bar out (e.g. the paper gives no number) and prints "n/a".
+///
+/// With `options.log_y` the y axis is logarithmic (decades labelled 1, 10, 100, ...) and every
+/// non-NaN value must be > 0. Size: [`FIGURE_SIZE_PX`].
+pub fn grouped_bar_plot(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    categories: &[&str],
+    groups: &[(&str, &[f64])],
+    options: &BarOptions,
+) -> Result<(u32, u32), ReportsError> {
+    if categories.is_empty() {
+        return Err(ReportsError::Empty {
+            what: "grouped_bar_plot: categories".into(),
+        });
+    }
+    if groups.is_empty() {
+        return Err(ReportsError::Empty {
+            what: "grouped_bar_plot: groups".into(),
+        });
+    }
+    for (label, values) in groups {
+        let what = format!("grouped_bar_plot: group '{label}'");
+        if values.len() != categories.len() {
+            return Err(ReportsError::invalid(
+                what,
+                format!(
+                    "has {} values for {} categories",
+                    values.len(),
+                    categories.len()
+                ),
+            ));
+        }
+        if let Some((index, &value)) = values
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.is_infinite() || (options.log_y && **v <= 0.0))
+        {
+            return Err(ReportsError::invalid(
+                what,
+                format!(
+                    "value {value} at index {index} cannot be drawn{}",
+                    if options.log_y { " on a log axis" } else { "" }
+                ),
+            ));
+        }
+    }
+    for (label, y) in options.hlines {
+        if !y.is_finite() || (options.log_y && *y <= 0.0) {
+            return Err(ReportsError::invalid(
+                format!("grouped_bar_plot: hline '{label}'"),
+                format!("value {y} cannot be drawn"),
+            ));
+        }
+    }
+    let to_axis = |v: f64| if options.log_y { v.log10() } else { v };
+    let values = groups
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .chain(options.hlines.iter().map(|h| h.1))
+        .filter(|v| !v.is_nan())
+        .map(to_axis);
+    let (vl, vh) = min_max(values).unwrap_or((0.0, 1.0));
+    let (y0, y1) = if options.log_y {
+        (vl.floor(), (vh + 0.35).ceil())
+    } else {
+        let lo = vl.min(0.0);
+        let hi = vh.max(0.0);
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        (
+            if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
+            hi + span * (0.12 + LEGEND_ENTRY_HEIGHT_FRACTION * groups.len() as f64),
+        )
+    };
+    let n_cat = categories.len();
+    let n_grp = groups.len();
+    let group_width = 0.8;
+    let bar_width = group_width / n_grp as f64;
+    let bar_x = move |c: usize, k: usize| c as f64 - group_width / 2.0 + k as f64 * bar_width;
+    let base = if options.log_y { y0 } else { 0.0 };
+    render(path, FIGURE_SIZE_PX, |root| {
+        let area = titled(root, title)?;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(MARGIN_PX)
+            .x_label_area_size(X_LABEL_AREA_PX)
+            .y_label_area_size(Y_LABEL_AREA_PX)
+            .build_cartesian_2d(-0.6..(n_cat as f64 - 0.4), y0..y1)
+            .m()?;
+        let log_y = options.log_y;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .x_label_formatter(&|_| String::new())
+            .y_desc(y_label)
+            .y_labels(if log_y { (y1 - y0) as usize + 1 } else { 10 })
+            .y_label_formatter(&|v| {
+                if log_y {
+                    if (v - v.round()).abs() < 1e-6 {
+                        fmt_value(10f64.powf(v.round()))
+                    } else {
+                        String::new()
+                    }
+                } else {
+                    fmt_value(*v)
+                }
+            })
+            .axis_desc_style(font(AXIS_DESC_FONT_PX))
+            .label_style(font(TICK_FONT_PX))
+            .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
+            .light_line_style(RGBColor(0xF0, 0xF0, 0xF0))
+            .draw()
+            .m()?;
+        for (k, (label, vals)) in groups.iter().enumerate() {
+            let color = series_color(k);
+            chart
+                .draw_series(
+                    vals.iter()
+                        .enumerate()
+                        .filter(|(_, v)| !v.is_nan())
+                        .map(|(c, &v)| {
+                            let x = bar_x(c, k);
+                            let mut r = Rectangle::new(
+                                [(x, base), (x + bar_width, to_axis(v))],
+                                color.filled(),
+                            );
+                            r.set_margin(0, 0, 2, 2);
+                            r
+                        }),
+                )
+                .m()?
+                .label(*label)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 8), (x + 24, y + 8)], color.filled())
+                });
+            let annotate = |v: f64| -> Option<(String, f64)> {
+                if v.is_nan() {
+                    Some(("n/a".into(), base))
+                } else if options.value_labels {
+                    Some((fmt_value(v), to_axis(v)))
+                } else {
+                    None
+                }
+            };
+            for (c, &v) in vals.iter().enumerate() {
+                if let Some((text, y)) = annotate(v) {
+                    let x = bar_x(c, k) + bar_width / 2.0;
+                    chart
+                        .draw_series(std::iter::once(Text::new(
+                            text,
+                            (x, y),
+                            TextStyle::from(font(ANNOTATION_FONT_PX))
+                                .pos(Pos::new(HPos::Center, VPos::Bottom)),
+                        )))
+                        .m()?;
+                }
+            }
+        }
+        for (label, y) in options.hlines {
+            let grey = RGBColor(0x55, 0x55, 0x55);
+            let y = to_axis(*y);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(-0.6, y), (n_cat as f64 - 0.4, y)],
+                    10,
+                    8,
+                    grey.stroke_width(2),
+                ))
+                .m()?
+                .label(*label)
+                .legend(legend_dashed(grey));
+        }
+        // Category names under the axis, centred on each group, shrunk to fit its slot.
+        let slot_px = {
+            let a = chart.backend_coord(&(0.0, y0));
+            let b = chart.backend_coord(&(1.0, y0));
+            (b.0 - a.0).max(1) as f64
+        };
+        for (c, name) in categories.iter().enumerate() {
+            let (px, py) = chart.backend_coord(&(c as f64, y0));
+            // DejaVu Sans averages about 0.55 em per character.
+            let fit_px = (0.95 * slot_px / (0.55 * name.chars().count().max(1) as f64))
+                .min(TICK_FONT_PX as f64)
+                .max(10.0);
+            root.draw(&Text::new(
+                name.to_string(),
+                (px, py + 12),
+                TextStyle::from((FONT_FAMILY, fit_px).into_font())
+                    .pos(Pos::new(HPos::Center, VPos::Top)),
+            ))
+            .m()?;
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).m()?;
+        Ok(())
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Power-ratio curves
+// ---------------------------------------------------------------------------------------
+
+/// Received-power-ratio curves of several vertical planes against the motor state: measured
+/// points (small dots joined by a thin line), the fitted curve (thick line), the estimated
+/// projection angle (solid vertical line) and the true one (dotted vertical line), all in the
+/// plane's colour. x axis: "motor state α of local antenna 1 (°)". Size: [`FIGURE_SIZE_PX`].
+pub fn power_curve_plot(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    curves: &[PlaneCurve],
+) -> Result<(u32, u32), ReportsError> {
+    if curves.is_empty() {
+        return Err(ReportsError::Empty {
+            what: "power_curve_plot: curves".into(),
+        });
+    }
+    for c in curves {
+        let what = format!("power_curve_plot: curve '{}'", c.label);
+        if c.state_deg.is_empty() {
+            return Err(ReportsError::Empty { what });
+        }
+        if c.state_deg.len() != c.ratio.len() {
+            return Err(ReportsError::invalid(
+                what,
+                format!(
+                    "state_deg has {} values but ratio has {}",
+                    c.state_deg.len(),
+                    c.ratio.len()
+                ),
+            ));
+        }
+        check_finite_slice(&format!("{what}: state_deg"), c.state_deg)?;
+        check_finite_slice(&format!("{what}: ratio"), c.ratio)?;
+        check_points(&format!("{what}: fit"), c.fit)?;
+        for (name, v) in [("estimated_deg", c.estimated_deg), ("true_deg", c.true_deg)] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return Err(ReportsError::NonFinite {
+                    what: format!("{what}: {name}"),
+                    index: 0,
+                    value: v,
+                });
+            }
+        }
+    }
+    let xs = curves.iter().flat_map(|c| {
+        c.state_deg
+            .iter()
+            .copied()
+            .chain(c.fit.iter().map(|p| p.0))
+            .chain(c.estimated_deg)
+            .chain(c.true_deg)
+    });
+    let (xl, xh) = min_max(xs).unwrap_or((0.0, 1.0));
+    let ys = curves
+        .iter()
+        .flat_map(|c| c.ratio.iter().copied().chain(c.fit.iter().map(|p| p.1)));
+    let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
+    let (x0, x1) = padded_range(xl, xh);
+    let (y0, mut y1) = padded_range(yl, yh);
+    let entries = curves.len() * 2;
+    y1 += (y1 - y0) * LEGEND_ENTRY_HEIGHT_FRACTION * entries as f64 * 0.6;
+    let dense: Vec<(f64, f64)> = curves
+        .iter()
+        .flat_map(|c| {
+            let pts: Vec<(f64, f64)> = c
+                .state_deg
+                .iter()
+                .copied()
+                .zip(c.ratio.iter().copied())
+                .collect();
+            densify(&pts)
+        })
+        .collect();
+    let corner = best_legend_corner(&dense, (x0, x1), (y0, y1), entries);
+    render(path, FIGURE_SIZE_PX, |root| {
+        let area = titled(root, title)?;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(MARGIN_PX)
+            .x_label_area_size(X_LABEL_AREA_PX)
+            .y_label_area_size(Y_LABEL_AREA_PX)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .m()?;
+        configure_mesh(&mut chart, "motor state α of local antenna 1 (°)", y_label).m()?;
+        for (i, c) in curves.iter().enumerate() {
+            let color = series_color(i);
+            let pts: Vec<(f64, f64)> = c
+                .state_deg
+                .iter()
+                .copied()
+                .zip(c.ratio.iter().copied())
+                .collect();
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().copied(),
+                    color.mix(0.5).stroke_width(1),
+                ))
+                .m()?
+                .label(format!("{} measured", c.label))
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (36, 0)], color.mix(0.5).stroke_width(1))
+                        + Circle::new((18, 0), 3, color.filled())
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                .m()?;
+            if !c.fit.is_empty() {
+                chart
+                    .draw_series(LineSeries::new(
+                        c.fit.iter().copied(),
+                        color.stroke_width(LINE_WIDTH_PX),
+                    ))
+                    .m()?;
+            }
+            let est_label = match (c.estimated_deg, c.true_deg) {
+                (Some(e), Some(t)) => format!(
+                    "{} fit: estimate {}° (solid), truth {}° (dotted)",
+                    c.label,
+                    fmt_value(e),
+                    fmt_value(t)
+                ),
+                (Some(e), None) => format!("{} fit: estimate {}°", c.label, fmt_value(e)),
+                (None, Some(t)) => format!("{} fit: truth {}° (dotted)", c.label, fmt_value(t)),
+                (None, None) => format!("{} fit", c.label),
+            };
+            // The legend entry for the fit and the vertical lines.
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .m()?
+                .label(est_label)
+                .legend(legend_solid(color));
+            if let Some(e) = c.estimated_deg {
+                chart
+                    .draw_series(LineSeries::new(
+                        vec![(e, y0), (e, y1)],
+                        color.stroke_width(2),
+                    ))
+                    .m()?;
+            }
+            if let Some(t) = c.true_deg {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        vec![(t, y0), (t, y1)],
+                        3,
+                        6,
+                        color.stroke_width(2),
+                    ))
+                    .m()?;
+            }
+        }
+        draw_legend(&mut chart, corner).m()?;
+        Ok(())
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Heatmaps and radio maps
+// ---------------------------------------------------------------------------------------
+
+fn grid_value_range(grid: &Grid, given: Option<(f64, f64)>) -> (f64, f64) {
+    given.unwrap_or_else(|| {
+        let (lo, hi) = min_max(grid.values.iter().copied()).unwrap_or((0.0, 1.0));
+        if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - 0.5, hi + 0.5)
+        }
+    })
+}
+
+fn marker_style(kind: MarkerKind) -> (RGBColor, RGBColor) {
+    // (fill, outline): bright on viridis' dark and light ends alike.
+    match kind {
+        MarkerKind::AccessPoint => (RGBColor(0xE6, 0x00, 0x00), WHITE),
+        MarkerKind::Robot => (RGBColor(0xFF, 0x66, 0xCC), BLACK),
+        MarkerKind::Truth => (RGBColor(0xFF, 0x20, 0x20), WHITE),
+        MarkerKind::Estimate => (WHITE, BLACK),
+    }
+}
+
+/// The marker shape of one kind centred at `$at` (chart or pixel coordinates; sizes in
+/// pixels). A macro because each kind is a different element type and plotters' dynamic
+/// elements need a `'static` backend.
+macro_rules! marker_shape {
+    (AccessPoint, $at:expr, $fill:expr, $outline:expr) => {
+        EmptyElement::at($at)
+            + Polygon::new(vec![(0, -11), (-10, 8), (10, 8)], $fill.filled())
+            + PathElement::new(
+                vec![(0, -11), (-10, 8), (10, 8), (0, -11)],
+                $outline.stroke_width(2),
+            )
+    };
+    (Robot, $at:expr, $fill:expr, $outline:expr) => {
+        EmptyElement::at($at)
+            + Circle::new((0, 0), 6, $fill.filled())
+            + Circle::new((0, 0), 6, $outline.stroke_width(1))
+    };
+    (Truth, $at:expr, $fill:expr, $outline:expr) => {
+        EmptyElement::at($at)
+            + PathElement::new(vec![(-11, -11), (11, 11)], $outline.stroke_width(6))
+            + PathElement::new(vec![(-11, 11), (11, -11)], $outline.stroke_width(6))
+            + PathElement::new(vec![(-10, -10), (10, 10)], $fill.stroke_width(3))
+            + PathElement::new(vec![(-10, 10), (10, -10)], $fill.stroke_width(3))
+    };
+    (Estimate, $at:expr, $fill:expr, $outline:expr) => {
+        EmptyElement::at($at)
+            + Circle::new((0, 0), 10, $outline.stroke_width(4))
+            + Circle::new((0, 0), 10, $fill.stroke_width(2))
+    };
+}
+
+fn draw_marker(chart: &mut Chart2d<'_, '_>, m: &Marker) -> DrawResult {
+    let (fill, outline) = marker_style(m.kind);
+    let at = (m.x, m.y);
+    match m.kind {
+        MarkerKind::AccessPoint => chart
+            .draw_series(std::iter::once(marker_shape!(
+                AccessPoint,
+                at,
+                fill,
+                outline
+            )))
+            .m()?,
+        MarkerKind::Robot => chart
+            .draw_series(std::iter::once(marker_shape!(Robot, at, fill, outline)))
+            .m()?,
+        MarkerKind::Truth => chart
+            .draw_series(std::iter::once(marker_shape!(Truth, at, fill, outline)))
+            .m()?,
+        MarkerKind::Estimate => chart
+            .draw_series(std::iter::once(marker_shape!(Estimate, at, fill, outline)))
+            .m()?,
+    };
+    Ok(())
+}
+
+fn marker_legend<'c, 'b: 'c>(
+    anno: &mut plotters::chart::SeriesAnno<'c, BitMapBackend<'b>>,
+    kind: MarkerKind,
+) {
+    let (fill, outline) = marker_style(kind);
+    match kind {
+        MarkerKind::AccessPoint => {
+            anno.legend(move |p| marker_shape!(AccessPoint, (p.0 + 18, p.1), fill, outline))
+        }
+        MarkerKind::Robot => {
+            anno.legend(move |p| marker_shape!(Robot, (p.0 + 18, p.1), fill, outline))
+        }
+        MarkerKind::Truth => {
+            anno.legend(move |p| marker_shape!(Truth, (p.0 + 18, p.1), fill, outline))
+        }
+        MarkerKind::Estimate => {
+            anno.legend(move |p| marker_shape!(Estimate, (p.0 + 18, p.1), fill, outline))
+        }
+    };
+}
+
+fn check_markers(what: &str, markers: &[Marker]) -> Result<(), ReportsError> {
+    for (index, m) in markers.iter().enumerate() {
+        if !m.x.is_finite() || !m.y.is_finite() {
+            return Err(ReportsError::NonFinite {
+                what: format!("{what}: marker '{}'", m.label),
+                index,
+                value: if m.x.is_finite() { m.y } else { m.x },
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Shared body of heatmaps and radio maps: cells, segments, markers, legend on `main`,
+/// colour bar on `bar`. `plot_px` forces the plotting area's pixel size (equal aspect).
+struct GridFigure<'a> {
+    x_label: &'a str,
+    y_label: &'a str,
+    colorbar_label: &'a str,
+    grid: Grid<'a>,
+    value_range: (f64, f64),
+    segments: &'a [Segment],
+    markers: &'a [Marker<'a>],
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+}
+
+fn draw_grid_figure(main: &Area, bar: &Area, f: &GridFigure) -> DrawResult {
+    let (lo, hi) = f.value_range;
+    let mut chart = ChartBuilder::on(main)
+        .margin(MARGIN_PX)
+        .x_label_area_size(X_LABEL_AREA_PX)
+        .y_label_area_size(Y_LABEL_AREA_PX)
+        .build_cartesian_2d(f.x_range.0..f.x_range.1, f.y_range.0..f.y_range.1)
+        .m()?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(f.x_label)
+        .y_desc(f.y_label)
+        .axis_desc_style(font(AXIS_DESC_FONT_PX))
+        .label_style(font(TICK_FONT_PX))
+        .x_labels(10)
+        .y_labels(10)
+        .draw()
+        .m()?;
+    let xe = cell_edges(f.grid.x);
+    let ye = cell_edges(f.grid.y);
+    let nx = f.grid.x.len();
+    chart
+        .draw_series(f.grid.values.iter().enumerate().map(|(k, &v)| {
+            let (ix, iy) = (k % nx, k / nx);
+            let color = if v.is_nan() {
+                NO_DATA_COLOR
+            } else {
+                viridis((v - lo) / (hi - lo))
+            };
+            Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], color.filled())
+        }))
+        .m()?;
+    let mut seen_segments = Vec::new();
+    for s in f.segments {
+        let series = chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
+                s.kind.style(),
+            )))
+            .m()?;
+        if !seen_segments.contains(&s.kind) {
+            seen_segments.push(s.kind);
+            let style = s.kind.style();
+            series.label(s.kind.legend_name()).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(
+                        vec![(-2, 0), (38, 0)],
+                        BLACK.stroke_width(style.stroke_width + 2),
+                    )
+                    + PathElement::new(vec![(0, 0), (36, 0)], style)
+            });
+        }
+    }
+    let mut seen_markers = Vec::new();
+    for m in f.markers {
+        draw_marker(&mut chart, m)?;
+        if !seen_markers.contains(&m.kind) {
+            seen_markers.push(m.kind);
+        }
+    }
+    // Labels after all markers, with a white halo so they read on any colour.
+    for m in f.markers.iter().filter(|m| !m.label.is_empty()) {
+        for (dx, dy, color) in [
+            (-1, -1, WHITE),
+            (1, 1, WHITE),
+            (1, -1, WHITE),
+            (-1, 1, WHITE),
+            (0, 0, BLACK),
+        ] {
+            let label = m.label.to_string();
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((m.x, m.y))
+                        + Text::new(
+                            label,
+                            (14 + dx, dy),
+                            TextStyle::from(font(ANNOTATION_FONT_PX))
+                                .color(&color)
+                                .pos(Pos::new(HPos::Left, VPos::Center)),
+                        ),
+                ))
+                .m()?;
+        }
+    }
+    for kind in seen_markers {
+        let name = match f.markers.iter().find(|m| m.kind == kind) {
+            Some(m)
+                if matches!(kind, MarkerKind::Truth | MarkerKind::Estimate)
+                    && !m.label.is_empty() =>
+            {
+                format!("{}: {}", kind.legend_name(), m.label)
+            }
+            _ => kind.legend_name().to_string(),
+        };
+        let anno = chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+            .m()?
+            .label(name);
+        marker_legend(anno, kind);
+    }
+    if !f.segments.is_empty() || !f.markers.is_empty() {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .margin(10)
+            .legend_area_size(44)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(0x60, 0x60, 0x60))
+            .label_font(font(LEGEND_FONT_PX))
+            .draw()
+            .m()?;
+    }
+    draw_colorbar(bar, f.colorbar_label, lo, hi).m()?;
+    Ok(())
+}
+
+fn draw_colorbar(bar: &Area, label: &str, lo: f64, hi: f64) -> DrawResult {
+    let (_, h) = bar.dim_in_pixel();
+    // Match the main chart's vertical extent: same margins and x-label area.
+    let mut cb = ChartBuilder::on(bar)
+        .margin_top(MARGIN_PX)
+        .margin_bottom(MARGIN_PX + X_LABEL_AREA_PX)
+        .margin_left(8)
+        .margin_right(MARGIN_PX)
+        .set_label_area_size(LabelAreaPosition::Right, 110)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .m()?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(label)
+        .axis_desc_style(font(AXIS_DESC_FONT_PX))
+        .label_style(font(TICK_FONT_PX))
+        .y_labels(8)
+        .y_label_formatter(&|v| fmt_value(*v))
+        .draw()
+        .m()?;
+    let steps = h.max(2) as usize;
+    cb.draw_series((0..steps).map(|i| {
+        let a = lo + (hi - lo) * i as f64 / steps as f64;
+        let b = lo + (hi - lo) * (i + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            viridis((i as f64 + 0.5) / steps as f64).filled(),
+        )
+    }))
+    .m()?;
+    cb.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, lo), (1.0, hi)],
+        BLACK.stroke_width(1),
+    )))
+    .m()?;
+    Ok(())
+}
+
+/// A value grid as coloured cells (viridis, low = dark purple, high = yellow; NaN grey) with a
+/// colour bar and markers. Size: [`HEATMAP_SIZE_PX`].
+pub fn heatmap(path: &Path, spec: &HeatmapSpec) -> Result<(u32, u32), ReportsError> {
+    check_grid("heatmap", &spec.grid)?;
+    check_value_range("heatmap", spec.value_range)?;
+    check_markers("heatmap", spec.markers)?;
+    let xe = cell_edges(spec.grid.x);
+    let ye = cell_edges(spec.grid.y);
+    let fig = GridFigure {
+        x_label: spec.x_label,
+        y_label: spec.y_label,
+        colorbar_label: spec.colorbar_label,
+        grid: spec.grid,
+        value_range: grid_value_range(&spec.grid, spec.value_range),
+        segments: &[],
+        markers: spec.markers,
+        x_range: (xe[0], xe[xe.len() - 1]),
+        y_range: (ye[0], ye[ye.len() - 1]),
+    };
+    render(path, HEATMAP_SIZE_PX, |root| {
+        let area = titled(root, spec.title)?;
+        let (w, _) = area.dim_in_pixel();
+        let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);
+        draw_grid_figure(&main, &bar, &fig)
+    })
+}
+
+/// Received power over the local antenna's orientation for one target antenna: `grid.x` is
+/// the local antenna's E_angle α (degrees), `grid.y` its A_angle β (degrees), values in dB;
+/// the target's true orientation `(alpha_deg, beta_deg)` is marked with a cross, and an
+/// estimate, if given, with a circle. Size: [`HEATMAP_SIZE_PX`].
+pub fn orientation_heatmap(
+    path: &Path,
+    title: &str,
+    grid: &Grid,
+    true_orientation_deg: (f64, f64),
+    estimate_deg: Option<(f64, f64)>,
+) -> Result<(u32, u32), ReportsError> {
+    let truth_label = format!(
+        "α = {}°, β = {}°",
+        fmt_value(true_orientation_deg.0),
+        fmt_value(true_orientation_deg.1)
+    );
+    let est_label = estimate_deg
+        .map(|(a, b)| format!("α = {}°, β = {}°", fmt_value(a), fmt_value(b)))
+        .unwrap_or_default();
+    let mut markers = vec![Marker {
+        x: true_orientation_deg.0,
+        y: true_orientation_deg.1,
+        label: &truth_label,
+        kind: MarkerKind::Truth,
+    }];
+    if let Some((a, b)) = estimate_deg {
+        markers.push(Marker {
+            x: a,
+            y: b,
+            label: &est_label,
+            kind: MarkerKind::Estimate,
+        });
+    }
+    heatmap(
+        path,
+        &HeatmapSpec {
+            title,
+            x_label: "local antenna E_angle α (°)",
+            y_label: "local antenna A_angle β (°)",
+            colorbar_label: "received power (dB)",
+            grid: *grid,
+            value_range: None,
+            markers: &markers,
+        },
+    )
+}
+
+/// Pixel size of the radio map for a room extent `(width_m, depth_m)`: the plotting area is
+/// [`RADIO_MAP_PLOT_WIDTH_PX`] wide and as tall as the aspect ratio asks (within
+/// [`RADIO_MAP_PLOT_HEIGHT_RANGE_PX`], narrowing the width when the height hits the maximum),
+/// plus title band, margins, label areas and the colour bar.
+pub fn radio_map_size_px(width_m: f64, depth_m: f64) -> ((u32, u32), (u32, u32)) {
+    let (hmin, hmax) = RADIO_MAP_PLOT_HEIGHT_RANGE_PX;
+    let aspect = depth_m / width_m;
+    let mut plot_w = RADIO_MAP_PLOT_WIDTH_PX as f64;
+    let mut plot_h = plot_w * aspect;
+    if plot_h > hmax as f64 {
+        plot_h = hmax as f64;
+        plot_w = plot_h / aspect;
+    }
+    let plot_h = plot_h.max(hmin as f64);
+    let plot = (plot_w.round() as u32, plot_h.round() as u32);
+    let total_w = plot.0 + 2 * MARGIN_PX + Y_LABEL_AREA_PX + COLORBAR_AREA_PX;
+    let total_h = plot.1 + 2 * MARGIN_PX + X_LABEL_AREA_PX + TITLE_BAND_PX;
+    ((total_w, total_h), plot)
+}
+
+/// A room seen from above: received power (dBm) over x, y as coloured cells with a colour
+/// bar, walls and obstacles as line segments, APs and robot positions as labelled markers,
+/// metres on both axes at equal scale (one metre is as many pixels across as up; when the
+/// height is clamped the scale of the shorter axis is preserved by padding the range).
+/// The axes span the grid's cell edges and every segment and marker. Size: see
+/// [`radio_map_size_px`].
+pub fn radio_map(path: &Path, spec: &RadioMapSpec) -> Result<(u32, u32), ReportsError> {
+    check_grid("radio_map", &spec.grid)?;
+    check_value_range("radio_map", spec.value_range)?;
+    check_markers("radio_map", spec.markers)?;
+    for (index, s) in spec.segments.iter().enumerate() {
+        if !s.a_m.iter().chain(&s.b_m).all(|v| v.is_finite()) {
+            return Err(ReportsError::NonFinite {
+                what: "radio_map: segments".into(),
+                index,
+                value: f64::NAN,
+            });
+        }
+    }
+    let xe = cell_edges(spec.grid.x);
+    let ye = cell_edges(spec.grid.y);
+    let xs = xe
+        .iter()
+        .copied()
+        .chain(spec.segments.iter().flat_map(|s| [s.a_m[0], s.b_m[0]]))
+        .chain(spec.markers.iter().map(|m| m.x));
+    let ys = ye
+        .iter()
+        .copied()
+        .chain(spec.segments.iter().flat_map(|s| [s.a_m[1], s.b_m[1]]))
+        .chain(spec.markers.iter().map(|m| m.y));
+    let (xl, xh) = min_max(xs).unwrap_or((0.0, 1.0));
+    let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
+    let pad = 0.02 * (xh - xl).max(yh - yl);
+    let (mut x0, mut x1, mut y0, mut y1) = (xl - pad, xh + pad, yl - pad, yh + pad);
+    let (size, plot) = radio_map_size_px(x1 - x0, y1 - y0);
+    // Equal scale: widen whichever range is short for the plotting area's pixel ratio
+    // (needed only when the height was clamped).
+    let m_per_px = ((x1 - x0) / plot.0 as f64).max((y1 - y0) / plot.1 as f64);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    x0 = cx - 0.5 * m_per_px * plot.0 as f64;
+    x1 = cx + 0.5 * m_per_px * plot.0 as f64;
+    y0 = cy - 0.5 * m_per_px * plot.1 as f64;
+    y1 = cy + 0.5 * m_per_px * plot.1 as f64;
+    let fig = GridFigure {
+        x_label: "x (m)",
+        y_label: "y (m)",
+        colorbar_label: "received power (dBm)",
+        grid: spec.grid,
+        value_range: grid_value_range(&spec.grid, spec.value_range),
+        segments: spec.segments,
+        markers: spec.markers,
+        x_range: (x0, x1),
+        y_range: (y0, y1),
+    };
+    render(path, size, |root| {
+        let area = titled(root, spec.title)?;
+        let (w, _) = area.dim_in_pixel();
+        let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);
+        draw_grid_figure(&main, &bar, &fig)
+    })
+}
