@@ -1,18 +1,40 @@
-//! # rooms: scenes and radio materials
+//! # rooms: scenes, radio materials and the paper's two scenarios
 //!
 //! - [`material`]: ITU-R P.2040 materials ([`ItuMaterial`]), half-space Fresnel and the
-//!   single-layer slab model ([`slab_coefficients`]) that every wall uses, the absorber.
-//! - [`Scene`]: world-frame triangles (metres, z up) with a [`RadioMaterial`] each.
+//!   single-layer slab model ([`slab_coefficients`]) that every wall uses, the absorber;
+//!   [`RadioMaterial::from_scene_name`] maps scene material names (`mat-itu_concrete.001`).
+//! - [`Scene`]: world-frame triangles (metres, z up) with a [`RadioMaterial`] each, and
+//!   [`Scene::stats`] (triangle and material counts, bounds, floor area).
+//! - Loaders: [`load_scene`] picks the format from the extension (glTF 2.0 `.gltf`/`.glb`,
+//!   Wavefront `.obj` + `.mtl`); [`load_scene_from_slice`] reads bytes already in memory;
+//!   [`builtin_scene`] returns the embedded hall or office.
+//! - [`generate`]: the program that writes `assets/hall.gltf` and `assets/office.gltf`.
+//! - [`scenario`]: the hall and office scenario files (APs, antenna orientations, robot
+//!   positions, people), typed with serde and validated before use.
+//!
+//! ```
+//! let scene = rooms::builtin_scene("hall").unwrap();
+//! let stats = scene.stats();
+//! assert!(stats.floor_area_m2 > 580.0 && stats.floor_area_m2 < 625.0);
+//! let hall = rooms::scenario::Scenario::builtin("hall").unwrap();
+//! assert_eq!(hall.ap.len(), 6);
+//! ```
 #![forbid(unsafe_code)]
 
+pub mod generate;
+mod gltf_file;
+mod load;
 pub mod material;
+mod obj_file;
+pub mod scenario;
 pub mod scene;
 
+pub use load::{builtin_scene, load_scene, load_scene_from_slice, SceneKind, BUILTIN_SCENES};
 pub use material::{
     fresnel_half_space, slab_coefficients, ItuMaterial, MaterialKind, RadioMaterial,
     SlabCoefficients, C0, DEFAULT_THICKNESS_M, ITU_MATERIALS,
 };
-pub use scene::Scene;
+pub use scene::{Scene, SceneStats};
 
 use std::path::PathBuf;
 
@@ -27,6 +49,30 @@ pub enum RoomsError {
         min_ghz: f64,
         max_ghz: f64,
     },
+    /// A scene or scenario file that cannot be read or is malformed.
     #[error("{path}: {message}")]
     File { path: PathBuf, message: String },
+    /// A mesh whose material name maps to no radio material.
+    #[error("{path}: mesh `{mesh}`: unknown material `{material}` (expected a name containing itu_<material>, e.g. itu_concrete, or `absorber`)")]
+    UnknownMaterial {
+        path: PathBuf,
+        mesh: String,
+        material: String,
+    },
+    /// A scenario file whose field `field` is invalid.
+    #[error("{path}: {field}: {message}")]
+    Scenario {
+        path: PathBuf,
+        field: String,
+        message: String,
+    },
+}
+
+impl RoomsError {
+    pub(crate) fn file(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        RoomsError::File {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
 }

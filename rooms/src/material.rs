@@ -8,7 +8,7 @@ use num_complex::Complex64;
 use crate::RoomsError;
 
 /// Vacuum permittivity, F/m.
-pub const EPS0: f64 = 8.854_187_8128e-12;
+pub const EPS0: f64 = 8.854_187_812_8e-12;
 /// Speed of light in vacuum, m/s.
 pub const C0: f64 = 299_792_458.0;
 /// Wall thickness used when neither the scene nor the scenario gives one, metres.
@@ -239,7 +239,12 @@ pub fn slab_coefficients(
         // No slab at all; written out because at grazing incidence the formula is 0/0.
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
-        return SlabCoefficients { r_te: zero, r_tm: zero, t_te: one, t_tm: one };
+        return SlabCoefficients {
+            r_te: zero,
+            r_tm: zero,
+            t_te: one,
+            t_tm: one,
+        };
     }
     let c = cos_theta.clamp(0.0, 1.0);
     let sin2 = 1.0 - c * c;
@@ -299,5 +304,246 @@ impl RadioMaterial {
     /// Checks that the material can be used at `freq_hz` (range of validity).
     pub fn check_frequency(&self, freq_hz: f64) -> Result<(), RoomsError> {
         self.permittivity(freq_hz).map(|_| ())
+    }
+}
+
+/// Scene material names that mean "absorbs everything" (matched case-insensitively).
+pub const ABSORBER_NAME: &str = "absorber";
+
+impl RadioMaterial {
+    /// Maps a scene material name to a radio material (DESIGN.md, "Scene materials").
+    ///
+    /// A name containing `itu_<material>` (any prefix such as `mat-`, any suffix after a
+    /// non-alphanumeric character such as `.001`) is that ITU-R P.2040 material; the longest
+    /// table name that fits wins (`itu_medium_dry_ground`). A name containing `absorber` is the
+    /// absorber. Matching ignores ASCII case. `thickness_m` of `None` gives
+    /// [`DEFAULT_THICKNESS_M`]. Returns `None` for any other name.
+    pub fn from_scene_name(name: &str, thickness_m: Option<f64>) -> Option<RadioMaterial> {
+        let thickness_m = thickness_m.unwrap_or(DEFAULT_THICKNESS_M);
+        let lower = name.to_ascii_lowercase();
+        let mut best: Option<&'static ItuMaterial> = None;
+        for (at, _) in lower.match_indices("itu_") {
+            let rest = &lower[at + 4..];
+            for m in ITU_MATERIALS {
+                let fits = rest.starts_with(m.name)
+                    && rest[m.name.len()..]
+                        .chars()
+                        .next()
+                        .is_none_or(|c| !c.is_ascii_alphanumeric());
+                if fits && best.is_none_or(|b| m.name.len() > b.name.len()) {
+                    best = Some(m);
+                }
+            }
+        }
+        if let Some(m) = best {
+            return Some(RadioMaterial::new(name, MaterialKind::Itu(m), thickness_m));
+        }
+        if lower.contains(ABSORBER_NAME) {
+            return Some(RadioMaterial::new(
+                name,
+                MaterialKind::Absorber,
+                thickness_m,
+            ));
+        }
+        None
+    }
+
+    /// The ITU-R P.2040 scene name of the material kind (`itu_concrete`), `absorber`, or
+    /// `custom`.
+    pub fn kind_name(&self) -> String {
+        match self.kind {
+            MaterialKind::Itu(m) => format!("itu_{}", m.name),
+            MaterialKind::Absorber => ABSORBER_NAME.to_string(),
+            MaterialKind::Custom { .. } => "custom".to_string(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Identities of the slab formulas hold to rounding.
+    const IDENTITY_TOL: f64 = 1e-9;
+    /// The reference table prints transmission losses to 0.1 dB (half a digit: 0.05 dB)
+    /// and was computed with the rounded constant 17.98 instead of 1/(2 pi eps0 1e9) =
+    /// 17.975, which moves 0.2 m concrete at 2.437 GHz by 0.004 dB across a rounding edge
+    /// (-14.747 dB here, -14.751 dB with 17.98).
+    const TABLE_TOL_DB: f64 = 0.06;
+    /// A metal slab reflects all but a vanishing fraction (skin depth ~ 1 um at 5 GHz);
+    /// the TM loss grows towards grazing as 1/(cos theta sqrt|eta|), hence cos >= 0.25 below.
+    const METAL_TOL: f64 = 2e-3;
+
+    const FREQS_HZ: [f64; 2] = [2.437e9, 5.2e9];
+
+    fn eta(name: &str, freq_hz: f64) -> Complex64 {
+        ItuMaterial::by_name(name)
+            .unwrap()
+            .permittivity(freq_hz)
+            .unwrap()
+    }
+
+    fn cos_grid() -> impl Iterator<Item = f64> {
+        (0..=20).map(|i| i as f64 / 20.0)
+    }
+
+    #[test]
+    fn zero_thickness_is_transparent() {
+        for f in FREQS_HZ {
+            for c in cos_grid() {
+                let s = slab_coefficients(eta("concrete", f), 0.0, f, c);
+                assert!(s.r_te.norm() < IDENTITY_TOL && s.r_tm.norm() < IDENTITY_TOL);
+                assert!((s.t_te - 1.0).norm() < IDENTITY_TOL);
+                assert!((s.t_tm - 1.0).norm() < IDENTITY_TOL);
+            }
+        }
+    }
+
+    #[test]
+    fn vanishing_thickness_tends_to_transparent() {
+        // The d -> 0 limit of the formula itself (not the d = 0 special case).
+        let f = 5.2e9;
+        for c in [1.0, 0.7, 0.3] {
+            let s = slab_coefficients(eta("glass", f), 1e-9, f, c);
+            assert!(s.r_te.norm() < 1e-6 && s.r_tm.norm() < 1e-6);
+            assert!((s.t_te - 1.0).norm() < 1e-6 && (s.t_tm - 1.0).norm() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn thick_lossy_slab_is_a_half_space() {
+        // 5 m of concrete: e^{-2 Im q} is astronomically small, so R = r and T = 0.
+        for f in FREQS_HZ {
+            let e = eta("concrete", f);
+            for c in cos_grid().skip(1) {
+                let s = slab_coefficients(e, 5.0, f, c);
+                let (r_te, r_tm) = fresnel_half_space(e, c);
+                assert!((s.r_te - r_te).norm() < IDENTITY_TOL, "TE at cos {c}");
+                assert!((s.r_tm - r_tm).norm() < IDENTITY_TOL, "TM at cos {c}");
+                assert!(s.t_te.norm() < IDENTITY_TOL && s.t_tm.norm() < IDENTITY_TOL);
+            }
+        }
+    }
+
+    #[test]
+    fn metal_reflects_everything() {
+        for f in FREQS_HZ {
+            for c in cos_grid().skip(5) {
+                let s = slab_coefficients(eta("metal", f), 0.002, f, c);
+                assert!((s.r_te.norm() - 1.0).abs() < METAL_TOL, "TE at cos {c}");
+                assert!((s.r_tm.norm() - 1.0).abs() < METAL_TOL, "TM at cos {c}");
+                assert!(s.t_te.norm() < METAL_TOL && s.t_tm.norm() < METAL_TOL);
+                // A perfect conductor: r_TE -> -1 (and r_TM -> +1 in this basis).
+                assert!((s.r_te + 1.0).norm() < METAL_TOL * 10.0);
+            }
+        }
+    }
+
+    #[test]
+    fn lossless_slab_conserves_energy() {
+        // Real permittivity (sigma = 0): |R|^2 + |T|^2 = 1 for every angle and thickness.
+        for eps_r in [1.5, 2.73, 6.31, 30.0] {
+            let e = Complex64::new(eps_r, 0.0);
+            for d in [0.001, 0.0125, 0.05, 0.1, 0.237, 1.0] {
+                for c in cos_grid() {
+                    let s = slab_coefficients(e, d, 5.2e9, c);
+                    let te = s.r_te.norm_sqr() + s.t_te.norm_sqr();
+                    let tm = s.r_tm.norm_sqr() + s.t_tm.norm_sqr();
+                    assert!(
+                        (te - 1.0).abs() < IDENTITY_TOL,
+                        "TE eps {eps_r} d {d} cos {c}"
+                    );
+                    assert!(
+                        (tm - 1.0).abs() < IDENTITY_TOL,
+                        "TM eps {eps_r} d {d} cos {c}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lossy_slab_loses_energy() {
+        let f = 5.2e9;
+        for c in cos_grid() {
+            let s = slab_coefficients(eta("plasterboard", f), 0.1, f, c);
+            assert!(s.r_te.norm_sqr() + s.t_te.norm_sqr() <= 1.0 + IDENTITY_TOL);
+            assert!(s.r_tm.norm_sqr() + s.t_tm.norm_sqr() <= 1.0 + IDENTITY_TOL);
+        }
+    }
+
+    #[test]
+    fn normal_incidence_te_and_tm_agree() {
+        // At normal incidence r_TM = -r_TE (DESIGN.md basis), so |R| and T agree.
+        for f in FREQS_HZ {
+            for name in ["concrete", "glass", "wood"] {
+                let s = slab_coefficients(eta(name, f), 0.07, f, 1.0);
+                assert!((s.r_te + s.r_tm).norm() < IDENTITY_TOL);
+                assert!((s.t_te - s.t_tm).norm() < IDENTITY_TOL);
+            }
+        }
+    }
+
+    #[test]
+    fn reference_table_normal_incidence_values() {
+        // shared/reference/materials-itu-p2040.md, "Sanity values at normal incidence".
+        let table = [
+            ("concrete", 0.2, -14.8, -25.4),
+            ("brick", 0.1, -3.2, -3.2),
+            ("plasterboard", 0.0125, -1.1, -1.1),
+        ];
+        for (name, d, db_2g, db_5g) in table {
+            for (f, want_db) in [(2.437e9, db_2g), (5.2e9, db_5g)] {
+                let s = slab_coefficients(eta(name, f), d, f, 1.0);
+                let got_db = 20.0 * s.t_te.norm().log10();
+                assert!(
+                    (got_db - want_db).abs() < TABLE_TOL_DB,
+                    "{name} {d} m at {f} Hz: {got_db:.3} dB, table {want_db} dB"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn permittivity_follows_the_table_and_its_range() {
+        // eta = a f^b - j 17.98 c f^d / f (f in GHz).
+        let m = ItuMaterial::by_name("itu_concrete").unwrap();
+        let e = m.permittivity(5e9).unwrap();
+        let sigma = 0.0462 * 5f64.powf(0.7822);
+        assert!((e.re - 5.24).abs() < IDENTITY_TOL);
+        assert!((e.im + 17.975 * sigma / 5.0).abs() < 1e-3);
+        assert!(m.permittivity(0.5e9).is_err());
+        assert!(m.permittivity(f64::NAN).is_err());
+        let floorboard = ItuMaterial::by_name("floorboard").unwrap();
+        assert!(floorboard.permittivity(5.2e9).is_err());
+        assert!(floorboard.permittivity(60e9).is_ok());
+    }
+
+    #[test]
+    fn scene_names_map_as_design_says() {
+        let kind = |n: &str| RadioMaterial::from_scene_name(n, None).map(|m| m.kind_name());
+        assert_eq!(kind("itu_concrete").as_deref(), Some("itu_concrete"));
+        assert_eq!(kind("mat-itu_glass.001").as_deref(), Some("itu_glass"));
+        assert_eq!(kind("ITU_Wood").as_deref(), Some("itu_wood"));
+        assert_eq!(kind("itu_concrete.pillar").as_deref(), Some("itu_concrete"));
+        assert_eq!(
+            kind("itu_medium_dry_ground").as_deref(),
+            Some("itu_medium_dry_ground")
+        );
+        assert_eq!(kind("Absorber.002").as_deref(), Some("absorber"));
+        assert_eq!(kind("itu_woodx"), None);
+        assert_eq!(kind("concrete"), None);
+        assert_eq!(kind(""), None);
+        let m = RadioMaterial::from_scene_name("itu_glass", Some(0.01)).unwrap();
+        assert_eq!(m.thickness_m, 0.01);
+        assert_eq!(m.name, "itu_glass");
+        let d = RadioMaterial::from_scene_name("itu_glass", None).unwrap();
+        assert_eq!(d.thickness_m, DEFAULT_THICKNESS_M);
+    }
+
+    #[test]
+    fn absorber_is_opaque() {
+        let m = RadioMaterial::from_scene_name("absorber", None).unwrap();
+        assert_eq!(m.slab(5.2e9, 0.5).unwrap(), SlabCoefficients::OPAQUE);
     }
 }
