@@ -104,7 +104,7 @@ mod tests {
 
     #[test]
     fn sphere_integral_of_one_is_four_pi() {
-        let (s, _) = sphere_power_integral(|_, _| 1.0, 64, 8);
+        let (s, _) = sphere_power_integral(|_, _| 1.0, 256, 8);
         assert!((s - 4.0 * PI).abs() < 1e-8);
         let a = axial_power_integral(|_| 1.0);
         assert!((a - 4.0 * PI).abs() < 1e-10);
