@@ -1,0 +1,110 @@
+//! Trace parameters: presets and a checked builder.
+
+use crate::RtError;
+
+/// Deepest interaction chain the solver accepts (the ray tree grows as 2^depth with
+/// transmission).
+pub const MAX_DEPTH_LIMIT: u32 = 8;
+/// The frequency of the paper's 5 GHz measurements, Hz.
+pub const DEFAULT_FREQ_HZ: f64 = 5.19e9;
+
+/// What the path solver does: carrier frequency, interaction depth, number of launched rays,
+/// whether walls transmit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceParams {
+    /// Carrier frequency, Hz: sets lambda in the path coefficients and the slab coefficients.
+    pub freq_hz: f64,
+    /// Most interactions (reflections + transmissions) per path, 0 = line of sight only.
+    pub max_depth: u32,
+    /// Rays launched from the transmitter (Fibonacci sphere) to find candidate chains.
+    pub num_rays: usize,
+    /// Follow transmissions through walls.
+    pub transmission: bool,
+}
+
+impl TraceParams {
+    /// Reference quality: 5.19 GHz, depth 3, 10^6 rays, transmission on.
+    pub const fn reference() -> TraceParams {
+        TraceParams {
+            freq_hz: DEFAULT_FREQ_HZ,
+            max_depth: 3,
+            num_rays: 1_000_000,
+            transmission: true,
+        }
+    }
+
+    /// Fast: 5.19 GHz, depth 3, 10^5 rays, transmission on (the `paths` command default).
+    pub const fn fast() -> TraceParams {
+        TraceParams {
+            freq_hz: DEFAULT_FREQ_HZ,
+            max_depth: 3,
+            num_rays: 100_000,
+            transmission: true,
+        }
+    }
+
+    /// A builder starting from [`TraceParams::fast`].
+    pub fn builder() -> TraceParamsBuilder {
+        TraceParamsBuilder {
+            params: TraceParams::fast(),
+        }
+    }
+
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), RtError> {
+        if !(self.freq_hz.is_finite() && self.freq_hz > 0.0) {
+            return Err(RtError::InvalidParam {
+                field: "freq_hz",
+                message: format!("{} Hz is not a positive finite frequency", self.freq_hz),
+            });
+        }
+        if self.max_depth > MAX_DEPTH_LIMIT {
+            return Err(RtError::InvalidParam {
+                field: "max_depth",
+                message: format!("{} exceeds the limit {MAX_DEPTH_LIMIT}", self.max_depth),
+            });
+        }
+        if self.num_rays == 0 || self.num_rays > u32::MAX as usize {
+            return Err(RtError::InvalidParam {
+                field: "num_rays",
+                message: format!("{} is not in 1..=2^32-1", self.num_rays),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for TraceParams {
+    fn default() -> Self {
+        TraceParams::fast()
+    }
+}
+
+/// Checked builder for [`TraceParams`]; [`TraceParamsBuilder::build`] validates.
+#[derive(Debug, Clone, Copy)]
+pub struct TraceParamsBuilder {
+    params: TraceParams,
+}
+
+impl TraceParamsBuilder {
+    pub fn freq_hz(mut self, freq_hz: f64) -> Self {
+        self.params.freq_hz = freq_hz;
+        self
+    }
+    pub fn max_depth(mut self, max_depth: u32) -> Self {
+        self.params.max_depth = max_depth;
+        self
+    }
+    pub fn num_rays(mut self, num_rays: usize) -> Self {
+        self.params.num_rays = num_rays;
+        self
+    }
+    pub fn transmission(mut self, on: bool) -> Self {
+        self.params.transmission = on;
+        self
+    }
+    pub fn build(self) -> Result<TraceParams, RtError> {
+        self.params.validate()?;
+        Ok(self.params)
+    }
+}

@@ -1,0 +1,146 @@
+//! [`Paths`]: the exact propagation paths of one (transmit point, receive point) link, and
+//! their conversions to channel coefficients with antennas.
+
+use antennas::Antenna;
+use glam::DVec3;
+use num_complex::Complex64;
+use rooms::C0;
+
+use crate::cmat::{dot_t, CMat3, CVec3};
+use crate::field::Interaction;
+
+/// One exact path from the transmitter to the receiver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    /// What happens at each vertex, in order from the transmitter; empty for the LoS.
+    pub interactions: Vec<Interaction>,
+    /// Interaction points, world frame, metres (tx and rx excluded).
+    pub vertices_m: Vec<DVec3>,
+    /// Tracer plane of each vertex (see [`crate::geometry::Geometry::planes`]).
+    pub planes: Vec<u32>,
+    /// Scene material index (into `Scene::materials`) of each vertex.
+    pub materials: Vec<u32>,
+    /// Unfolded length, metres.
+    pub length_m: f64,
+    /// Propagation delay `length_m / c`, seconds.
+    pub delay_s: f64,
+    /// Unit direction in which the path leaves the transmitter.
+    pub k_dep: DVec3,
+    /// Unit direction in which the path travels when it reaches the receiver.
+    pub k_arr: DVec3,
+    /// Polarisation transfer `T = M_n ... M_1` (world frame) at the trace frequency.
+    pub transfer: CMat3,
+}
+
+impl Path {
+    /// `a = (lambda / (4 pi L)) C_r(-k_arr)^T T C_t(k_dep)` from precomputed world-frame
+    /// field vectors `c_t = C_t(k_dep)`, `c_r = C_r(-k_arr)` (the cheap re-weighting form).
+    pub fn coefficient_from_fields(
+        &self,
+        wavelength_m: f64,
+        c_t: &CVec3,
+        c_r: &CVec3,
+    ) -> Complex64 {
+        let spread = wavelength_m / (4.0 * std::f64::consts::PI * self.length_m);
+        dot_t(c_r, &self.transfer.mul_vec(c_t)) * spread
+    }
+
+    /// The path coefficient with antennas `tx`, `rx` (formula of
+    /// [`Path::coefficient_from_fields`]; transpose, not conjugate).
+    pub fn coefficient(&self, wavelength_m: f64, tx: &Antenna, rx: &Antenna) -> Complex64 {
+        let c_t = tx.field_world(self.k_dep);
+        let c_r = rx.field_world(-self.k_arr);
+        self.coefficient_from_fields(wavelength_m, &c_t, &c_r)
+    }
+}
+
+/// All paths of one link at one trace frequency. Sorted by number of interactions, then
+/// delay, then plane sequence: the order does not depend on ray count or thread count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Paths {
+    /// Frequency at which the slab coefficients and lambda were evaluated, Hz.
+    pub freq_hz: f64,
+    pub tx_m: DVec3,
+    pub rx_m: DVec3,
+    pub paths: Vec<Path>,
+}
+
+impl Paths {
+    pub fn len(&self) -> usize {
+        self.paths.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.paths.is_empty()
+    }
+
+    /// `lambda = c / freq_hz`, metres.
+    pub fn wavelength_m(&self) -> f64 {
+        C0 / self.freq_hz
+    }
+
+    /// Coefficient `a_i` of path `i` (no propagation phase):
+    /// `a_i = (lambda / (4 pi L_i)) C_r(-k_arr)^T T_i C_t(k_dep)`.
+    pub fn coefficient(&self, i: usize, tx: &Antenna, rx: &Antenna) -> Complex64 {
+        self.paths[i].coefficient(self.wavelength_m(), tx, rx)
+    }
+
+    /// Every `a_i`, in path order.
+    pub fn coefficients(&self, tx: &Antenna, rx: &Antenna) -> Vec<Complex64> {
+        let lambda = self.wavelength_m();
+        self.paths
+            .iter()
+            .map(|p| p.coefficient(lambda, tx, rx))
+            .collect()
+    }
+
+    /// Channel frequency response `H(f) = sum_i a_i exp(-j 2 pi f tau_i)` at each of
+    /// `freqs_hz`. The `a_i` (slab coefficients, lambda) are those of the trace frequency: a
+    /// narrow-band model, valid over a WiFi channel's width.
+    pub fn cfr(&self, tx: &Antenna, rx: &Antenna, freqs_hz: &[f64]) -> Vec<Complex64> {
+        self.cfr_displaced(tx, rx, DVec3::ZERO, DVec3::ZERO, freqs_hz)
+    }
+
+    /// [`Paths::cfr`] with the transmitter's phase centre moved by `dr_tx_m` and the
+    /// receiver's by `dr_rx_m` (world frame, small against the path lengths). Plane-wave
+    /// phases per path: `exp(+j k k_dep . dr_tx)` and `exp(-j k k_arr . dr_rx)`, `k = 2 pi f / c`,
+    /// i.e. the delay becomes `tau_i - (k_dep . dr_tx - k_arr . dr_rx) / c`.
+    pub fn cfr_displaced(
+        &self,
+        tx: &Antenna,
+        rx: &Antenna,
+        dr_tx_m: DVec3,
+        dr_rx_m: DVec3,
+        freqs_hz: &[f64],
+    ) -> Vec<Complex64> {
+        let a = self.coefficients(tx, rx);
+        let delays: Vec<f64> = self
+            .paths
+            .iter()
+            .map(|p| p.delay_s - (p.k_dep.dot(dr_tx_m) - p.k_arr.dot(dr_rx_m)) / C0)
+            .collect();
+        freqs_hz
+            .iter()
+            .map(|&f| {
+                a.iter()
+                    .zip(&delays)
+                    .map(|(ai, &tau)| {
+                        ai * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * f * tau)
+                    })
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// Incoherent path gain `10 log10(sum_i |a_i|^2)`, dB (`-inf` without paths).
+    pub fn path_gain_db(&self, tx: &Antenna, rx: &Antenna) -> f64 {
+        let p: f64 = self.coefficients(tx, rx).iter().map(|a| a.norm_sqr()).sum();
+        10.0 * p.log10()
+    }
+
+    /// Coherent gain `10 log10(|H(freq_hz)|^2)` at the trace frequency, dB.
+    pub fn coherent_gain_db(&self, tx: &Antenna, rx: &Antenna) -> f64 {
+        let h = self.cfr(tx, rx, &[self.freq_hz])[0];
+        10.0 * h.norm_sqr().log10()
+    }
+}

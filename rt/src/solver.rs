@@ -1,0 +1,225 @@
+//! The staged path solver: [`Tracer`] holds a scene's geometry and BVH; [`Tracer::trace`]
+//! runs candidates -> refine -> field and returns [`Paths`].
+
+use glam::DVec3;
+use rayon::prelude::*;
+use rooms::{MaterialKind, RadioMaterial, Scene};
+
+use crate::bvh::{CwBvhCaster, RayCaster};
+use crate::candidates::{collect_chains, Chain, MaterialFlags};
+use crate::cmat::CMat3;
+use crate::field::{cos_incidence, interaction_matrix, Interaction};
+use crate::geometry::{Geometry, TriangleSet};
+use crate::params::TraceParams;
+use crate::paths::{Path, Paths};
+use crate::refine::refine_chain;
+use crate::RtError;
+
+/// Geometric tolerance relative to the scene scale (vertex on plane, minimum segment length).
+pub const GEOM_TOL_REL: f64 = 1e-6;
+
+/// A scene prepared for tracing: merged planes, triangles in BVH order, materials.
+#[derive(Debug, Clone)]
+pub struct Tracer<C: RayCaster = CwBvhCaster> {
+    geometry: Geometry,
+    caster: C,
+    materials: Vec<RadioMaterial>,
+    /// Materials referenced by at least one kept triangle.
+    used: Vec<bool>,
+}
+
+impl Tracer<CwBvhCaster> {
+    /// Prepares `scene` with the obvhs CWBVH.
+    pub fn new(scene: &Scene) -> Result<Self, RtError> {
+        Self::with_caster(scene, CwBvhCaster::new)
+    }
+}
+
+impl<C: RayCaster> Tracer<C> {
+    /// Prepares `scene` with the ray caster `make` builds over its triangles (e.g.
+    /// [`crate::bvh::BruteForceCaster::new`]).
+    pub fn with_caster(
+        scene: &Scene,
+        make: impl FnOnce(&TriangleSet) -> C,
+    ) -> Result<Self, RtError> {
+        let geometry = Geometry::from_scene(scene)?;
+        let caster = make(&geometry.triangles);
+        let mut used = vec![false; scene.materials.len()];
+        for &m in &geometry.triangles.material {
+            used[m as usize] = true;
+        }
+        Ok(Tracer {
+            geometry,
+            caster,
+            materials: scene.materials.clone(),
+            used,
+        })
+    }
+
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    pub fn caster(&self) -> &C {
+        &self.caster
+    }
+
+    /// Geometric tolerance for this scene, metres.
+    pub fn tol_m(&self) -> f64 {
+        GEOM_TOL_REL * self.geometry.scale_m()
+    }
+
+    /// Checks that every material in use is valid at `freq_hz` (the error names the material).
+    pub fn check_frequency(&self, freq_hz: f64) -> Result<(), RtError> {
+        for (m, used) in self.materials.iter().zip(&self.used) {
+            if *used {
+                m.check_frequency(freq_hz)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn material_flags(&self, params: &TraceParams) -> Result<Vec<MaterialFlags>, RtError> {
+        self.materials
+            .iter()
+            .zip(&self.used)
+            .map(|(m, &used)| {
+                if !used || m.kind == MaterialKind::Absorber {
+                    return Ok(MaterialFlags {
+                        reflects: false,
+                        transmits: false,
+                    });
+                }
+                let c = m.slab(params.freq_hz, 1.0)?;
+                let nonzero = |z: num_complex::Complex64| z.re != 0.0 || z.im != 0.0;
+                Ok(MaterialFlags {
+                    reflects: nonzero(c.r_te) || m.thickness_m > 0.0,
+                    transmits: params.transmission && nonzero(c.t_te),
+                })
+            })
+            .collect()
+    }
+
+    /// Stage 1 alone: the candidate chains seen from `tx_m` (they do not depend on the receiver).
+    pub fn candidates(&self, tx_m: DVec3, params: &TraceParams) -> Result<Vec<Chain>, RtError> {
+        params.validate()?;
+        check_point("tx", tx_m)?;
+        self.check_frequency(params.freq_hz)?;
+        let flags = self.material_flags(params)?;
+        Ok(collect_chains(
+            &self.caster,
+            &flags,
+            tx_m,
+            params.num_rays,
+            params.max_depth,
+        ))
+    }
+
+    /// All exact paths from `tx_m` to `rx_m`: candidates, image method, occlusion re-check,
+    /// polarisation transfer at `params.freq_hz`. Paths whose transfer is exactly zero (an
+    /// absorber) are dropped, as is a LoS of zero length (tx = rx).
+    pub fn trace(&self, tx_m: DVec3, rx_m: DVec3, params: &TraceParams) -> Result<Paths, RtError> {
+        check_point("rx", rx_m)?;
+        let chains = self.candidates(tx_m, params)?;
+        self.trace_chains(&chains, tx_m, rx_m, params)
+    }
+
+    /// Stages 2 and 3 on given candidate chains (e.g. from [`Tracer::candidates`] for the same
+    /// transmitter, reused for many receivers).
+    pub fn trace_chains(
+        &self,
+        chains: &[Chain],
+        tx_m: DVec3,
+        rx_m: DVec3,
+        params: &TraceParams,
+    ) -> Result<Paths, RtError> {
+        params.validate()?;
+        check_point("tx", tx_m)?;
+        check_point("rx", rx_m)?;
+        self.check_frequency(params.freq_hz)?;
+        let allowed: Vec<&Chain> = chains
+            .iter()
+            .filter(|c| {
+                c.len() <= params.max_depth as usize
+                    && (params.transmission || c.iter().all(|(_, k)| k == Interaction::Reflection))
+            })
+            .collect();
+        let found: Vec<Option<Path>> = allowed
+            .par_iter()
+            .map(|c| self.exact_path(c, tx_m, rx_m, params.freq_hz))
+            .collect();
+        let mut paths: Vec<(Chain, Path)> = allowed
+            .iter()
+            .zip(found)
+            .filter_map(|(c, p)| p.map(|p| (**c, p)))
+            .collect();
+        paths.sort_by(|(ca, a), (cb, b)| {
+            a.interactions
+                .len()
+                .cmp(&b.interactions.len())
+                .then(a.delay_s.total_cmp(&b.delay_s))
+                .then(ca.cmp(cb))
+        });
+        Ok(Paths {
+            freq_hz: params.freq_hz,
+            tx_m,
+            rx_m,
+            paths: paths.into_iter().map(|(_, p)| p).collect(),
+        })
+    }
+
+    fn exact_path(&self, chain: &Chain, tx_m: DVec3, rx_m: DVec3, freq_hz: f64) -> Option<Path> {
+        let planes = &self.geometry.planes;
+        let exact = refine_chain(chain, planes, &self.caster, tx_m, rx_m, self.tol_m())?;
+        let mut points = Vec::with_capacity(exact.vertices_m.len() + 2);
+        points.push(tx_m);
+        points.extend_from_slice(&exact.vertices_m);
+        points.push(rx_m);
+        let dirs: Vec<DVec3> = points
+            .windows(2)
+            .map(|w| (w[1] - w[0]).normalize())
+            .collect();
+        let length_m: f64 = points.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+        let mut transfer = CMat3::IDENTITY;
+        let mut interactions = Vec::with_capacity(chain.len());
+        let mut plane_ids = Vec::with_capacity(chain.len());
+        for (j, (p, kind)) in chain.iter().enumerate() {
+            let normal = planes[p as usize].normal;
+            let (k_in, k_out) = (dirs[j], dirs[j + 1]);
+            let material = &self.materials[exact.materials[j] as usize];
+            // The frequency was checked for every material in use before tracing.
+            let c = material.slab(freq_hz, cos_incidence(k_in, normal)).ok()?;
+            let m = interaction_matrix(kind, k_in, normal, k_out, &c);
+            transfer = m.mul(&transfer);
+            interactions.push(kind);
+            plane_ids.push(p);
+        }
+        if transfer.is_zero() {
+            return None;
+        }
+        Some(Path {
+            interactions,
+            vertices_m: exact.vertices_m,
+            planes: plane_ids,
+            materials: exact.materials,
+            length_m,
+            delay_s: length_m / rooms::C0,
+            k_dep: dirs[0],
+            k_arr: dirs[dirs.len() - 1],
+            transfer,
+        })
+    }
+}
+
+fn check_point(what: &'static str, p: DVec3) -> Result<(), RtError> {
+    if p.is_finite() {
+        Ok(())
+    } else {
+        Err(RtError::NonFinitePoint {
+            what,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        })
+    }
+}
