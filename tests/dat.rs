@@ -166,7 +166,7 @@ fn hand_built_1x1_record_decodes_known_bit_positions() {
 #[test]
 fn payload_rows_are_reception_order_and_the_permutation_maps_them_to_chains() {
     // Nrx = 3, Ntx = 1, perm = [2, 0, 1]: payload row 0 is physical chain 2, row 1 chain 0.
-    let sel = 2 | (0 << 2) | (1 << 4);
+    let sel = 0b01_00_10; // perm [2, 0, 1]: bits 1:0 = 2, 3:2 = 0, 5:4 = 1
     let len = payload_len(3, 1);
     let mut payload = vec![0u8; len];
     payload[0] = 5 << 3; // row 0 real = 5 at bit 3

@@ -1,3 +1,5 @@
 //! Integration tests across crates: one binary, one module per subject.
 mod materials;
 mod dat;
+mod csi;
+mod estimator;

@@ -41,7 +41,7 @@ pub const BFEE_HEADER_BYTES: usize = 20;
 
 /// Payload length in bytes for `n_rx` x `n_tx` CSI: `(30 (16 Nrx Ntx + 3) + 7) / 8`.
 pub fn payload_len(n_rx: usize, n_tx: usize) -> usize {
-    (SUBCARRIERS * (n_rx * n_tx * 16 + 3) + 7) / 8
+    (SUBCARRIERS * (n_rx * n_tx * 16 + 3)).div_ceil(8)
 }
 
 /// Reads every bfee record of a `.dat` file.
