@@ -41,10 +41,6 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// Relative padding added to data ranges so that curves do not touch the frame.
 const RANGE_PAD_FRACTION: f64 = 0.04;
-/// Fraction of the plot width and per-entry height a legend is assumed to cover when
-/// choosing the corner with the least data under it.
-const LEGEND_WIDTH_FRACTION: f64 = 0.4;
-const LEGEND_ENTRY_HEIGHT_FRACTION: f64 = 0.065;
 
 // ---------------------------------------------------------------------------------------
 // Plain input types
@@ -96,7 +92,9 @@ pub struct Marker<'a> {
     pub x: f64,
     /// Vertical position (grid y units).
     pub y: f64,
-    /// Text drawn beside the marker; empty for none.
+    /// Text for the marker: drawn beside AP and robot markers; for truth and estimate
+    /// markers it goes into the legend entry instead (e.g. "α = 30°, β = -90°"). Empty for
+    /// none.
     pub label: &'a str,
     /// Shape and legend group.
     pub kind: MarkerKind,
@@ -106,7 +104,7 @@ pub struct Marker<'a> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum SegmentKind {
-    /// A room wall (white, thick).
+    /// A room wall (white, outlined in black).
     Wall,
     /// An obstacle: pillar, board, furniture (orange).
     Obstacle,
@@ -128,7 +126,7 @@ impl SegmentKind {
 
     fn style(self) -> ShapeStyle {
         let (color, width) = match self {
-            SegmentKind::Wall => (RGBColor(0xFF, 0xFF, 0xFF), 5),
+            SegmentKind::Wall => (RGBColor(0xFF, 0xFF, 0xFF), 4),
             SegmentKind::Obstacle => (RGBColor(0xE6, 0x9F, 0x00), 4),
             SegmentKind::Person => (RGBColor(0xFF, 0x00, 0xFF), 4),
             SegmentKind::Other => (RGBColor(0x00, 0x00, 0x00), 2),
@@ -153,7 +151,7 @@ pub struct Segment {
 pub struct LineOverlay<'a> {
     /// Reference series (e.g. "paper"), drawn as hollow markers joined by a dashed line.
     pub reference: &'a [(&'a str, &'a [(f64, f64)])],
-    /// Horizontal lines `(label, y)`, e.g. `("paper bound 6°", 6.0)`, drawn dashed.
+    /// Horizontal lines `(label, y)`, e.g. `("paper bound 6°", 6.0)`, drawn dashed grey.
     pub hlines: &'a [(&'a str, f64)],
     /// Start the y axis at 0 (errors, times) instead of just below the smallest value.
     pub y_from_zero: bool,
@@ -351,73 +349,8 @@ fn cell_edges(centres: &[f64]) -> Vec<f64> {
     edges
 }
 
-/// The legend corner with the fewest data points under an assumed legend box.
-fn best_legend_corner(
-    points: &[(f64, f64)],
-    x_range: (f64, f64),
-    y_range: (f64, f64),
-    entries: usize,
-) -> SeriesLabelPosition {
-    let box_h = (0.04 + LEGEND_ENTRY_HEIGHT_FRACTION * entries as f64).min(0.9);
-    let norm = |(x, y): (f64, f64)| {
-        (
-            (x - x_range.0) / (x_range.1 - x_range.0),
-            (y - y_range.0) / (y_range.1 - y_range.0),
-        )
-    };
-    let corners = [
-        (SeriesLabelPosition::UpperRight, true, true),
-        (SeriesLabelPosition::UpperLeft, false, true),
-        (SeriesLabelPosition::LowerRight, true, false),
-        (SeriesLabelPosition::LowerLeft, false, false),
-    ];
-    let count = |right: bool, upper: bool| {
-        points
-            .iter()
-            .map(|&p| norm(p))
-            .filter(|&(u, v)| {
-                let in_x = if right {
-                    u >= 1.0 - LEGEND_WIDTH_FRACTION
-                } else {
-                    u <= LEGEND_WIDTH_FRACTION
-                };
-                let in_y = if upper { v >= 1.0 - box_h } else { v <= box_h };
-                in_x && in_y
-            })
-            .count()
-    };
-    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
-    for (pos, right, upper) in corners {
-        let c = count(right, upper);
-        if c < best.1 {
-            best = (pos, c);
-        }
-    }
-    best.0
-}
-
-/// Points along a polyline, densified so that the corner heuristic sees lines, not only
-/// their vertices.
-fn densify(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    const STEPS: usize = 8;
-    let mut out = Vec::with_capacity(points.len() * STEPS);
-    for w in points.windows(2) {
-        for k in 0..STEPS {
-            let t = k as f64 / STEPS as f64;
-            out.push((
-                w[0].0 + t * (w[1].0 - w[0].0),
-                w[0].1 + t * (w[1].1 - w[0].1),
-            ));
-        }
-    }
-    if let Some(&last) = points.last() {
-        out.push(last);
-    }
-    out
-}
-
 // ---------------------------------------------------------------------------------------
-// Rendering skeleton
+// Rendering skeleton: buffer -> PNG, title band, legend band
 // ---------------------------------------------------------------------------------------
 
 fn font(px: u32) -> FontDesc<'static> {
@@ -470,22 +403,286 @@ fn titled<'a>(root: &Area<'a>, title: &str) -> Result<Area<'a>, String> {
     Ok(rest)
 }
 
-/// Legend sample of a solid line.
-fn legend_solid(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 36, y)], color.stroke_width(LINE_WIDTH_PX))
+/// What a legend entry shows before its text.
+#[derive(Debug, Clone, Copy)]
+enum Sample {
+    /// A line; optionally dashed, dotted, with a filled circle or a hollow square on it.
+    Line {
+        color: RGBColor,
+        width: u32,
+        dash: Dash,
+        mark: Mark,
+    },
+    /// A filled block (bars).
+    Block(RGBColor),
+    /// A map marker.
+    Marker(MarkerKind),
+    /// A floor-plan segment.
+    Segment(SegmentKind),
 }
 
-/// Legend sample of a dashed line.
-fn legend_dashed(
-    color: RGBColor,
-) -> impl Fn((i32, i32)) -> DashedPathElement<std::vec::IntoIter<(i32, i32)>, i32> {
-    move |(x, y)| {
-        DashedPathElement::new(
-            vec![(x, y), (x + 36, y)],
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Dash {
+    Solid,
+    Dashed,
+    Dotted,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mark {
+    None,
+    Dot,
+    Square,
+}
+
+#[derive(Debug, Clone)]
+struct LegendEntry {
+    text: String,
+    sample: Sample,
+    /// Start a new legend row with this entry.
+    new_row: bool,
+}
+
+impl LegendEntry {
+    fn line(text: impl Into<String>, color: RGBColor, width: u32, dash: Dash, mark: Mark) -> Self {
+        LegendEntry {
+            text: text.into(),
+            sample: Sample::Line {
+                color,
+                width,
+                dash,
+                mark,
+            },
+            new_row: false,
+        }
+    }
+}
+
+const LEGEND_SAMPLE_PX: i32 = 40;
+const LEGEND_TEXT_GAP_PX: i32 = 8;
+const LEGEND_ENTRY_GAP_PX: i32 = 30;
+const LEGEND_ROW_PX: u32 = 30;
+const LEGEND_PAD_PX: u32 = 6;
+
+fn text_width_px(text: &str, px: u32) -> i32 {
+    font(px)
+        .box_size(text)
+        .map(|(w, _)| w as i32)
+        .unwrap_or((text.chars().count() as u32 * px * 6 / 10) as i32)
+}
+
+/// Lays the entries out in centred rows that fit `width_px`; returns per entry its
+/// (row, x offset) and the number of rows.
+fn legend_layout(entries: &[LegendEntry], width_px: u32) -> (Vec<(u32, i32)>, u32) {
+    let usable = width_px as i32 - 2 * MARGIN_PX as i32;
+    let widths: Vec<i32> = entries
+        .iter()
+        .map(|e| LEGEND_SAMPLE_PX + LEGEND_TEXT_GAP_PX + text_width_px(&e.text, LEGEND_FONT_PX))
+        .collect();
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut row_w = 0;
+    for (i, &w) in widths.iter().enumerate() {
+        let full = row_w > 0 && row_w + LEGEND_ENTRY_GAP_PX + w > usable;
+        if rows.is_empty() || full || (entries[i].new_row && row_w > 0) {
+            rows.push(Vec::new());
+            row_w = 0;
+        }
+        if row_w > 0 {
+            row_w += LEGEND_ENTRY_GAP_PX;
+        }
+        row_w += w;
+        if let Some(r) = rows.last_mut() {
+            r.push(i);
+        }
+    }
+    let mut place = vec![(0u32, 0i32); entries.len()];
+    for (r, members) in rows.iter().enumerate() {
+        let total: i32 = members.iter().map(|&i| widths[i]).sum::<i32>()
+            + LEGEND_ENTRY_GAP_PX * (members.len() as i32 - 1).max(0);
+        let mut x = (width_px as i32 - total) / 2;
+        for &i in members {
+            place[i] = (r as u32, x);
+            x += widths[i] + LEGEND_ENTRY_GAP_PX;
+        }
+    }
+    (place, rows.len() as u32)
+}
+
+/// Height of the legend band for these entries at this width (0 without entries).
+fn legend_band_px(entries: &[LegendEntry], width_px: u32) -> u32 {
+    if entries.is_empty() {
+        return 0;
+    }
+    let (_, rows) = legend_layout(entries, width_px);
+    rows * LEGEND_ROW_PX + 2 * LEGEND_PAD_PX
+}
+
+/// Draws the legend band at the top of `area` (outside the plot, so it never covers data)
+/// and returns the area below it.
+fn with_legend_band<'a>(area: &Area<'a>, entries: &[LegendEntry]) -> Result<Area<'a>, String> {
+    if entries.is_empty() {
+        return Ok(area.clone());
+    }
+    let (w, _) = area.dim_in_pixel();
+    let (band, rest) = area.split_vertically(legend_band_px(entries, w));
+    let (place, _) = legend_layout(entries, w);
+    for (e, &(row, x)) in entries.iter().zip(&place) {
+        let y = (LEGEND_PAD_PX + row * LEGEND_ROW_PX + LEGEND_ROW_PX / 2) as i32;
+        draw_sample(&band, e.sample, x, y)?;
+        band.draw(&Text::new(
+            e.text.clone(),
+            (x + LEGEND_SAMPLE_PX + LEGEND_TEXT_GAP_PX, y),
+            TextStyle::from(font(LEGEND_FONT_PX)).pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .m()?;
+    }
+    Ok(rest)
+}
+
+fn draw_sample(band: &Area, sample: Sample, x: i32, y: i32) -> DrawResult {
+    let mid = x + LEGEND_SAMPLE_PX / 2;
+    match sample {
+        Sample::Line {
+            color,
+            width,
+            dash,
+            mark,
+        } => {
+            let style = color.stroke_width(width);
+            let pts = vec![(x, y), (x + LEGEND_SAMPLE_PX - 4, y)];
+            match dash {
+                Dash::Solid => band.draw(&PathElement::new(pts, style)).m()?,
+                Dash::Dashed => band.draw(&DashedPathElement::new(pts, 8, 6, style)).m()?,
+                Dash::Dotted => band.draw(&DashedPathElement::new(pts, 3, 5, style)).m()?,
+            }
+            match mark {
+                Mark::None => {}
+                Mark::Dot => band
+                    .draw(&Circle::new((mid - 2, y), 5, color.filled()))
+                    .m()?,
+                Mark::Square => band
+                    .draw(&Rectangle::new(
+                        [(mid - 8, y - 6), (mid + 4, y + 6)],
+                        color.stroke_width(2),
+                    ))
+                    .m()?,
+            }
+        }
+        Sample::Block(color) => band
+            .draw(&Rectangle::new(
+                [(x + 4, y - 9), (x + 32, y + 9)],
+                color.filled(),
+            ))
+            .m()?,
+        Sample::Marker(kind) => draw_marker_px(band, kind, (mid - 2, y))?,
+        Sample::Segment(kind) => {
+            let style = kind.style();
+            band.draw(&PathElement::new(
+                vec![(x, y), (x + LEGEND_SAMPLE_PX - 4, y)],
+                BLACK.stroke_width(style.stroke_width + 3),
+            ))
+            .m()?;
+            band.draw(&PathElement::new(
+                vec![(x + 1, y), (x + LEGEND_SAMPLE_PX - 5, y)],
+                style,
+            ))
+            .m()?;
+        }
+    }
+    Ok(())
+}
+
+type Chart2d<'c, 'b> =
+    ChartContext<'c, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Tick labels: integers without decimals, others with up to three decimals, trailing zeros
+/// trimmed.
+fn fmt_tick(v: &f64) -> String {
+    let v = *v;
+    if v.abs() >= 1e6 {
+        return format!("{v:.1e}");
+    }
+    if (v - v.round()).abs() < 1e-9 * v.abs().max(1.0) {
+        return format!("{:.0}", v.round() + 0.0);
+    }
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+fn configure_mesh(chart: &mut Chart2d<'_, '_>, x_label: &str, y_label: &str) -> DrawResult {
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style(font(AXIS_DESC_FONT_PX))
+        .label_style(font(TICK_FONT_PX))
+        .x_label_formatter(&fmt_tick)
+        .y_label_formatter(&fmt_tick)
+        .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
+        .light_line_style(RGBColor(0xF2, 0xF2, 0xF2))
+        .x_labels(10)
+        .y_labels(10)
+        .draw()
+        .m()
+}
+
+fn build_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<Chart2d<'a, 'b>, String> {
+    ChartBuilder::on(area)
+        .margin(MARGIN_PX)
+        .x_label_area_size(X_LABEL_AREA_PX)
+        .y_label_area_size(Y_LABEL_AREA_PX)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .m()
+}
+
+fn dashed_hline(chart: &mut Chart2d<'_, '_>, x: (f64, f64), y: f64) -> DrawResult {
+    chart
+        .draw_series(DashedLineSeries::new(
+            vec![(x.0, y), (x.1, y)],
+            10,
             8,
-            6,
-            color.stroke_width(LINE_WIDTH_PX),
-        )
+            HLINE_COLOR.stroke_width(2),
+        ))
+        .m()?;
+    Ok(())
+}
+
+/// Halfway between `c` and white (what `c.mix(0.5)` looks like on a white background).
+fn lighten(c: RGBColor) -> RGBColor {
+    let h = |v: u8| ((v as u16 + 255) / 2) as u8;
+    RGBColor(h(c.0), h(c.1), h(c.2))
+}
+
+const HLINE_COLOR: RGBColor = RGBColor(0x55, 0x55, 0x55);
+
+/// A compact human-readable number: up to 3 significant digits for everyday magnitudes,
+/// integers up to 10^7 in full, an exponent beyond.
+pub fn fmt_value(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if a >= 1e7 || a < 1e-3 {
+        format!("{v:.2e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
     }
 }
 
@@ -497,8 +694,9 @@ fn legend_dashed(
 ///
 /// Each series is drawn as the ECDF step function F(x) = #{x_i <= x} / n; its legend entry is
 /// the label followed by the sample's median and size. The y axis is the fraction of trials
-/// (0 to 1); thin dashed lines mark F = 0.5 and F = 0.9 (median and 90th percentile).
-/// Every series must be non-empty and finite. Size: [`FIGURE_SIZE_PX`].
+/// (0 to 1); thin dashed lines mark F = 0.5 and F = 0.9 (median and 90th percentile). The
+/// x axis starts at 0 for non-negative data. Every series must be non-empty and finite.
+/// Size: [`FIGURE_SIZE_PX`].
 pub fn cdf_plot(
     path: &Path,
     title: &str,
@@ -512,21 +710,12 @@ pub fn cdf_plot(
     }
     let mut ecdfs = Vec::with_capacity(series.len());
     for (label, values) in series {
-        let e = Ecdf::new(values).map_err(|_| {
-            if values.is_empty() {
-                ReportsError::Empty {
-                    what: format!("cdf_plot: series '{label}'"),
-                }
-            } else {
-                let index = values.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                ReportsError::NonFinite {
-                    what: format!("cdf_plot: series '{label}'"),
-                    index,
-                    value: values[index],
-                }
-            }
-        })?;
-        ecdfs.push(e);
+        let what = format!("cdf_plot: series '{label}'");
+        if values.is_empty() {
+            return Err(ReportsError::Empty { what });
+        }
+        check_finite_slice(&what, values)?;
+        ecdfs.push(Ecdf::new(values)?);
     }
     let (lo, hi) =
         min_max(ecdfs.iter().flat_map(|e| e.sorted().iter().copied())).ok_or_else(|| {
@@ -534,8 +723,7 @@ pub fn cdf_plot(
                 what: "cdf_plot: series".into(),
             }
         })?;
-    let lo = lo.min(0.0);
-    let (x0, x1) = padded_range(lo, hi);
+    let (x0, x1) = padded_range(lo.min(0.0), hi);
     let x0 = if lo >= 0.0 { 0.0 } else { x0 };
     let steps: Vec<Vec<(f64, f64)>> = ecdfs
         .iter()
@@ -545,17 +733,25 @@ pub fn cdf_plot(
             s
         })
         .collect();
-    let all: Vec<(f64, f64)> = steps.iter().flat_map(|s| densify(s)).collect();
-    let corner = best_legend_corner(&all, (x0, x1), (0.0, 1.02), series.len());
+    let entries: Vec<LegendEntry> = series
+        .iter()
+        .zip(&ecdfs)
+        .enumerate()
+        .map(|(i, ((label, _), e))| {
+            let med = e.percentile(50.0).unwrap_or(f64::NAN);
+            LegendEntry::line(
+                format!("{label} (median {}, n = {})", fmt_value(med), e.len()),
+                series_color(i),
+                LINE_WIDTH_PX,
+                Dash::Solid,
+                Mark::None,
+            )
+        })
+        .collect();
     render(path, FIGURE_SIZE_PX, |root| {
-        let area = titled(root, title)?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(MARGIN_PX)
-            .x_label_area_size(X_LABEL_AREA_PX)
-            .y_label_area_size(Y_LABEL_AREA_PX)
-            .build_cartesian_2d(x0..x1, 0.0..1.02)
-            .m()?;
-        configure_mesh(&mut chart, x_label, "fraction of trials ≤ x (CDF)").m()?;
+        let area = with_legend_band(&titled(root, title)?, &entries)?;
+        let mut chart = build_chart(&area, (x0, x1), (0.0, 1.02))?;
+        configure_mesh(&mut chart, x_label, "fraction of trials ≤ x (CDF)")?;
         for level in [0.5, 0.9] {
             chart
                 .draw_series(DashedLineSeries::new(
@@ -566,91 +762,26 @@ pub fn cdf_plot(
                 ))
                 .m()?;
         }
-        for (i, ((label, _), s)) in series.iter().zip(&steps).enumerate() {
-            let color = series_color(i);
-            let med = ecdfs[i].percentile(50.0).unwrap_or(f64::NAN);
+        for (i, s) in steps.iter().enumerate() {
             chart
                 .draw_series(LineSeries::new(
                     s.iter().copied(),
-                    color.stroke_width(LINE_WIDTH_PX),
+                    series_color(i).stroke_width(LINE_WIDTH_PX),
                 ))
-                .m()?
-                .label(format!(
-                    "{label} (median {}, n = {})",
-                    fmt_value(med),
-                    ecdfs[i].len()
-                ))
-                .legend(legend_solid(color));
+                .m()?;
         }
-        draw_legend(&mut chart, corner).m()?;
         Ok(())
     })
-}
-
-/// A compact human-readable number: 3 significant digits, no exponent for everyday
-/// magnitudes.
-pub fn fmt_value(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if a == 0.0 {
-        "0".into()
-    } else if a >= 1e5 || a < 1e-3 {
-        format!("{v:.2e}")
-    } else if a >= 100.0 {
-        format!("{v:.0}")
-    } else if a >= 10.0 {
-        format!("{v:.1}")
-    } else if a >= 1.0 {
-        format!("{v:.2}")
-    } else {
-        format!("{v:.3}")
-    }
-}
-
-type Chart2d<'c, 'b> =
-    ChartContext<'c, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
-
-fn configure_mesh(chart: &mut Chart2d<'_, '_>, x_label: &str, y_label: &str) -> DrawResult {
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .axis_desc_style(font(AXIS_DESC_FONT_PX))
-        .label_style(font(TICK_FONT_PX))
-        .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
-        .light_line_style(RGBColor(0xF0, 0xF0, 0xF0))
-        .x_labels(10)
-        .y_labels(10)
-        .draw()
-        .m()?;
-    Ok(())
-}
-
-fn draw_legend<'c, 'b: 'c>(chart: &mut Chart2d<'c, 'b>, corner: SeriesLabelPosition) -> DrawResult {
-    chart
-        .configure_series_labels()
-        .position(corner)
-        .margin(12)
-        .legend_area_size(44)
-        .background_style(WHITE.mix(0.88))
-        .border_style(RGBColor(0x60, 0x60, 0x60))
-        .label_font(font(LEGEND_FONT_PX))
-        .draw()
-        .m()?;
-    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------
 // Line plot
 // ---------------------------------------------------------------------------------------
 
-/// Error-vs-parameter lines (ours), optionally with reference series (the paper's values:
-/// hollow markers, dashed) and horizontal bounds (e.g. the paper's 6° bound, dashed grey).
-///
-/// Each series is drawn in the order given, as a line with filled markers; every series must
-/// be non-empty with finite points. Size: [`FIGURE_SIZE_PX`].
+/// Error-vs-parameter lines (ours, solid with filled dots), optionally with reference
+/// series (the paper's values: hollow squares joined by a dashed line) and horizontal bounds
+/// (e.g. the paper's 6° bound, dashed grey). Every series must be non-empty with finite
+/// points. Size: [`FIGURE_SIZE_PX`].
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -665,12 +796,11 @@ pub fn line_plot(
         });
     }
     for (label, pts) in series.iter().chain(overlay.reference) {
+        let what = format!("line_plot: series '{label}'");
         if pts.is_empty() {
-            return Err(ReportsError::Empty {
-                what: format!("line_plot: series '{label}'"),
-            });
+            return Err(ReportsError::Empty { what });
         }
-        check_points(&format!("line_plot: series '{label}'"), pts)?;
+        check_points(&what, pts)?;
     }
     for (label, y) in overlay.hlines {
         if !y.is_finite() {
@@ -695,63 +825,46 @@ pub fn line_plot(
     )
     .unwrap_or((0.0, 1.0));
     let (x0, x1) = padded_range(xl, xh);
-    let (mut y0, mut y1) = padded_range(yl, yh);
+    let (mut y0, y1) = padded_range(yl, yh);
     if overlay.y_from_zero && yl >= 0.0 {
         y0 = 0.0;
     }
-    let entries = series.len() + overlay.reference.len() + overlay.hlines.len();
-    // Headroom for the legend: 6.5 % of the height per entry above the data.
-    y1 += (y1 - y0) * LEGEND_ENTRY_HEIGHT_FRACTION * entries as f64 * 0.6;
-    let mut dense: Vec<(f64, f64)> = series
-        .iter()
-        .chain(overlay.reference)
-        .flat_map(|(_, p)| densify(p))
-        .collect();
-    for (_, y) in overlay.hlines {
-        dense.extend((0..=20).map(|k| (x0 + (x1 - x0) * k as f64 / 20.0, *y)));
+    let mut entries = Vec::new();
+    for (i, (label, _)) in series.iter().enumerate() {
+        entries.push(LegendEntry::line(
+            *label,
+            series_color(i),
+            LINE_WIDTH_PX,
+            Dash::Solid,
+            Mark::Dot,
+        ));
     }
-    let corner = best_legend_corner(&dense, (x0, x1), (y0, y1), entries);
+    for (j, (label, _)) in overlay.reference.iter().enumerate() {
+        entries.push(LegendEntry::line(
+            *label,
+            series_color(series.len() + j),
+            2,
+            Dash::Dashed,
+            Mark::Square,
+        ));
+    }
+    for (label, _) in overlay.hlines {
+        entries.push(LegendEntry::line(
+            *label,
+            HLINE_COLOR,
+            2,
+            Dash::Dashed,
+            Mark::None,
+        ));
+    }
     render(path, FIGURE_SIZE_PX, |root| {
-        let area = titled(root, title)?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(MARGIN_PX)
-            .x_label_area_size(X_LABEL_AREA_PX)
-            .y_label_area_size(Y_LABEL_AREA_PX)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .m()?;
-        configure_mesh(&mut chart, x_label, y_label).m()?;
-        for (label, y) in overlay.hlines {
-            let grey = RGBColor(0x55, 0x55, 0x55);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(x0, *y), (x1, *y)],
-                    10,
-                    8,
-                    grey.stroke_width(2),
-                ))
-                .m()?
-                .label(*label)
-                .legend(legend_dashed(grey));
+        let area = with_legend_band(&titled(root, title)?, &entries)?;
+        let mut chart = build_chart(&area, (x0, x1), (y0, y1))?;
+        configure_mesh(&mut chart, x_label, y_label)?;
+        for (_, y) in overlay.hlines {
+            dashed_hline(&mut chart, (x0, x1), *y)?;
         }
-        for (i, (label, pts)) in series.iter().enumerate() {
-            let color = series_color(i);
-            chart
-                .draw_series(LineSeries::new(
-                    pts.iter().copied(),
-                    color.stroke_width(LINE_WIDTH_PX),
-                ))
-                .m()?
-                .label(*label)
-                .legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (36, 0)], color.stroke_width(LINE_WIDTH_PX))
-                        + Circle::new((18, 0), 5, color.filled())
-                });
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))
-                .m()?;
-        }
-        for (j, (label, pts)) in overlay.reference.iter().enumerate() {
+        for (j, (_, pts)) in overlay.reference.iter().enumerate() {
             let color = series_color(series.len() + j);
             chart
                 .draw_series(DashedLineSeries::new(
@@ -760,22 +873,27 @@ pub fn line_plot(
                     6,
                     color.stroke_width(2),
                 ))
-                .m()?
-                .label(*label)
-                .legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (12, 0)], color.stroke_width(2))
-                        + PathElement::new(vec![(24, 0), (36, 0)], color.stroke_width(2))
-                        + Rectangle::new([(12, -6), (24, 6)], color.stroke_width(2))
-                });
+                .m()?;
             chart
                 .draw_series(pts.iter().map(|&(x, y)| {
                     EmptyElement::at((x, y))
+                        + Rectangle::new([(-6, -6), (6, 6)], WHITE.filled())
                         + Rectangle::new([(-6, -6), (6, 6)], color.stroke_width(2))
                 }))
                 .m()?;
         }
-        draw_legend(&mut chart, corner).m()?;
+        for (i, (_, pts)) in series.iter().enumerate() {
+            let color = series_color(i);
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter().copied(),
+                    color.stroke_width(LINE_WIDTH_PX),
+                ))
+                .m()?;
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))
+                .m()?;
+        }
         Ok(())
     })
 }
@@ -786,10 +904,12 @@ pub fn line_plot(
 
 /// Grouped bars: one group of bars per category, one bar per series (e.g. "ours" and
 /// "paper" per antenna type). `groups[k].1[c]` is series k's value for `categories[c]`; a NaN
-/// value leaves that bar out (e.g. the paper gives no number) and prints "n/a".
+/// value leaves that bar out (e.g. the paper gives no number) and prints "n/a". Category
+/// names are written under the axis, shrunk to fit their slot.
 ///
 /// With `options.log_y` the y axis is logarithmic (decades labelled 1, 10, 100, ...) and every
-/// non-NaN value must be > 0. Size: [`FIGURE_SIZE_PX`].
+/// non-NaN value must be > 0. A single series without bounds gets no legend.
+/// Size: [`FIGURE_SIZE_PX`].
 pub fn grouped_bar_plot(
     path: &Path,
     title: &str,
@@ -842,7 +962,8 @@ pub fn grouped_bar_plot(
             ));
         }
     }
-    let to_axis = |v: f64| if options.log_y { v.log10() } else { v };
+    let log_y = options.log_y;
+    let to_axis = move |v: f64| if log_y { v.log10() } else { v };
     let values = groups
         .iter()
         .flat_map(|(_, v)| v.iter().copied())
@@ -850,15 +971,15 @@ pub fn grouped_bar_plot(
         .filter(|v| !v.is_nan())
         .map(to_axis);
     let (vl, vh) = min_max(values).unwrap_or((0.0, 1.0));
-    let (y0, y1) = if options.log_y {
-        (vl.floor(), (vh + 0.35).ceil())
+    let (y0, y1) = if log_y {
+        (vl.floor(), (vh + 0.25).ceil())
     } else {
         let lo = vl.min(0.0);
         let hi = vh.max(0.0);
         let span = if hi > lo { hi - lo } else { 1.0 };
         (
             if lo < 0.0 { lo - 0.05 * span } else { 0.0 },
-            hi + span * (0.12 + LEGEND_ENTRY_HEIGHT_FRACTION * groups.len() as f64),
+            hi + 0.1 * span,
         )
     };
     let n_cat = categories.len();
@@ -866,41 +987,60 @@ pub fn grouped_bar_plot(
     let group_width = 0.8;
     let bar_width = group_width / n_grp as f64;
     let bar_x = move |c: usize, k: usize| c as f64 - group_width / 2.0 + k as f64 * bar_width;
-    let base = if options.log_y { y0 } else { 0.0 };
+    let base = if log_y { y0 } else { 0.0 };
+    let x_range = (-0.6, n_cat as f64 - 0.4);
+    let mut entries = Vec::new();
+    if n_grp > 1 || !options.hlines.is_empty() {
+        for (k, (label, _)) in groups.iter().enumerate() {
+            entries.push(LegendEntry {
+                text: label.to_string(),
+                sample: Sample::Block(series_color(k)),
+                new_row: false,
+            });
+        }
+    }
+    for (label, _) in options.hlines {
+        entries.push(LegendEntry::line(
+            *label,
+            HLINE_COLOR,
+            2,
+            Dash::Dashed,
+            Mark::None,
+        ));
+    }
     render(path, FIGURE_SIZE_PX, |root| {
-        let area = titled(root, title)?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(MARGIN_PX)
-            .x_label_area_size(X_LABEL_AREA_PX)
-            .y_label_area_size(Y_LABEL_AREA_PX)
-            .build_cartesian_2d(-0.6..(n_cat as f64 - 0.4), y0..y1)
-            .m()?;
-        let log_y = options.log_y;
+        let area = with_legend_band(&titled(root, title)?, &entries)?;
+        let mut chart = build_chart(&area, x_range, (y0, y1))?;
+        let n_decades = (y1 - y0).round() as usize + 1;
         chart
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(0)
             .x_label_formatter(&|_| String::new())
             .y_desc(y_label)
-            .y_labels(if log_y { (y1 - y0) as usize + 1 } else { 10 })
+            .y_labels(if log_y { n_decades } else { 10 })
             .y_label_formatter(&|v| {
                 if log_y {
                     if (v - v.round()).abs() < 1e-6 {
-                        fmt_value(10f64.powf(v.round()))
+                        fmt_tick(&10f64.powf(v.round()))
                     } else {
                         String::new()
                     }
                 } else {
-                    fmt_value(*v)
+                    fmt_tick(v)
                 }
             })
             .axis_desc_style(font(AXIS_DESC_FONT_PX))
             .label_style(font(TICK_FONT_PX))
             .bold_line_style(RGBColor(0xD8, 0xD8, 0xD8))
-            .light_line_style(RGBColor(0xF0, 0xF0, 0xF0))
+            .light_line_style(if log_y {
+                WHITE
+            } else {
+                RGBColor(0xF2, 0xF2, 0xF2)
+            })
             .draw()
             .m()?;
-        for (k, (label, vals)) in groups.iter().enumerate() {
+        for (k, (_, vals)) in groups.iter().enumerate() {
             let color = series_color(k);
             chart
                 .draw_series(
@@ -917,22 +1057,16 @@ pub fn grouped_bar_plot(
                             r
                         }),
                 )
-                .m()?
-                .label(*label)
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 8), (x + 24, y + 8)], color.filled())
-                });
-            let annotate = |v: f64| -> Option<(String, f64)> {
-                if v.is_nan() {
-                    Some(("n/a".into(), base))
+                .m()?;
+            for (c, &v) in vals.iter().enumerate() {
+                let annotation = if v.is_nan() {
+                    Some(("n/a".to_string(), base))
                 } else if options.value_labels {
                     Some((fmt_value(v), to_axis(v)))
                 } else {
                     None
-                }
-            };
-            for (c, &v) in vals.iter().enumerate() {
-                if let Some((text, y)) = annotate(v) {
+                };
+                if let Some((text, y)) = annotation {
                     let x = bar_x(c, k) + bar_width / 2.0;
                     chart
                         .draw_series(std::iter::once(Text::new(
@@ -945,41 +1079,28 @@ pub fn grouped_bar_plot(
                 }
             }
         }
-        for (label, y) in options.hlines {
-            let grey = RGBColor(0x55, 0x55, 0x55);
-            let y = to_axis(*y);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(-0.6, y), (n_cat as f64 - 0.4, y)],
-                    10,
-                    8,
-                    grey.stroke_width(2),
-                ))
-                .m()?
-                .label(*label)
-                .legend(legend_dashed(grey));
+        for (_, y) in options.hlines {
+            dashed_hline(&mut chart, x_range, to_axis(*y))?;
         }
         // Category names under the axis, centred on each group, shrunk to fit its slot.
         let slot_px = {
             let a = chart.backend_coord(&(0.0, y0));
             let b = chart.backend_coord(&(1.0, y0));
-            (b.0 - a.0).max(1) as f64
+            (b.0 - a.0).max(1)
         };
         for (c, name) in categories.iter().enumerate() {
             let (px, py) = chart.backend_coord(&(c as f64, y0));
-            // DejaVu Sans averages about 0.55 em per character.
-            let fit_px = (0.95 * slot_px / (0.55 * name.chars().count().max(1) as f64))
-                .min(TICK_FONT_PX as f64)
-                .max(10.0);
+            let mut px_font = TICK_FONT_PX;
+            while px_font > 10 && text_width_px(name, px_font) > slot_px * 95 / 100 {
+                px_font -= 1;
+            }
             root.draw(&Text::new(
                 name.to_string(),
                 (px, py + 12),
-                TextStyle::from((FONT_FAMILY, fit_px).into_font())
-                    .pos(Pos::new(HPos::Center, VPos::Top)),
+                TextStyle::from(font(px_font)).pos(Pos::new(HPos::Center, VPos::Top)),
             ))
             .m()?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).m()?;
         Ok(())
     })
 }
@@ -989,9 +1110,10 @@ pub fn grouped_bar_plot(
 // ---------------------------------------------------------------------------------------
 
 /// Received-power-ratio curves of several vertical planes against the motor state: measured
-/// points (small dots joined by a thin line), the fitted curve (thick line), the estimated
+/// points (dots joined by a thin line), the fitted curve (thick line), the estimated
 /// projection angle (solid vertical line) and the true one (dotted vertical line), all in the
-/// plane's colour. x axis: "motor state α of local antenna 1 (°)". Size: [`FIGURE_SIZE_PX`].
+/// plane's colour; the legend gives the two angles. x axis: "motor state α of local
+/// antenna 1 (°)". Size: [`FIGURE_SIZE_PX`].
 pub fn power_curve_plot(
     path: &Path,
     title: &str,
@@ -1045,33 +1167,71 @@ pub fn power_curve_plot(
         .flat_map(|c| c.ratio.iter().copied().chain(c.fit.iter().map(|p| p.1)));
     let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
     let (x0, x1) = padded_range(xl, xh);
-    let (y0, mut y1) = padded_range(yl, yh);
-    let entries = curves.len() * 2;
-    y1 += (y1 - y0) * LEGEND_ENTRY_HEIGHT_FRACTION * entries as f64 * 0.6;
-    let dense: Vec<(f64, f64)> = curves
-        .iter()
-        .flat_map(|c| {
-            let pts: Vec<(f64, f64)> = c
-                .state_deg
-                .iter()
-                .copied()
-                .zip(c.ratio.iter().copied())
-                .collect();
-            densify(&pts)
-        })
-        .collect();
-    let corner = best_legend_corner(&dense, (x0, x1), (y0, y1), entries);
+    let (y0, y1) = padded_range(yl, yh);
+    let mut entries = Vec::new();
+    for (i, c) in curves.iter().enumerate() {
+        let color = series_color(i);
+        let mut first = LegendEntry::line(
+            format!("{}: measured", c.label),
+            lighten(color),
+            1,
+            Dash::Solid,
+            Mark::Dot,
+        );
+        first.new_row = true;
+        entries.push(first);
+        if !c.fit.is_empty() {
+            entries.push(LegendEntry::line(
+                "fit",
+                color,
+                LINE_WIDTH_PX,
+                Dash::Solid,
+                Mark::None,
+            ));
+        }
+        if let Some(e) = c.estimated_deg {
+            entries.push(LegendEntry::line(
+                format!("estimate {}°", fmt_value(e)),
+                color,
+                2,
+                Dash::Solid,
+                Mark::None,
+            ));
+        }
+        if let Some(t) = c.true_deg {
+            entries.push(LegendEntry::line(
+                format!("truth {}°", fmt_value(t)),
+                color,
+                2,
+                Dash::Dotted,
+                Mark::None,
+            ));
+        }
+    }
     render(path, FIGURE_SIZE_PX, |root| {
-        let area = titled(root, title)?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin(MARGIN_PX)
-            .x_label_area_size(X_LABEL_AREA_PX)
-            .y_label_area_size(Y_LABEL_AREA_PX)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .m()?;
-        configure_mesh(&mut chart, "motor state α of local antenna 1 (°)", y_label).m()?;
+        let area = with_legend_band(&titled(root, title)?, &entries)?;
+        let mut chart = build_chart(&area, (x0, x1), (y0, y1))?;
+        configure_mesh(&mut chart, "motor state α of local antenna 1 (°)", y_label)?;
         for (i, c) in curves.iter().enumerate() {
             let color = series_color(i);
+            if let Some(t) = c.true_deg {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        vec![(t, y0), (t, y1)],
+                        3,
+                        5,
+                        color.stroke_width(2),
+                    ))
+                    .m()?;
+            }
+            if let Some(e) = c.estimated_deg {
+                chart
+                    .draw_series(LineSeries::new(
+                        vec![(e, y0), (e, y1)],
+                        color.stroke_width(2),
+                    ))
+                    .m()?;
+            }
             let pts: Vec<(f64, f64)> = c
                 .state_deg
                 .iter()
@@ -1083,13 +1243,7 @@ pub fn power_curve_plot(
                     pts.iter().copied(),
                     color.mix(0.5).stroke_width(1),
                 ))
-                .m()?
-                .label(format!("{} measured", c.label))
-                .legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (36, 0)], color.mix(0.5).stroke_width(1))
-                        + Circle::new((18, 0), 3, color.filled())
-                });
+                .m()?;
             chart
                 .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
                 .m()?;
@@ -1101,43 +1255,7 @@ pub fn power_curve_plot(
                     ))
                     .m()?;
             }
-            let est_label = match (c.estimated_deg, c.true_deg) {
-                (Some(e), Some(t)) => format!(
-                    "{} fit: estimate {}° (solid), truth {}° (dotted)",
-                    c.label,
-                    fmt_value(e),
-                    fmt_value(t)
-                ),
-                (Some(e), None) => format!("{} fit: estimate {}°", c.label, fmt_value(e)),
-                (None, Some(t)) => format!("{} fit: truth {}° (dotted)", c.label, fmt_value(t)),
-                (None, None) => format!("{} fit", c.label),
-            };
-            // The legend entry for the fit and the vertical lines.
-            chart
-                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-                .m()?
-                .label(est_label)
-                .legend(legend_solid(color));
-            if let Some(e) = c.estimated_deg {
-                chart
-                    .draw_series(LineSeries::new(
-                        vec![(e, y0), (e, y1)],
-                        color.stroke_width(2),
-                    ))
-                    .m()?;
-            }
-            if let Some(t) = c.true_deg {
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        vec![(t, y0), (t, y1)],
-                        3,
-                        6,
-                        color.stroke_width(2),
-                    ))
-                    .m()?;
-            }
         }
-        draw_legend(&mut chart, corner).m()?;
         Ok(())
     })
 }
@@ -1158,7 +1276,7 @@ fn grid_value_range(grid: &Grid, given: Option<(f64, f64)>) -> (f64, f64) {
 }
 
 fn marker_style(kind: MarkerKind) -> (RGBColor, RGBColor) {
-    // (fill, outline): bright on viridis' dark and light ends alike.
+    // (fill, outline): visible on viridis' dark and light ends alike.
     match kind {
         MarkerKind::AccessPoint => (RGBColor(0xE6, 0x00, 0x00), WHITE),
         MarkerKind::Robot => (RGBColor(0xFF, 0x66, 0xCC), BLACK),
@@ -1223,25 +1341,16 @@ fn draw_marker(chart: &mut Chart2d<'_, '_>, m: &Marker) -> DrawResult {
     Ok(())
 }
 
-fn marker_legend<'c, 'b: 'c>(
-    anno: &mut plotters::chart::SeriesAnno<'c, BitMapBackend<'b>>,
-    kind: MarkerKind,
-) {
+fn draw_marker_px(area: &Area, kind: MarkerKind, at: (i32, i32)) -> DrawResult {
     let (fill, outline) = marker_style(kind);
     match kind {
-        MarkerKind::AccessPoint => {
-            anno.legend(move |p| marker_shape!(AccessPoint, (p.0 + 18, p.1), fill, outline))
-        }
-        MarkerKind::Robot => {
-            anno.legend(move |p| marker_shape!(Robot, (p.0 + 18, p.1), fill, outline))
-        }
-        MarkerKind::Truth => {
-            anno.legend(move |p| marker_shape!(Truth, (p.0 + 18, p.1), fill, outline))
-        }
-        MarkerKind::Estimate => {
-            anno.legend(move |p| marker_shape!(Estimate, (p.0 + 18, p.1), fill, outline))
-        }
-    };
+        MarkerKind::AccessPoint => area
+            .draw(&marker_shape!(AccessPoint, at, fill, outline))
+            .m(),
+        MarkerKind::Robot => area.draw(&marker_shape!(Robot, at, fill, outline)).m(),
+        MarkerKind::Truth => area.draw(&marker_shape!(Truth, at, fill, outline)).m(),
+        MarkerKind::Estimate => area.draw(&marker_shape!(Estimate, at, fill, outline)).m(),
+    }
 }
 
 fn check_markers(what: &str, markers: &[Marker]) -> Result<(), ReportsError> {
@@ -1257,8 +1366,55 @@ fn check_markers(what: &str, markers: &[Marker]) -> Result<(), ReportsError> {
     Ok(())
 }
 
-/// Shared body of heatmaps and radio maps: cells, segments, markers, legend on `main`,
-/// colour bar on `bar`. `plot_px` forces the plotting area's pixel size (equal aspect).
+/// Whether a marker's label is written beside it (APs, robots) rather than in the legend.
+fn label_beside(kind: MarkerKind) -> bool {
+    matches!(kind, MarkerKind::AccessPoint | MarkerKind::Robot)
+}
+
+/// Legend entries of a grid figure: each segment kind and marker kind once, in order of
+/// first appearance; truth and estimate entries carry their marker's label.
+fn grid_legend(segments: &[Segment], markers: &[Marker]) -> Vec<LegendEntry> {
+    let mut entries = Vec::new();
+    let mut seen_seg = Vec::new();
+    for s in segments {
+        if !seen_seg.contains(&s.kind) {
+            seen_seg.push(s.kind);
+            entries.push(LegendEntry {
+                text: s.kind.legend_name().into(),
+                sample: Sample::Segment(s.kind),
+                new_row: false,
+            });
+        }
+    }
+    let mut seen_mk = Vec::new();
+    for m in markers {
+        if label_beside(m.kind) {
+            if seen_mk.contains(&m.kind) {
+                continue;
+            }
+            seen_mk.push(m.kind);
+            entries.push(LegendEntry {
+                text: m.kind.legend_name().into(),
+                sample: Sample::Marker(m.kind),
+                new_row: false,
+            });
+        } else {
+            let text = if m.label.is_empty() {
+                m.kind.legend_name().to_string()
+            } else {
+                format!("{}: {}", m.kind.legend_name(), m.label)
+            };
+            entries.push(LegendEntry {
+                text,
+                sample: Sample::Marker(m.kind),
+                new_row: false,
+            });
+        }
+    }
+    entries
+}
+
+/// Shared body of heatmaps and radio maps.
 struct GridFigure<'a> {
     x_label: &'a str,
     y_label: &'a str,
@@ -1271,14 +1427,10 @@ struct GridFigure<'a> {
     y_range: (f64, f64),
 }
 
+/// Cells, segments and markers on `main`, the colour bar on `bar`.
 fn draw_grid_figure(main: &Area, bar: &Area, f: &GridFigure) -> DrawResult {
     let (lo, hi) = f.value_range;
-    let mut chart = ChartBuilder::on(main)
-        .margin(MARGIN_PX)
-        .x_label_area_size(X_LABEL_AREA_PX)
-        .y_label_area_size(Y_LABEL_AREA_PX)
-        .build_cartesian_2d(f.x_range.0..f.x_range.1, f.y_range.0..f.y_range.1)
-        .m()?;
+    let mut chart = build_chart(main, f.x_range, f.y_range)?;
     chart
         .configure_mesh()
         .disable_mesh()
@@ -1286,6 +1438,8 @@ fn draw_grid_figure(main: &Area, bar: &Area, f: &GridFigure) -> DrawResult {
         .y_desc(f.y_label)
         .axis_desc_style(font(AXIS_DESC_FONT_PX))
         .label_style(font(TICK_FONT_PX))
+        .x_label_formatter(&fmt_tick)
+        .y_label_formatter(&fmt_tick)
         .x_labels(10)
         .y_labels(10)
         .draw()
@@ -1304,99 +1458,63 @@ fn draw_grid_figure(main: &Area, bar: &Area, f: &GridFigure) -> DrawResult {
             Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], color.filled())
         }))
         .m()?;
-    let mut seen_segments = Vec::new();
+    // Segments with a dark outline first, so light colours read on light cells too.
     for s in f.segments {
-        let series = chart
+        let style = s.kind.style();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
+                BLACK.stroke_width(style.stroke_width + 3),
+            )))
+            .m()?;
+    }
+    for s in f.segments {
+        chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
                 s.kind.style(),
             )))
             .m()?;
-        if !seen_segments.contains(&s.kind) {
-            seen_segments.push(s.kind);
-            let style = s.kind.style();
-            series.label(s.kind.legend_name()).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(
-                        vec![(-2, 0), (38, 0)],
-                        BLACK.stroke_width(style.stroke_width + 2),
-                    )
-                    + PathElement::new(vec![(0, 0), (36, 0)], style)
-            });
-        }
     }
-    let mut seen_markers = Vec::new();
     for m in f.markers {
         draw_marker(&mut chart, m)?;
-        if !seen_markers.contains(&m.kind) {
-            seen_markers.push(m.kind);
-        }
     }
-    // Labels after all markers, with a white halo so they read on any colour.
-    for m in f.markers.iter().filter(|m| !m.label.is_empty()) {
-        for (dx, dy, color) in [
-            (-1, -1, WHITE),
-            (1, 1, WHITE),
-            (1, -1, WHITE),
-            (-1, 1, WHITE),
-            (0, 0, BLACK),
-        ] {
-            let label = m.label.to_string();
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at((m.x, m.y))
-                        + Text::new(
-                            label,
-                            (14 + dx, dy),
-                            TextStyle::from(font(ANNOTATION_FONT_PX))
-                                .color(&color)
-                                .pos(Pos::new(HPos::Left, VPos::Center)),
-                        ),
-                ))
-                .m()?;
-        }
-    }
-    for kind in seen_markers {
-        let name = match f.markers.iter().find(|m| m.kind == kind) {
-            Some(m)
-                if matches!(kind, MarkerKind::Truth | MarkerKind::Estimate)
-                    && !m.label.is_empty() =>
-            {
-                format!("{}: {}", kind.legend_name(), m.label)
-            }
-            _ => kind.legend_name().to_string(),
-        };
-        let anno = chart
-            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-            .m()?
-            .label(name);
-        marker_legend(anno, kind);
-    }
-    if !f.segments.is_empty() || !f.markers.is_empty() {
+    // Labels after all markers, on a translucent white box so they read on any colour.
+    for m in f
+        .markers
+        .iter()
+        .filter(|m| label_beside(m.kind) && !m.label.is_empty())
+    {
+        let w = text_width_px(m.label, ANNOTATION_FONT_PX);
+        let h = ANNOTATION_FONT_PX as i32;
         chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .margin(10)
-            .legend_area_size(44)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(0x60, 0x60, 0x60))
-            .label_font(font(LEGEND_FONT_PX))
-            .draw()
+            .draw_series(std::iter::once(
+                EmptyElement::at((m.x, m.y))
+                    + Rectangle::new(
+                        [(12, -h / 2 - 3), (12 + w + 8, h / 2 + 3)],
+                        WHITE.mix(0.8).filled(),
+                    )
+                    + Text::new(
+                        m.label.to_string(),
+                        (16, 0),
+                        TextStyle::from(font(ANNOTATION_FONT_PX))
+                            .pos(Pos::new(HPos::Left, VPos::Center)),
+                    ),
+            ))
             .m()?;
     }
-    draw_colorbar(bar, f.colorbar_label, lo, hi).m()?;
-    Ok(())
+    draw_colorbar(bar, f.colorbar_label, lo, hi)
 }
 
 fn draw_colorbar(bar: &Area, label: &str, lo: f64, hi: f64) -> DrawResult {
     let (_, h) = bar.dim_in_pixel();
-    // Match the main chart's vertical extent: same margins and x-label area.
+    // Same vertical extent as the main chart: same top margin, bottom margin plus x-label area.
     let mut cb = ChartBuilder::on(bar)
         .margin_top(MARGIN_PX)
         .margin_bottom(MARGIN_PX + X_LABEL_AREA_PX)
         .margin_left(8)
         .margin_right(MARGIN_PX)
-        .set_label_area_size(LabelAreaPosition::Right, 110)
+        .set_label_area_size(LabelAreaPosition::Right, 90)
         .build_cartesian_2d(0.0..1.0, lo..hi)
         .m()?;
     cb.configure_mesh()
@@ -1406,7 +1524,7 @@ fn draw_colorbar(bar: &Area, label: &str, lo: f64, hi: f64) -> DrawResult {
         .axis_desc_style(font(AXIS_DESC_FONT_PX))
         .label_style(font(TICK_FONT_PX))
         .y_labels(8)
-        .y_label_formatter(&|v| fmt_value(*v))
+        .y_label_formatter(&fmt_tick)
         .draw()
         .m()?;
     let steps = h.max(2) as usize;
@@ -1427,8 +1545,8 @@ fn draw_colorbar(bar: &Area, label: &str, lo: f64, hi: f64) -> DrawResult {
     Ok(())
 }
 
-/// A value grid as coloured cells (viridis, low = dark purple, high = yellow; NaN grey) with a
-/// colour bar and markers. Size: [`HEATMAP_SIZE_PX`].
+/// A value grid as coloured cells (viridis: low = dark purple, high = yellow; NaN grey) with
+/// a colour bar, markers and a legend above the plot. Size: [`HEATMAP_SIZE_PX`].
 pub fn heatmap(path: &Path, spec: &HeatmapSpec) -> Result<(u32, u32), ReportsError> {
     check_grid("heatmap", &spec.grid)?;
     check_value_range("heatmap", spec.value_range)?;
@@ -1446,8 +1564,9 @@ pub fn heatmap(path: &Path, spec: &HeatmapSpec) -> Result<(u32, u32), ReportsErr
         x_range: (xe[0], xe[xe.len() - 1]),
         y_range: (ye[0], ye[ye.len() - 1]),
     };
+    let entries = grid_legend(&[], spec.markers);
     render(path, HEATMAP_SIZE_PX, |root| {
-        let area = titled(root, spec.title)?;
+        let area = with_legend_band(&titled(root, spec.title)?, &entries)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);
         draw_grid_figure(&main, &bar, &fig)
@@ -1465,14 +1584,9 @@ pub fn orientation_heatmap(
     true_orientation_deg: (f64, f64),
     estimate_deg: Option<(f64, f64)>,
 ) -> Result<(u32, u32), ReportsError> {
-    let truth_label = format!(
-        "α = {}°, β = {}°",
-        fmt_value(true_orientation_deg.0),
-        fmt_value(true_orientation_deg.1)
-    );
-    let est_label = estimate_deg
-        .map(|(a, b)| format!("α = {}°, β = {}°", fmt_value(a), fmt_value(b)))
-        .unwrap_or_default();
+    let angles = |(a, b): (f64, f64)| format!("α = {}°, β = {}°", fmt_tick(&a), fmt_tick(&b));
+    let truth_label = angles(true_orientation_deg);
+    let est_label = estimate_deg.map(angles).unwrap_or_default();
     let mut markers = vec![Marker {
         x: true_orientation_deg.0,
         y: true_orientation_deg.1,
@@ -1501,11 +1615,12 @@ pub fn orientation_heatmap(
     )
 }
 
-/// Pixel size of the radio map for a room extent `(width_m, depth_m)`: the plotting area is
-/// [`RADIO_MAP_PLOT_WIDTH_PX`] wide and as tall as the aspect ratio asks (within
-/// [`RADIO_MAP_PLOT_HEIGHT_RANGE_PX`], narrowing the width when the height hits the maximum),
-/// plus title band, margins, label areas and the colour bar.
-pub fn radio_map_size_px(width_m: f64, depth_m: f64) -> ((u32, u32), (u32, u32)) {
+/// Pixel size of the plotting area for an extent of `width_m` x `depth_m`: the plotting
+/// area is [`RADIO_MAP_PLOT_WIDTH_PX`] wide and as tall as the aspect ratio asks; when that
+/// exceeds the maximum of [`RADIO_MAP_PLOT_HEIGHT_RANGE_PX`] the height is the maximum and the
+/// width shrinks; a height below the minimum is raised (the ranges are then padded to keep
+/// the scale equal).
+fn radio_map_plot_px(width_m: f64, depth_m: f64) -> (u32, u32) {
     let (hmin, hmax) = RADIO_MAP_PLOT_HEIGHT_RANGE_PX;
     let aspect = depth_m / width_m;
     let mut plot_w = RADIO_MAP_PLOT_WIDTH_PX as f64;
@@ -1515,28 +1630,25 @@ pub fn radio_map_size_px(width_m: f64, depth_m: f64) -> ((u32, u32), (u32, u32))
         plot_w = plot_h / aspect;
     }
     let plot_h = plot_h.max(hmin as f64);
-    let plot = (plot_w.round() as u32, plot_h.round() as u32);
-    let total_w = plot.0 + 2 * MARGIN_PX + Y_LABEL_AREA_PX + COLORBAR_AREA_PX;
-    let total_h = plot.1 + 2 * MARGIN_PX + X_LABEL_AREA_PX + TITLE_BAND_PX;
-    ((total_w, total_h), plot)
+    (plot_w.round().max(1.0) as u32, plot_h.round() as u32)
 }
 
 /// A room seen from above: received power (dBm) over x, y as coloured cells with a colour
 /// bar, walls and obstacles as line segments, APs and robot positions as labelled markers,
-/// metres on both axes at equal scale (one metre is as many pixels across as up; when the
-/// height is clamped the scale of the shorter axis is preserved by padding the range).
-/// The axes span the grid's cell edges and every segment and marker. Size: see
-/// [`radio_map_size_px`].
+/// metres on both axes at equal scale (a metre is as many pixels across as up). The axes
+/// span the grid's cells and every segment and marker. The image size follows from the
+/// room's aspect ratio (plotting area about [`RADIO_MAP_PLOT_WIDTH_PX`] wide) and is
+/// returned.
 pub fn radio_map(path: &Path, spec: &RadioMapSpec) -> Result<(u32, u32), ReportsError> {
     check_grid("radio_map", &spec.grid)?;
     check_value_range("radio_map", spec.value_range)?;
     check_markers("radio_map", spec.markers)?;
     for (index, s) in spec.segments.iter().enumerate() {
-        if !s.a_m.iter().chain(&s.b_m).all(|v| v.is_finite()) {
+        if let Some(&value) = s.a_m.iter().chain(&s.b_m).find(|v| !v.is_finite()) {
             return Err(ReportsError::NonFinite {
                 what: "radio_map: segments".into(),
                 index,
-                value: f64::NAN,
+                value,
             });
         }
     }
@@ -1555,16 +1667,18 @@ pub fn radio_map(path: &Path, spec: &RadioMapSpec) -> Result<(u32, u32), Reports
     let (xl, xh) = min_max(xs).unwrap_or((0.0, 1.0));
     let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
     let pad = 0.02 * (xh - xl).max(yh - yl);
-    let (mut x0, mut x1, mut y0, mut y1) = (xl - pad, xh + pad, yl - pad, yh + pad);
-    let (size, plot) = radio_map_size_px(x1 - x0, y1 - y0);
-    // Equal scale: widen whichever range is short for the plotting area's pixel ratio
-    // (needed only when the height was clamped).
+    let (x0, x1, y0, y1) = (xl - pad, xh + pad, yl - pad, yh + pad);
+    let plot = radio_map_plot_px(x1 - x0, y1 - y0);
+    // Equal scale: the larger metres-per-pixel of the two axes applies to both, the other
+    // range is widened about its centre.
     let m_per_px = ((x1 - x0) / plot.0 as f64).max((y1 - y0) / plot.1 as f64);
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    x0 = cx - 0.5 * m_per_px * plot.0 as f64;
-    x1 = cx + 0.5 * m_per_px * plot.0 as f64;
-    y0 = cy - 0.5 * m_per_px * plot.1 as f64;
-    y1 = cy + 0.5 * m_per_px * plot.1 as f64;
+    let half_w = 0.5 * m_per_px * plot.0 as f64;
+    let half_h = 0.5 * m_per_px * plot.1 as f64;
+    let entries = grid_legend(spec.segments, spec.markers);
+    let total_w = plot.0 + 2 * MARGIN_PX + Y_LABEL_AREA_PX + COLORBAR_AREA_PX;
+    let legend_h = legend_band_px(&entries, total_w);
+    let total_h = plot.1 + 2 * MARGIN_PX + X_LABEL_AREA_PX + TITLE_BAND_PX + legend_h;
     let fig = GridFigure {
         x_label: "x (m)",
         y_label: "y (m)",
@@ -1573,11 +1687,11 @@ pub fn radio_map(path: &Path, spec: &RadioMapSpec) -> Result<(u32, u32), Reports
         value_range: grid_value_range(&spec.grid, spec.value_range),
         segments: spec.segments,
         markers: spec.markers,
-        x_range: (x0, x1),
-        y_range: (y0, y1),
+        x_range: (cx - half_w, cx + half_w),
+        y_range: (cy - half_h, cy + half_h),
     };
-    render(path, size, |root| {
-        let area = titled(root, spec.title)?;
+    render(path, (total_w, total_h), |root| {
+        let area = with_legend_band(&titled(root, spec.title)?, &entries)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);
         draw_grid_figure(&main, &bar, &fig)
