@@ -18,6 +18,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Show an antenna pattern: integrated directivity, beamwidth, XPD; plot its cuts.
+    Antenna(cmd::antenna::Args),
     /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
     Scene(cmd::scene::Args),
 }
@@ -25,6 +27,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Antenna(args) => cmd::antenna::run(args),
         Command::Scene(args) => cmd::scene::run(args),
     };
     if let Err(err) = result {

@@ -1,5 +1,6 @@
 //! Integration tests across crates: one binary, one module per subject.
 mod materials;
+mod antenna;
 mod dat;
 mod csi;
 mod estimator;

@@ -26,7 +26,8 @@ pub use aptypes::{local_dipole, local_dipole_80mm, ApAntennaType, LOCAL_DIPOLE_L
 pub use error::AntennaError;
 pub use layout::{Layout, MountedAntenna, Separation};
 pub use metrics::{
-    directivity, directivity_dbi, hpbw_elevation_deg, peak, summarize, xpd_db, PatternSummary, Peak,
+    azimuth_cut_dbi, directivity, directivity_dbi, elevation_cut_dbi, hpbw_elevation_deg, peak,
+    summarize, xpd_db, PatternSummary, Peak,
 };
 pub use msi::MsiPattern;
 pub use pattern::{

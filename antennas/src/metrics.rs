@@ -162,3 +162,49 @@ pub fn summarize(pattern: &dyn FieldPattern) -> PatternSummary {
         xpd_db: xpd_at(pattern, &pk),
     }
 }
+
+/// Floor of the gains returned by the cuts, dBi (nulls would be -inf).
+pub const CUT_FLOOR_DBI: f64 = -100.0;
+
+/// The elevation cut through `phi_rad` as a full great circle: `(angle_deg, gain_dbi)` for
+/// `angle` in `[0, 360)` in steps of `step_deg`, where `angle = theta` in the half plane
+/// `phi` (0 at local +z) and `angle = 360 deg - theta` in the opposite half plane `phi + pi`.
+pub fn elevation_cut_dbi(
+    pattern: &dyn FieldPattern,
+    phi_rad: f64,
+    step_deg: f64,
+) -> Vec<(f64, f64)> {
+    let n = (360.0 / step_deg.max(1e-3)).round().max(1.0) as usize;
+    (0..n)
+        .map(|k| {
+            let a = k as f64 * 360.0 / n as f64;
+            let (t, p) = if a <= 180.0 {
+                (a.to_radians(), phi_rad)
+            } else {
+                ((360.0 - a).to_radians(), phi_rad + PI)
+            };
+            (
+                a,
+                (10.0 * gain_local(pattern, t, p).log10()).max(CUT_FLOOR_DBI),
+            )
+        })
+        .collect()
+}
+
+/// The azimuth (conical) cut at `theta_rad`: `(phi_deg, gain_dbi)` for `phi` in `[0, 360)`.
+pub fn azimuth_cut_dbi(
+    pattern: &dyn FieldPattern,
+    theta_rad: f64,
+    step_deg: f64,
+) -> Vec<(f64, f64)> {
+    let n = (360.0 / step_deg.max(1e-3)).round().max(1.0) as usize;
+    (0..n)
+        .map(|k| {
+            let p = k as f64 * 360.0 / n as f64;
+            (
+                p,
+                (10.0 * gain_local(pattern, theta_rad, p.to_radians()).log10()).max(CUT_FLOOR_DBI),
+            )
+        })
+        .collect()
+}
