@@ -1,0 +1,265 @@
+//! `anteumbler paths`: trace one link in a scene and print its exact paths.
+use std::path::PathBuf;
+use std::time::Instant;
+
+use antennas::Antenna;
+use anyhow::{bail, Context as _};
+use glam::DVec3;
+use rt::{TraceParams, Tracer};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Scene file (.gltf, .glb or .obj), or the name of a built-in scene (hall, office).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// Transmitter position X,Y,Z in metres.
+    #[arg(long, allow_hyphen_values = true)]
+    pub tx: String,
+    /// Receiver position X,Y,Z in metres.
+    #[arg(long, allow_hyphen_values = true)]
+    pub rx: String,
+    /// Carrier frequency in Hz.
+    #[arg(long, default_value_t = rt::DEFAULT_FREQ_HZ)]
+    pub freq_hz: f64,
+    /// Most interactions (reflections + transmissions) per path.
+    #[arg(long, default_value_t = 3)]
+    pub max_depth: u32,
+    /// Rays launched from the transmitter to find candidate paths.
+    #[arg(long, default_value_t = TraceParams::fast().num_rays)]
+    pub samples: usize,
+    /// Transmit antenna: a built-in name or a pattern file.
+    #[arg(long, default_value = "half_wave_dipole")]
+    pub tx_antenna: String,
+    /// Transmit antenna tilt ALPHA,BETA in degrees (axis e(alpha, beta)).
+    #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
+    pub tx_tilt: String,
+    /// Receive antenna: a built-in name or a pattern file.
+    #[arg(long, default_value = "half_wave_dipole")]
+    pub rx_antenna: String,
+    /// Receive antenna tilt ALPHA,BETA in degrees.
+    #[arg(long, default_value = "0,0", allow_hyphen_values = true)]
+    pub rx_tilt: String,
+    /// Walls do not transmit (reflections only).
+    #[arg(long)]
+    pub no_transmission: bool,
+    /// Print one JSON document on stdout and nothing else.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct JsonPath {
+    delay_s: f64,
+    a_re: f64,
+    a_im: f64,
+    gain_db: f64,
+    interactions: Vec<&'static str>,
+    vertices: Vec<[f64; 3]>,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct Timings {
+    load: f64,
+    build: f64,
+    solve: f64,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct Report {
+    frequency_hz: f64,
+    num_paths: usize,
+    path_gain_db: f64,
+    coherent_gain_db: f64,
+    paths: Vec<JsonPath>,
+    timings_s: Timings,
+}
+
+/// Parses `X,Y,Z` (or `A,B`): `N` finite numbers separated by commas.
+fn parse_numbers<const N: usize>(flag: &str, text: &str) -> anyhow::Result<[f64; N]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        bail!("{flag}: expected {N} comma-separated numbers, got '{text}'");
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| anyhow::anyhow!("{flag}: '{p}' is not a number (in '{text}')"))?;
+        if !v.is_finite() {
+            bail!("{flag}: '{p}' is not a finite number (in '{text}')");
+        }
+        *o = v;
+    }
+    Ok(out)
+}
+
+fn antenna(
+    flag: &str,
+    name: &str,
+    tilt_flag: &str,
+    tilt: &str,
+    freq_hz: f64,
+) -> anyhow::Result<Antenna> {
+    let [alpha_deg, beta_deg] = parse_numbers::<2>(tilt_flag, tilt)?;
+    if !(0.0..=180.0).contains(&alpha_deg) {
+        bail!("{tilt_flag}: alpha {alpha_deg} deg is outside [0, 180]");
+    }
+    let ant = antennas::resolve(name, freq_hz).with_context(|| format!("{flag} {name}"))?;
+    Ok(ant.with_tilt(alpha_deg.to_radians(), beta_deg.to_radians()))
+}
+
+fn load_scene(path: &std::path::Path) -> anyhow::Result<rooms::Scene> {
+    let builtin = path.extension().is_none()
+        && !path.exists()
+        && rooms::BUILTIN_SCENES
+            .iter()
+            .any(|(n, _, _)| Some(*n) == path.to_str());
+    if builtin {
+        rooms::builtin_scene(path.to_str().unwrap_or_default())
+    } else {
+        rooms::load_scene(path)
+    }
+    .context("cannot load the scene")
+}
+
+fn warn_outside(what: &str, p: DVec3, bounds: (DVec3, DVec3)) {
+    let (lo, hi) = bounds;
+    if p.cmplt(lo).any() || p.cmpgt(hi).any() {
+        eprintln!(
+            "warning: {what} ({}, {}, {}) is outside the scene bounds [{:.3}, {:.3}, {:.3}]..[{:.3}, {:.3}, {:.3}]",
+            p.x, p.y, p.z, lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+        );
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let tx_m = DVec3::from_array(parse_numbers::<3>("--tx", &args.tx)?);
+    let rx_m = DVec3::from_array(parse_numbers::<3>("--rx", &args.rx)?);
+    let params = TraceParams::builder()
+        .freq_hz(args.freq_hz)
+        .max_depth(args.max_depth)
+        .num_rays(args.samples)
+        .transmission(!args.no_transmission)
+        .build()?;
+    let tx_ant = antenna(
+        "--tx-antenna",
+        &args.tx_antenna,
+        "--tx-tilt",
+        &args.tx_tilt,
+        args.freq_hz,
+    )?;
+    let rx_ant = antenna(
+        "--rx-antenna",
+        &args.rx_antenna,
+        "--rx-tilt",
+        &args.rx_tilt,
+        args.freq_hz,
+    )?;
+
+    let t0 = Instant::now();
+    let scene = load_scene(&args.scene)?;
+    let load = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let tracer = Tracer::new(&scene)?;
+    let build = t1.elapsed().as_secs_f64();
+    if !scene.is_empty() {
+        warn_outside("tx", tx_m, tracer.geometry().bounds_m);
+        warn_outside("rx", rx_m, tracer.geometry().bounds_m);
+    }
+    let t2 = Instant::now();
+    let paths = tracer.trace(tx_m, rx_m, &params)?;
+    let solve = t2.elapsed().as_secs_f64();
+
+    let a = paths.coefficients(&tx_ant, &rx_ant);
+    let path_gain_db = paths.path_gain_db(&tx_ant, &rx_ant);
+    // The coherent sum is taken at the antennas' phase centres (AP antennas pivot at their base).
+    let h = paths.cfr_displaced(
+        &tx_ant,
+        &rx_ant,
+        tx_ant.phase_centre_offset_world_m(),
+        rx_ant.phase_centre_offset_world_m(),
+        &[params.freq_hz],
+    )[0];
+    let coherent_gain_db = 10.0 * h.norm_sqr().log10();
+    let report = Report {
+        frequency_hz: params.freq_hz,
+        num_paths: paths.len(),
+        path_gain_db,
+        coherent_gain_db,
+        paths: paths
+            .paths
+            .iter()
+            .zip(&a)
+            .map(|(p, a)| JsonPath {
+                delay_s: p.delay_s,
+                a_re: a.re,
+                a_im: a.im,
+                gain_db: 10.0 * a.norm_sqr().log10(),
+                interactions: p.interactions.iter().map(|i| i.name()).collect(),
+                vertices: p.vertices_m.iter().map(|v| v.to_array()).collect(),
+            })
+            .collect(),
+        timings_s: Timings { load, build, solve },
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!("scene             {}", args.scene.display());
+    println!(
+        "tx                ({}, {}, {}) m  {} tilt {}",
+        tx_m.x, tx_m.y, tx_m.z, args.tx_antenna, args.tx_tilt
+    );
+    println!(
+        "rx                ({}, {}, {}) m  {} tilt {}",
+        rx_m.x, rx_m.y, rx_m.z, args.rx_antenna, args.rx_tilt
+    );
+    println!("frequency_hz      {}", params.freq_hz);
+    println!(
+        "max_depth         {}  samples {}  transmission {}",
+        params.max_depth, params.num_rays, params.transmission
+    );
+    println!("num_paths         {}", report.num_paths);
+    println!("path_gain_db      {path_gain_db:.3}");
+    println!("coherent_gain_db  {coherent_gain_db:.3}");
+    println!("timings_s         load {load:.4}  build {build:.4}  solve {solve:.4}");
+    println!();
+    println!(
+        "{:>4} {:>11} {:>9} {:>9}  {:<10} materials / vertices (m)",
+        "#", "delay_ns", "gain_db", "phase_deg", "chain"
+    );
+    for (i, (p, jp)) in paths.paths.iter().zip(&report.paths).enumerate() {
+        let chain: String = if p.interactions.is_empty() {
+            "LoS".to_string()
+        } else {
+            p.interactions
+                .iter()
+                .map(|k| match k {
+                    rt::Interaction::Reflection => 'R',
+                    rt::Interaction::Transmission => 'T',
+                })
+                .collect()
+        };
+        let verts: Vec<String> = p
+            .vertices_m
+            .iter()
+            .zip(&p.materials)
+            .map(|(v, &m)| {
+                format!(
+                    "{}@({:.3}, {:.3}, {:.3})",
+                    scene.materials[m as usize].name, v.x, v.y, v.z
+                )
+            })
+            .collect();
+        println!(
+            "{:>4} {:>11.4} {:>9.3} {:>9.2}  {:<10} {}",
+            i,
+            p.delay_s * 1e9,
+            jp.gain_db,
+            jp.a_im.atan2(jp.a_re).to_degrees(),
+            chain,
+            verts.join("  ")
+        );
+    }
+    Ok(())
+}
