@@ -22,6 +22,8 @@ enum Command {
     Antenna(cmd::antenna::Args),
     /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
     Scene(cmd::scene::Args),
+    /// Estimate the AP antennas' orientations from .dat captures named by a plan (TOML).
+    Estimate(cmd::estimate::Args),
 }
 
 fn main() {
@@ -29,6 +31,7 @@ fn main() {
     let result = match cli.command {
         Command::Antenna(args) => cmd::antenna::run(args),
         Command::Scene(args) => cmd::scene::run(args),
+        Command::Estimate(args) => cmd::estimate::run(args),
     };
     if let Err(err) = result {
         // One clear line, non-zero exit: the chain of causes joined on one line.

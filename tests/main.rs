@@ -3,4 +3,4 @@ mod materials;
 mod antenna;
 mod dat;
 mod csi;
-mod estimator;
+mod estimator_plan;

@@ -61,9 +61,10 @@ pub fn packet_is_40mhz(packet: &CsiPacket) -> Option<bool> {
     }
 }
 
-/// Motor states of a plane: a uniform range or an explicit list (degrees).
+/// Motor states of a plane: a uniform range `{ start, step, count }` or an explicit list
+/// (degrees).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(untagged)]
+#[serde(try_from = "toml::Value")]
 pub enum StatesDeg {
     Range(StateRange),
     List(Vec<f64>),
@@ -75,6 +76,34 @@ pub struct StateRange {
     pub start: f64,
     pub step: f64,
     pub count: usize,
+}
+
+impl TryFrom<toml::Value> for StatesDeg {
+    type Error = String;
+
+    /// Decoded by hand so that a wrong shape gets a message about this field rather than
+    /// serde's "did not match any variant".
+    fn try_from(v: toml::Value) -> Result<Self, String> {
+        match v {
+            toml::Value::Array(a) => a
+                .iter()
+                .map(|x| {
+                    x.as_float()
+                        .or_else(|| x.as_integer().map(|i| i as f64))
+                        .ok_or_else(|| format!("states_deg: list entries must be numbers, got {x}"))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(StatesDeg::List),
+            toml::Value::Table(t) => toml::Value::Table(t)
+                .try_into::<StateRange>()
+                .map(StatesDeg::Range)
+                .map_err(|e| format!("states_deg = {{ start, step, count }}: {}", e.message())),
+            other => Err(format!(
+                "states_deg must be {{ start, step, count }} or a list of angles, got a {}",
+                other.type_str()
+            )),
+        }
+    }
 }
 
 impl StatesDeg {
@@ -119,18 +148,27 @@ pub struct LoadedPlan {
 impl LoadedPlan {
     /// Read and validate a plan file.
     pub fn load(path: &Path) -> Result<Self, PipelineError> {
-        let text = std::fs::read_to_string(path).map_err(|source| PipelineError::PlanRead {
+        let text = std::fs::read_to_string(path).map_err(|io| PipelineError::PlanRead {
             file: path.to_path_buf(),
-            source,
+            io,
         })?;
         Self::parse(&text, path)
     }
 
     /// Parse and validate plan text; `file` is used in errors and to resolve captures.
     pub fn parse(text: &str, file: &Path) -> Result<Self, PipelineError> {
-        let plan: Plan = toml::from_str(text).map_err(|e| PipelineError::PlanParse {
-            file: file.to_path_buf(),
-            message: e.to_string().trim_end().replace('\n', " | "),
+        let plan: Plan = toml::from_str(text).map_err(|e| {
+            // One line: "line L, column C: message" instead of toml's multi-line snippet.
+            let at = e.span().map_or(String::new(), |span| {
+                let before = &text[..span.start.min(text.len())];
+                let line = before.matches('\n').count() + 1;
+                let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                format!("line {line}, column {column}: ")
+            });
+            PipelineError::PlanParse {
+                file: file.to_path_buf(),
+                message: format!("{at}{}", e.message().trim_end().replace('\n', "; ")),
+            }
         })?;
         let loaded = Self {
             file: file.to_path_buf(),

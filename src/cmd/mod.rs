@@ -1,3 +1,4 @@
 //! One module per subcommand.
 pub mod antenna;
 pub mod scene;
+pub mod estimate;

@@ -84,11 +84,8 @@ pub enum PipelineError {
     },
     #[error("state {state}: no packet with signal on the fixed antenna")]
     NoSignal { state: usize },
-    #[error("{}: cannot read the plan: {source}", file.display())]
-    PlanRead {
-        file: PathBuf,
-        source: std::io::Error,
-    },
+    #[error("{}: cannot read the plan: {io}", file.display())]
+    PlanRead { file: PathBuf, io: std::io::Error },
     #[error("{}: {message}", file.display())]
     PlanParse { file: PathBuf, message: String },
     #[error("{}: field `{field}`: {message}", file.display())]

@@ -213,10 +213,16 @@ pub struct IterativeParams {
     pub patience: usize,
     /// Upper bound on planes visited while moving towards the maximum.
     pub max_planes: usize,
+    /// Moving stops after this many consecutive planes without a new maximum. With 2 deg
+    /// states the argmax loses up to `cos^2(1 deg)` to quantisation, which can exceed the
+    /// gain of one 2 deg plane step near a flat part of `g(beta)`: one plane of patience
+    /// is not enough there.
+    pub plane_patience: usize,
 }
 
 impl IterativeParams {
-    /// 2 deg steps in alpha and beta as in the paper, patience 3, at most 90 planes (180 deg).
+    /// 2 deg steps in alpha and beta as in the paper, patience 3 states and 3 planes, at
+    /// most 90 planes (180 deg).
     pub const fn paper(first_azimuth_rad: f64) -> Self {
         Self {
             first_azimuth_rad,
@@ -224,6 +230,7 @@ impl IterativeParams {
             states: StateGrid::paper(),
             patience: 3,
             max_planes: 90,
+            plane_patience: 3,
         }
     }
 }
@@ -540,17 +547,24 @@ fn paper_iterative(
     };
     // Move the robot plane by plane towards the trend, rotating the local antenna from the
     // previous plane's best state, until the maximum stops growing.
+    let mut best = cur;
+    let mut since_best = 0;
     for _ in 0..p.max_planes {
         let b = rec.los_plane(cur.0 + dir * p.plane_step_rad, dir * p.plane_step_rad)?;
         let (i, g) = climb(rec, b, cur.1, p);
-        if g > cur.2 {
-            cur = (b, i, g);
+        cur = (b, i, g);
+        if g > best.2 {
+            best = cur;
+            since_best = 0;
         } else {
-            break;
+            since_best += 1;
+            if since_best >= p.plane_patience.max(1) {
+                break;
+            }
         }
     }
     Ok(AxisEstimate::from_axis(local_axis(
-        cur.0,
-        p.states.state(cur.1),
+        best.0,
+        p.states.state(best.1),
     )))
 }

@@ -328,3 +328,77 @@ pub fn quantise_int8(packets: &mut [CsiPacket], full_scale: f64) {
         }
     }
 }
+
+/// Accuracy and cost of one strategy over seeded synthetic cases.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrategySummary {
+    pub strategy: &'static str,
+    pub cases: usize,
+    /// Cases where the strategy returned an error (e.g. a degenerate intersection).
+    pub failures: usize,
+    pub median_axis_error_deg: f64,
+    pub p90_axis_error_deg: f64,
+    pub max_axis_error_deg: f64,
+    pub mean_states: f64,
+    pub max_states: usize,
+    /// The strategy's fixed plan (the paper's formula for the baselines), if any.
+    pub planned_states: Option<usize>,
+}
+
+/// Run every strategy on `cases` uniformly random AP axes (upper hemisphere) with the
+/// [`SyntheticMeasurer`] noise `noise_sd` (additive, units of the aligned power) and
+/// `rel_noise_sd` (multiplicative). Case `i` uses the axis from stream `(seed, 1, i)` and
+/// strategy `j` the noise stream `(seed, 100 + j, i)`: results do not depend on the order.
+pub fn compare_strategies(
+    strategies: &[super::search::Strategy],
+    cases: usize,
+    noise_sd: f64,
+    rel_noise_sd: f64,
+    seed: u64,
+) -> Vec<StrategySummary> {
+    let axes: Vec<DVec3> = (0..cases)
+        .map(|i| random_axis(&mut stream(seed, 1, i as u64)))
+        .collect();
+    strategies
+        .iter()
+        .enumerate()
+        .map(|(j, s)| {
+            let mut errs = Vec::with_capacity(cases);
+            let (mut failures, mut states, mut max_states) = (0, 0usize, 0usize);
+            for (i, &e) in axes.iter().enumerate() {
+                let rng = stream(seed, 100 + j as u64, i as u64);
+                let mut m = SyntheticMeasurer::with_noise(e, noise_sd, rel_noise_sd, rng);
+                match s.run(&mut m) {
+                    Ok(out) => {
+                        errs.push(
+                            super::orientation::axis_error_rad(out.estimate.axis, e).to_degrees(),
+                        );
+                        states += out.states_measured;
+                        max_states = max_states.max(out.states_measured);
+                    }
+                    Err(_) => failures += 1,
+                }
+            }
+            errs.sort_by(f64::total_cmp);
+            let q = |f: f64| {
+                if errs.is_empty() {
+                    f64::NAN
+                } else {
+                    errs[((errs.len() - 1) as f64 * f).round() as usize]
+                }
+            };
+            let ok = errs.len().max(1);
+            StrategySummary {
+                strategy: s.name(),
+                cases,
+                failures,
+                median_axis_error_deg: q(0.5),
+                p90_axis_error_deg: q(0.9),
+                max_axis_error_deg: q(1.0),
+                mean_states: states as f64 / ok as f64,
+                max_states,
+                planned_states: s.planned_states(),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,139 @@
+//! `anteumbler estimate --plan FILE.toml [--json]`: the Anteumbler pipeline on `.dat`
+//! captures, one per vertical plane, as named by the plan.
+use std::path::PathBuf;
+
+use anyhow::Context;
+use estimator::pipeline::{AntennaEstimate, AxisEstimate, PlaneResult};
+use estimator::plan::LoadedPlan;
+use serde_json::{json, Value};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Estimate plan (TOML): band, receive chains, and one `[[plane]]` per capture.
+    #[arg(long)]
+    pub plan: PathBuf,
+    /// Print one JSON document on stdout and nothing else.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let plan = LoadedPlan::load(&args.plan)?;
+    let estimates = plan
+        .estimate_with(|p| estimator::dat::read_dat(p))
+        .with_context(|| format!("estimate --plan {}", args.plan.display()))?;
+    if args.json {
+        let doc = json!({
+            "plan": args.plan.display().to_string(),
+            "band": plan.plan.band.name(),
+            "antennas": estimates.iter().map(antenna_json).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_text(&plan, &estimates);
+    }
+    Ok(())
+}
+
+fn deg(rad: f64) -> f64 {
+    rad.to_degrees()
+}
+
+/// A finite number, or null (JSON has no infinity).
+fn num(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+fn axis_json(est: &Result<AxisEstimate, String>) -> Value {
+    match est {
+        Ok(e) => json!({
+            "alpha_deg": num(deg(e.alpha_rad)),
+            "beta_deg": num(deg(e.beta_rad)),
+            "axis": [e.axis.x, e.axis.y, e.axis.z],
+            "intersection_sin": num(e.intersection_sin),
+        }),
+        Err(msg) => json!({ "error": msg }),
+    }
+}
+
+fn plane_json(p: &PlaneResult) -> Value {
+    json!({
+        "azimuth_deg": num(deg(p.plane_azimuth_rad)),
+        "nlos": p.is_nlos(),
+        "rho_db": p.nlos.as_ref().map_or(Value::Null, |c| num(c.rho_db)),
+        "projection_deg": p.fit.map_or(Value::Null, |f| num(deg(f.projection_rad))),
+        "projection_sd_deg": p.fit.map_or(Value::Null, |f| num(deg(f.projection_sd_rad))),
+        "contrast": p.fit.map_or(Value::Null, |f| num(f.contrast)),
+        "residual_rel": p.fit.map_or(Value::Null, |f| num(f.residual_rel)),
+        "argmax_projection_deg": p.argmax_projection_rad.map_or(Value::Null, |a| num(deg(a))),
+        "ratios": p.ratios.iter().map(|&r| num(r)).collect::<Vec<_>>(),
+    })
+}
+
+fn antenna_json(a: &AntennaEstimate) -> Value {
+    let (alpha, beta) = match &a.fitted {
+        Ok(e) => (num(deg(e.alpha_rad)), num(deg(e.beta_rad))),
+        Err(_) => (Value::Null, Value::Null),
+    };
+    json!({
+        "tx": a.tx,
+        "alpha_deg": alpha,
+        "beta_deg": beta,
+        "nlos": a.nlos,
+        "planes_used": a.planes_used,
+        "fitted": axis_json(&a.fitted),
+        "paper_argmax": axis_json(&a.argmax),
+        "planes": a.planes.iter().map(plane_json).collect::<Vec<_>>(),
+    })
+}
+
+fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
+    println!(
+        "plan {} ({} planes, band {})",
+        plan.file.display(),
+        plan.plan.plane.len(),
+        plan.plan.band.name()
+    );
+    for a in estimates {
+        match &a.fitted {
+            Ok(e) => println!(
+                "tx {}: alpha {:.2} deg, beta {:.2} deg ({} planes used{})",
+                a.tx,
+                deg(e.alpha_rad),
+                deg(e.beta_rad),
+                a.planes_used,
+                if a.nlos { ", NLoS planes skipped" } else { "" }
+            ),
+            Err(msg) => println!("tx {}: no estimate: {msg}", a.tx),
+        }
+        if let Ok(e) = &a.argmax {
+            println!(
+                "      paper (argmax): alpha {:.2} deg, beta {:.2} deg",
+                deg(e.alpha_rad),
+                deg(e.beta_rad)
+            );
+        }
+        for p in &a.planes {
+            let rho = p
+                .nlos
+                .as_ref()
+                .map_or("n/a".to_string(), |c| format!("{:.1} dB", c.rho_db));
+            let proj = p.fit.map_or("n/a".to_string(), |f| {
+                format!(
+                    "{:.2} deg (contrast {:.2})",
+                    deg(f.projection_rad),
+                    f.contrast
+                )
+            });
+            println!(
+                "      plane {:.1} deg: rho {rho}{}, projection {proj}",
+                deg(p.plane_azimuth_rad),
+                if p.is_nlos() { " NLoS" } else { "" }
+            );
+        }
+    }
+}

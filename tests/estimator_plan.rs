@@ -1,0 +1,167 @@
+//! `anteumbler estimate --plan`: end to end on synthetic `.dat` captures, and clear errors
+//! for bad plans.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use estimator::pipeline::orientation::axis_error_rad;
+use estimator::pipeline::synthetic::{quantise_int8, scan_packets, stream, ScanSpec};
+use estimator::plan::LoadedPlan;
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+/// int8 quantisation at full scale 100 leaves a rounding SNR near 50 dB per value: the
+/// fitted orientation stays well within this.
+const QUANTISED_TOL_DEG: f64 = 1.0;
+const PACKETS_PER_STATE: usize = 3;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("anteumbler-estimate-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn axes() -> Vec<glam::DVec3> {
+    vec![
+        antennas::axis_from_tilt(10.0 * DEG, 40.0 * DEG),
+        antennas::axis_from_tilt(35.0 * DEG, -120.0 * DEG),
+        antennas::axis_from_tilt(60.0 * DEG, 170.0 * DEG),
+    ]
+}
+
+/// Two planes (0 and 90 deg) of the three AP antennas, written as .dat next to a plan.
+fn write_captures(dir: &Path, bandwidth_40mhz: bool) {
+    let mut rng = stream(5, 1, 0);
+    for (i, b) in [0.0, 90.0].iter().enumerate() {
+        let mut spec = ScanSpec::los(&axes(), b * DEG, PACKETS_PER_STATE, 0.0);
+        spec.bandwidth_40mhz = bandwidth_40mhz;
+        let mut packets = scan_packets(&spec, &mut rng);
+        quantise_int8(&mut packets, 100.0);
+        estimator::dat::write_dat(dir.join(format!("plane_{i}.dat")), &packets).unwrap();
+    }
+}
+
+fn plan_text(band: &str, packets_per_state: usize, extra: &str) -> String {
+    let mut s = format!("band = \"{band}\"\nrotating_rx = 0\nfixed_rx = 1\n{extra}\n");
+    for (i, b) in [0.0, 90.0].iter().enumerate() {
+        s += &format!(
+            "[[plane]]\ncsi = \"plane_{i}.dat\"\nazimuth_deg = {b:.1}\n\
+             states_deg = {{ start = -90.0, step = 2.0, count = 90 }}\n\
+             packets_per_state = {packets_per_state}\n"
+        );
+    }
+    s
+}
+
+fn run_estimate(plan: &Path) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+        .args(["estimate", "--plan"])
+        .arg(plan)
+        .arg("--json")
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn estimate_recovers_every_antenna_from_dat_captures() {
+    let dir = temp_dir("ok");
+    write_captures(&dir, true);
+    let plan = dir.join("plan.toml");
+    std::fs::write(&plan, plan_text("5g40", PACKETS_PER_STATE, "")).unwrap();
+    let (ok, stdout, stderr) = run_estimate(&plan);
+    assert!(ok, "{stderr}");
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let ants = doc["antennas"].as_array().unwrap();
+    assert_eq!(ants.len(), 3);
+    for (a, e) in ants.iter().zip(axes()) {
+        let est = antennas::axis_from_tilt(
+            a["alpha_deg"].as_f64().unwrap() * DEG,
+            a["beta_deg"].as_f64().unwrap() * DEG,
+        );
+        assert!(axis_error_rad(est, e) / DEG < QUANTISED_TOL_DEG, "{a}");
+        assert_eq!(a["nlos"], serde_json::Value::Bool(false));
+        assert_eq!(a["planes_used"], 2);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn expect_error(name: &str, text: &str, write: bool, needles: &[&str]) {
+    let dir = temp_dir(name);
+    if write {
+        write_captures(&dir, true);
+    }
+    let plan = dir.join("plan.toml");
+    std::fs::write(&plan, text).unwrap();
+    let (ok, _, stderr) = run_estimate(&plan);
+    assert!(!ok);
+    assert!(stderr.contains("plan.toml"), "{stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "expected `{n}` in: {stderr}");
+    }
+    assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn missing_capture_names_the_plan_field_and_file() {
+    expect_error(
+        "missing",
+        &plan_text("5g40", PACKETS_PER_STATE, ""),
+        false,
+        &["plane[0].csi", "plane_0.dat"],
+    );
+}
+
+#[test]
+fn wrong_band_is_an_error() {
+    expect_error(
+        "band",
+        &plan_text("2g20", PACKETS_PER_STATE, ""),
+        true,
+        &["band", "2g20", "40 MHz"],
+    );
+}
+
+#[test]
+fn inconsistent_packet_count_is_an_error() {
+    expect_error(
+        "count",
+        &plan_text("5g40", PACKETS_PER_STATE + 1, ""),
+        true,
+        &[
+            "plane[0].packets_per_state",
+            &format!("{}", 90 * PACKETS_PER_STATE),
+        ],
+    );
+}
+
+#[test]
+fn unknown_field_and_bad_values_are_errors() {
+    expect_error(
+        "unknown",
+        &plan_text("5g40", 3, "motor_speed = 2"),
+        false,
+        &["motor_speed"],
+    );
+    expect_error(
+        "chain",
+        &plan_text("5g40", 3, "").replace("fixed_rx = 1", "fixed_rx = 0"),
+        false,
+        &["fixed_rx"],
+    );
+    let one_plane = "band = \"5g40\"\nrotating_rx = 0\nfixed_rx = 1\n[[plane]]\ncsi = \"a.dat\"\n\
+                     azimuth_deg = 0.0\nstates_deg = [0.0, 60.0, 120.0]\npackets_per_state = 1\n";
+    expect_error("oneplane", one_plane, false, &["plane", "at least 2"]);
+}
+
+#[test]
+fn plan_paths_resolve_against_the_plan_directory() {
+    let p =
+        LoadedPlan::parse(&plan_text("5g40", 2, ""), Path::new("/data/run1/plan.toml")).unwrap();
+    assert_eq!(p.capture_path(1), Path::new("/data/run1/plane_1.dat"));
+    assert_eq!(p.states_rad(0).len(), 90);
+    assert!((p.states_rad(0)[1] - (-88.0 * DEG)).abs() < 1e-12);
+}
