@@ -59,11 +59,11 @@ pub struct SceneSpec {
 
 /// How the binary buffer is stored.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BufferStorage {
+pub enum BufferStorage<'a> {
     /// A base64 data URI inside the `.gltf` (the committed assets).
     DataUri,
     /// A separate file next to the `.gltf`, by this relative name.
-    External(&'static str),
+    External(&'a str),
     /// The BIN chunk of a `.glb`.
     GlbChunk,
 }
@@ -287,7 +287,7 @@ impl SceneSpec {
 
     /// The glTF 2.0 document: JSON text (pretty, newline-terminated) and, for
     /// [`BufferStorage::External`] and [`BufferStorage::GlbChunk`], the binary buffer.
-    pub fn to_gltf(&self, storage: BufferStorage) -> (String, Vec<u8>) {
+    pub fn to_gltf(&self, storage: BufferStorage<'_>) -> (String, Vec<u8>) {
         let mut bin: Vec<u8> = Vec::new();
         let mut accessors = Vec::new();
         // Positions of all meshes first, then all indices (each block 4-byte aligned).
@@ -399,7 +399,8 @@ impl SceneSpec {
             "materials": materials,
             "accessors": accessors,
             "bufferViews": [
-                { "buffer": 0, "byteOffset": 0, "byteLength": pos_len, "target": 34962 },
+                // Several accessors share this view, so glTF requires the stride.
+                { "buffer": 0, "byteOffset": 0, "byteLength": pos_len, "byteStride": 12, "target": 34962 },
                 { "buffer": 0, "byteOffset": pos_len, "byteLength": idx_len, "target": 34963 },
             ],
             "buffers": [buffer],

@@ -535,25 +535,35 @@ impl Scenario {
         Ok(scene)
     }
 
-    /// Sets the thickness of the scene materials named by `thickness_overrides_m`: an exact
-    /// material name wins over an ITU material name. A key that matches no material is an
-    /// error.
+    /// Sets the thickness of the scene materials named by `thickness_overrides_m`. A key
+    /// that is a bare ITU name (`itu_concrete`) sets every material of that kind; a key equal
+    /// to a scene material's name (`itu_concrete.pillar`) sets that material and wins over
+    /// the kind. A key that matches no material is an error.
     pub fn apply_overrides(&self, scene: &mut Scene) -> Result<(), RoomsError> {
+        let mut hit: BTreeSet<&str> = BTreeSet::new();
         for (key, &t) in &self.thickness_overrides_m {
-            let exact = scene.materials.iter().any(|m| &m.name == key);
-            let kind = RadioMaterial::from_scene_name(key, None).map(|m| m.kind_name());
-            let mut hit = false;
+            let is_kind =
+                RadioMaterial::from_scene_name(key, None).is_some_and(|m| m.kind_name() == *key);
+            if !is_kind {
+                continue;
+            }
             for m in &mut scene.materials {
-                let by_kind = !exact && kind.as_deref() == Some(m.kind_name().as_str());
-                let by_name = &m.name == key;
-                // An exact name elsewhere in the list takes precedence for that material.
-                let shadowed = !by_name && self.thickness_overrides_m.contains_key(&m.name);
-                if (by_name || by_kind) && !shadowed {
+                if m.kind_name() == *key && !self.thickness_overrides_m.contains_key(&m.name) {
                     m.thickness_m = t;
-                    hit = true;
+                    hit.insert(key);
                 }
             }
-            if !hit {
+        }
+        for (key, &t) in &self.thickness_overrides_m {
+            for m in &mut scene.materials {
+                if m.name == *key {
+                    m.thickness_m = t;
+                    hit.insert(key);
+                }
+            }
+        }
+        for key in self.thickness_overrides_m.keys() {
+            if !hit.contains(key.as_str()) {
                 return Err(self.err(
                     format!("thickness_overrides_m.{key}"),
                     "matches no material of the scene",
