@@ -103,7 +103,9 @@ fn main() -> Result<(), ReportsError> {
     )?;
     let states: Vec<f64> = (0..90).map(|i| -90.0 + 2.0 * i as f64).collect();
     let noise = uniform(180, 3);
-    let curves: Vec<(Vec<f64>, Vec<(f64, f64)>)> = [20.0f64, -35.0]
+    /// Measured ratios and the fitted curve of one plane.
+    type Curve = (Vec<f64>, Vec<(f64, f64)>);
+    let curves: Vec<Curve> = [20.0f64, -35.0]
         .iter()
         .enumerate()
         .map(|(k, &p)| {
