@@ -4,3 +4,6 @@ mod antenna;
 mod dat;
 mod csi;
 mod estimator_plan;
+mod scene_bad_input;
+mod scene_load;
+mod scene_scenario;
