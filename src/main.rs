@@ -24,6 +24,8 @@ enum Command {
     Scene(cmd::scene::Args),
     /// Estimate the AP antennas' orientations from .dat captures named by a plan (TOML).
     Estimate(cmd::estimate::Args),
+    /// Simulate one plane's scan of an AP (all motor states) and write it as a CSI Tool .dat.
+    Csi(cmd::csi::Args),
 }
 
 fn main() {
@@ -32,6 +34,7 @@ fn main() {
         Command::Antenna(args) => cmd::antenna::run(args),
         Command::Scene(args) => cmd::scene::run(args),
         Command::Estimate(args) => cmd::estimate::run(args),
+        Command::Csi(args) => cmd::csi::run(args),
     };
     if let Err(err) = result {
         // One clear line, non-zero exit: the chain of causes joined on one line.

@@ -2,3 +2,4 @@
 pub mod antenna;
 pub mod scene;
 pub mod estimate;
+pub mod csi;
