@@ -58,6 +58,18 @@ pub enum EstimatorError {
         message: String,
     },
 
+    /// The antennas crate refused a pattern, layout or tilt.
+    #[error(transparent)]
+    Antenna(#[from] antennas::AntennaError),
+
+    /// The ray tracer failed (bad points, frequency outside a material's range, ...).
+    #[error(transparent)]
+    Trace(#[from] rt::RtError),
+
+    /// A scene or scenario could not be loaded.
+    #[error(transparent)]
+    Rooms(#[from] rooms::RoomsError),
+
     /// Bad input to a library function (array shapes, non-finite numbers, unknown names).
     #[error("{what}: {message}")]
     InvalidInput { what: String, message: String },

@@ -5,6 +5,9 @@
 //! - [`error`]: [`EstimatorError`], the crate's one error type.
 //! - [`hardware`]: [`hardware::HardwareConfig`], the platform's TOML (the paper's by default).
 //! - [`nic`]: [`nic::NicModel`], the simulated IWL5300: true channel -> [`csi::CsiPacket`].
+//! - [`platform`]: robot poses, local antenna states, [`platform::synthesize_scan`] (traced
+//!   paths re-weighted per motor state, people per packet, NIC); [`shielding`] (the absorber
+//!   box) and [`people`] (knife-edge loss of walking people).
 //! - [`pipeline`]: the Anteumbler orientation pipeline (NLoS check, power ratio, projection
 //!   per plane, dual-plane intersection, search strategies).
 //! - [`plan`]: estimate plans (`anteumbler estimate --plan FILE.toml`).
@@ -15,7 +18,10 @@ pub mod dat;
 pub mod error;
 pub mod hardware;
 pub mod nic;
+pub mod people;
 pub mod pipeline;
 pub mod plan;
+pub mod platform;
+pub mod shielding;
 
 pub use error::EstimatorError;

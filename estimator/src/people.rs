@@ -1,0 +1,85 @@
+//! Moving people as obstacles: vertical cylinders standing on the floor (z = 0) that
+//! attenuate every path segment passing near them by single knife-edge diffraction
+//! (ITU-R P.526), evaluated per packet without touching the room's BVH:
+//!
+//! `J(nu) = 6.9 + 20 log10( sqrt((nu - 0.1)^2 + 1) + nu - 0.1 )` dB for `nu > -0.78`, else 0;
+//! `nu = h sqrt( (2 / lambda) (1/d1 + 1/d2) )`.
+//!
+//! For a segment and a person (axis at plan position c, radius r, height H), at the point of
+//! the segment closest to the axis in plan (distances d1, d2 from the segment's ends, plan
+//! miss distance rho, height z there), the obstruction is the easier way round: `h =
+//! min(r - rho, H - z)` (positive when the ray goes through the body, negative when it
+//! clears it). A torso is opaque at WiFi bands (reference: about 3.8 dB/cm), so the loss is
+//! the diffraction loss round its nearest edge (sides or top). Reflections off people are
+//! not modelled. Losses of several segments and people add in dB.
+
+use glam::DVec3;
+
+/// Knife-edge diffraction loss `J(nu)` in dB (ITU-R P.526 approximation); 0 for
+/// `nu <= -0.78`, 6.0 dB at grazing (`nu = 0`).
+pub fn knife_edge_loss_db(nu: f64) -> f64 {
+    if nu <= -0.78 {
+        return 0.0;
+    }
+    let x = nu - 0.1;
+    6.9 + 20.0 * ((x * x + 1.0).sqrt() + x).log10()
+}
+
+/// A person at one instant: a vertical cylinder on the floor (z = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cylinder {
+    /// Axis position in plan (x, y), m.
+    pub centre_xy_m: [f64; 2],
+    pub radius_m: f64,
+    pub height_m: f64,
+}
+
+/// Knife-edge loss in dB that `person` imposes on the straight segment `a -> b` at
+/// wavelength `lambda_m` (see the module doc); 0 when the closest approach lies outside the
+/// segment or the segment is vertical.
+pub fn segment_loss_db(a: DVec3, b: DVec3, person: &Cylinder, lambda_m: f64) -> f64 {
+    let d = b - a;
+    let d_xy = (d.x * d.x + d.y * d.y).sqrt();
+    if d_xy < 1e-9 {
+        return 0.0;
+    }
+    let (cx, cy) = (person.centre_xy_m[0], person.centre_xy_m[1]);
+    let t = ((cx - a.x) * d.x + (cy - a.y) * d.y) / (d_xy * d_xy);
+    if t <= 0.0 || t >= 1.0 {
+        return 0.0;
+    }
+    let p = a + d * t;
+    let rho = ((p.x - cx).powi(2) + (p.y - cy).powi(2)).sqrt();
+    if p.z < 0.0 {
+        return 0.0;
+    }
+    let h = (person.radius_m - rho).min(person.height_m - p.z);
+    let len = d.length();
+    let (d1, d2) = (t * len, (1.0 - t) * len);
+    let nu = h * ((2.0 / lambda_m) * (1.0 / d1 + 1.0 / d2)).sqrt();
+    knife_edge_loss_db(nu)
+}
+
+/// Total loss in dB along the polyline `points` (tx, interaction points, rx) from all
+/// `people`.
+pub fn polyline_loss_db(points: &[DVec3], people: &[Cylinder], lambda_m: f64) -> f64 {
+    let mut loss = 0.0;
+    for w in points.windows(2) {
+        for person in people {
+            loss += segment_loss_db(w[0], w[1], person, lambda_m);
+        }
+    }
+    loss
+}
+
+/// The scenario's people at time `t_s`.
+pub fn people_at(people: &[rooms::scenario::Person], t_s: f64) -> Vec<Cylinder> {
+    people
+        .iter()
+        .map(|p| Cylinder {
+            centre_xy_m: p.position_at_m(t_s),
+            radius_m: p.radius_m,
+            height_m: p.height_m,
+        })
+        .collect()
+}

@@ -1,0 +1,587 @@
+//! The robot platform: where the robot stands for a (target, plane azimuth, distance), how
+//! its local antennas are oriented per motor state, and the synthesis of one plane's scan
+//! (all motor states, `packets_per_state` packets each) from traced paths.
+//!
+//! Conventions (DESIGN.md): plane `Pi_beta` has normal `n = (cos b, sin b, 0)`; the robot
+//! stands at `target + d n` (so `n` points from the AP to the robot, as
+//! `rooms::scenario::Ap::robot_positions`), facing the target; local antenna 1 at motor
+//! state alpha has the axis `(-sin a sin b, sin a cos b, cos a)`, local antenna 2 is fixed.
+//!
+//! Errors of the platform (drawn from seeded streams): SLAM position error, a 2-D Gaussian in
+//! plan with `sigma = median / sqrt(2 ln 2)` (its radius is Rayleigh-distributed with that
+//! median); heading error (the scan plane and the box turn with the robot); gyroscope angle
+//! error per motor state. The robot believes it stands at the nominal position, so it aims
+//! the plane and the box from there.
+//!
+//! States without re-tracing: the geometry is traced once per (AP antenna, robot pose, local
+//! antenna position) ([`trace_pose`]); [`LinkPaths`] stores per path the AP side
+//! `v_i = (lambda / 4 pi L_i) T_i C_t(k_dep)`, the delay phases and the shielding factor, and
+//! every motor state re-weights them: `a_i = C_r(-k_arr)^T v_i`, with the plane-wave phase
+//! `exp(+j 2 pi f k_arr . dr / c)` of the phase centre's displacement `dr` from the traced
+//! point (the motor axis). People attenuate paths per packet ([`crate::people`]).
+
+use std::sync::Arc;
+
+use antennas::{Antenna, FieldPattern};
+use glam::{DMat3, DVec3};
+use num_complex::Complex64;
+use rand::Rng;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+use rooms::C0;
+
+use crate::csi::{CsiPacket, SUBCARRIERS};
+use crate::error::EstimatorError;
+use crate::hardware::{BandConfig, HardwareConfig};
+use crate::nic::{stream_rng, ChannelSnapshot, NicModel, PacketMeta};
+use crate::people::{people_at, polyline_loss_db, Cylinder};
+use crate::shielding::ShieldingBox;
+
+/// Stream index (within a scan's item) of the pose draws (SLAM, heading).
+pub const POSE_STREAM: u64 = 1 << 62;
+/// Stream index of the per-state gyroscope angle draws.
+pub const GYRO_STREAM: u64 = (1 << 62) + 1;
+
+/// sigma of the 2-D Gaussian whose radius has median `median_m`: `median / sqrt(2 ln 2)`.
+pub fn slam_sigma_m(median_m: f64) -> f64 {
+    median_m / (2.0 * std::f64::consts::LN_2).sqrt()
+}
+
+/// Local antenna 1's axis at motor angle alpha in plane beta:
+/// `(-sin a sin b, sin a cos b, cos a)`.
+pub fn local_antenna_1_axis(alpha_rad: f64, beta_rad: f64) -> DVec3 {
+    let (sa, ca) = alpha_rad.sin_cos();
+    let (sb, cb) = beta_rad.sin_cos();
+    DVec3::new(-sa * sb, sa * cb, ca)
+}
+
+/// The frame of a local antenna at motor angle alpha in plane beta: columns x = n =
+/// `(cos b, sin b, 0)` (the rotation axis, pointing away from the AP), z = the axis of
+/// [`local_antenna_1_axis`], y = z x x.
+pub fn local_antenna_frame(alpha_rad: f64, beta_rad: f64) -> DMat3 {
+    let (sb, cb) = beta_rad.sin_cos();
+    let x = DVec3::new(cb, sb, 0.0);
+    let z = local_antenna_1_axis(alpha_rad, beta_rad);
+    DMat3::from_cols(x, z.cross(x), z)
+}
+
+/// Where the robot stands for one plane of one target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotPose {
+    /// The plane's nominal azimuth beta_k, radians.
+    pub plane_azimuth_rad: f64,
+    pub distance_m: f64,
+    /// Where the robot means to be (its motor axis), world, m.
+    pub nominal_position_m: DVec3,
+    /// Where it is (nominal + SLAM error), world, m.
+    pub position_m: DVec3,
+    /// Yaw error of the robot (and of its scan plane and box), radians.
+    pub heading_error_rad: f64,
+}
+
+impl RobotPose {
+    /// The pose without any error.
+    pub fn exact(
+        hw: &HardwareConfig,
+        target_m: DVec3,
+        plane_azimuth_rad: f64,
+        distance_m: f64,
+    ) -> Self {
+        let (s, c) = plane_azimuth_rad.sin_cos();
+        let z = if hw.robot.follow_target_height {
+            target_m.z
+        } else {
+            hw.robot.antenna_height_m
+        };
+        let p = DVec3::new(target_m.x + distance_m * c, target_m.y + distance_m * s, z);
+        Self {
+            plane_azimuth_rad,
+            distance_m,
+            nominal_position_m: p,
+            position_m: p,
+            heading_error_rad: 0.0,
+        }
+    }
+
+    /// The pose with SLAM and heading errors drawn from `rng` (plan error ~ N(0, sigma^2 I),
+    /// [`slam_sigma_m`]; heading ~ N(0, gyro_heading_error^2)).
+    pub fn draw(
+        hw: &HardwareConfig,
+        target_m: DVec3,
+        plane_azimuth_rad: f64,
+        distance_m: f64,
+        rng: &mut impl Rng,
+    ) -> Self {
+        let mut pose = Self::exact(hw, target_m, plane_azimuth_rad, distance_m);
+        let sigma = slam_sigma_m(hw.robot.slam_position_error_median_m);
+        let ex: f64 = rng.sample(StandardNormal);
+        let ey: f64 = rng.sample(StandardNormal);
+        let eh: f64 = rng.sample(StandardNormal);
+        pose.position_m += DVec3::new(ex * sigma, ey * sigma, 0.0);
+        pose.heading_error_rad = eh * hw.robot.gyro_heading_error_deg.to_radians();
+        pose
+    }
+
+    /// Azimuth of the plane the motor actually turns in (nominal + heading error).
+    pub fn plane_azimuth_true_rad(&self) -> f64 {
+        self.plane_azimuth_rad + self.heading_error_rad
+    }
+
+    /// Robot frame: x forward (towards the target as the robot believes it), y left, z up.
+    pub fn robot_frame(&self) -> DMat3 {
+        let b = self.plane_azimuth_true_rad();
+        let x = -DVec3::new(b.cos(), b.sin(), 0.0);
+        DMat3::from_cols(x, DVec3::Z.cross(x), DVec3::Z)
+    }
+
+    /// Local antenna 2's position (motor axis + the configured offset in the robot frame).
+    pub fn local_antenna_2_position_m(&self, hw: &HardwareConfig) -> DVec3 {
+        self.position_m
+            + self.robot_frame() * DVec3::from_array(hw.local_antennas.antenna_2_offset_m)
+    }
+
+    /// The shielding box, its opening facing the robot's forward direction.
+    pub fn shielding_box(&self, hw: &HardwareConfig) -> ShieldingBox {
+        ShieldingBox::new(&hw.shielding, self.robot_frame().x_axis)
+    }
+}
+
+/// The paths of one link (AP antenna -> one local antenna position), prepared for cheap
+/// re-weighting per motor state and per packet.
+#[derive(Debug, Clone)]
+pub struct LinkPaths {
+    pub paths: rt::Paths,
+    /// `v_i = (lambda / 4 pi L_i) T_i C_t(k_dep)` times the shielding factor.
+    v: Vec<[Complex64; 3]>,
+    /// `exp(-j 2 pi f_k tau_i)`, `[i * 30 + k]`.
+    delay_phase: Vec<Complex64>,
+    freqs_hz: Vec<f64>,
+    /// Polyline of each path (tx, vertices, rx) for the people.
+    polylines: Vec<Vec<DVec3>>,
+}
+
+impl LinkPaths {
+    /// Prepares `paths` (traced to the local antenna's reference point) for the fixed AP
+    /// antenna `tx`, the band's subcarriers and the box.
+    pub fn new(paths: rt::Paths, tx: &Antenna, freqs_hz: &[f64], shielding: &ShieldingBox) -> Self {
+        let lambda = paths.wavelength_m();
+        let mut v = Vec::with_capacity(paths.len());
+        let mut delay_phase = Vec::with_capacity(paths.len() * freqs_hz.len());
+        let mut polylines = Vec::with_capacity(paths.len());
+        for p in &paths.paths {
+            let spread =
+                lambda / (4.0 * std::f64::consts::PI * p.length_m) * shielding.amplitude(p.k_arr);
+            let tv = p.transfer.mul_vec(&tx.field_world(p.k_dep));
+            v.push([tv[0] * spread, tv[1] * spread, tv[2] * spread]);
+            for &f in freqs_hz {
+                delay_phase.push(Complex64::from_polar(
+                    1.0,
+                    -std::f64::consts::TAU * f * p.delay_s,
+                ));
+            }
+            let mut line = Vec::with_capacity(p.vertices_m.len() + 2);
+            line.push(paths.tx_m);
+            line.extend_from_slice(&p.vertices_m);
+            line.push(paths.rx_m);
+            polylines.push(line);
+        }
+        Self {
+            paths,
+            v,
+            delay_phase,
+            freqs_hz: freqs_hz.to_vec(),
+            polylines,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.v.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.v.is_empty()
+    }
+
+    /// Per path and subcarrier, `b_i[k] = a_i exp(-j 2 pi f_k tau_i) exp(+j 2 pi f_k k_arr . dr / c)`
+    /// for receive antenna `rx` whose phase centre sits `dr_rx_m` from the traced point.
+    pub fn weighted(&self, rx: &Antenna, dr_rx_m: DVec3) -> Vec<Complex64> {
+        let nk = self.freqs_hz.len();
+        let mut out = Vec::with_capacity(self.len() * nk);
+        for (i, p) in self.paths.paths.iter().enumerate() {
+            let c_r = rx.field_world(-p.k_arr);
+            let v = &self.v[i];
+            let a = c_r[0] * v[0] + c_r[1] * v[1] + c_r[2] * v[2];
+            let shift_s = p.k_arr.dot(dr_rx_m) / C0;
+            for (k, &f) in self.freqs_hz.iter().enumerate() {
+                out.push(
+                    a * self.delay_phase[i * nk + k]
+                        * Complex64::from_polar(1.0, std::f64::consts::TAU * f * shift_s),
+                );
+            }
+        }
+        out
+    }
+
+    /// Amplitude factor of each path behind the `people` at this instant.
+    pub fn people_weights(&self, people: &[Cylinder]) -> Vec<f64> {
+        let lambda = self.paths.wavelength_m();
+        self.polylines
+            .iter()
+            .map(|l| 10f64.powf(-polyline_loss_db(l, people, lambda) / 20.0))
+            .collect()
+    }
+
+    /// `H[k] = sum_i w_i b_i[k]` (all weights 1 when `weights` is `None`).
+    pub fn sum(weighted: &[Complex64], weights: Option<&[f64]>, out: &mut [Complex64]) {
+        let nk = out.len();
+        out.iter_mut().for_each(|h| *h = Complex64::new(0.0, 0.0));
+        for (i, row) in weighted.chunks_exact(nk).enumerate() {
+            let w = weights.map_or(1.0, |w| w[i]);
+            for (h, b) in out.iter_mut().zip(row) {
+                *h += b * w;
+            }
+        }
+    }
+}
+
+/// One AP antenna as a transmitter: its element centre and the oriented antenna.
+#[derive(Debug, Clone)]
+pub struct ApAntenna {
+    pub position_m: DVec3,
+    pub antenna: Antenna,
+}
+
+/// All links of one robot pose: `[tx][0]` to local antenna 1's motor axis, `[tx][1]` to local
+/// antenna 2.
+#[derive(Debug, Clone)]
+pub struct PoseLinks {
+    pub links: Vec<[LinkPaths; 2]>,
+}
+
+/// Traces every (AP antenna, local antenna) link of `pose` once (2 x Ntx traces).
+pub fn trace_pose<C: rt::RayCaster>(
+    tracer: &rt::Tracer<C>,
+    params: &rt::TraceParams,
+    ap: &[ApAntenna],
+    pose: &RobotPose,
+    hw: &HardwareConfig,
+    band: &BandConfig,
+) -> Result<PoseLinks, EstimatorError> {
+    if ap.is_empty() || ap.len() > 3 {
+        return Err(EstimatorError::invalid(
+            "AP antennas",
+            format!(
+                "{} antennas: the IWL5300 reports 1 to 3 transmit streams",
+                ap.len()
+            ),
+        ));
+    }
+    let freqs = band.subcarrier_freqs_hz();
+    let shield = pose.shielding_box(hw);
+    let rx_points = [pose.position_m, pose.local_antenna_2_position_m(hw)];
+    let links = ap
+        .iter()
+        .map(|a| {
+            let trace = |rx: DVec3| -> Result<LinkPaths, EstimatorError> {
+                let paths = tracer.trace(a.position_m, rx, params)?;
+                Ok(LinkPaths::new(paths, &a.antenna, &freqs, &shield))
+            };
+            Ok([trace(rx_points[0])?, trace(rx_points[1])?])
+        })
+        .collect::<Result<Vec<_>, EstimatorError>>()?;
+    Ok(PoseLinks { links })
+}
+
+/// What a scan needs besides the traced links.
+#[derive(Debug, Clone)]
+pub struct ScanSpec<'a> {
+    pub hw: &'a HardwareConfig,
+    pub band: &'a BandConfig,
+    /// Local antennas' pattern (both antennas), e.g. `antennas::pattern_by_name("local_dipole", f_c)`.
+    pub local_pattern: Arc<dyn FieldPattern>,
+    pub seed: u64,
+    pub experiment: u64,
+    /// The scan's item number (one per (AP, plane, distance, repeat)).
+    pub item: u64,
+    /// People walking during the scan (empty: static scene).
+    pub people: &'a [rooms::scenario::Person],
+    /// Time of the scan's first packet, s (people's positions, timestamps).
+    pub start_time_s: f64,
+}
+
+/// One plane's scan: every motor state in order, `packets_per_state` packets each.
+#[derive(Debug, Clone)]
+pub struct Scan {
+    pub pose: RobotPose,
+    /// Nominal (commanded / reported) motor angles, radians.
+    pub motor_angles_rad: Vec<f64>,
+    /// Angles the antenna actually had (nominal + gyroscope error), radians.
+    pub true_angles_rad: Vec<f64>,
+    pub packets_per_state: usize,
+    /// `packets[s * packets_per_state + p]`.
+    pub packets: Vec<CsiPacket>,
+}
+
+/// Synthesises one plane's scan from the traced `links` of `pose` (states in parallel; the
+/// output does not depend on the thread count).
+pub fn synthesize_scan(
+    links: &PoseLinks,
+    pose: &RobotPose,
+    spec: &ScanSpec<'_>,
+) -> Result<Scan, EstimatorError> {
+    let hw = spec.hw;
+    let n_tx = links.links.len();
+    let n_rx = hw.nic.rx_chains as usize;
+    let chains = [
+        hw.nic.chain_local_antenna_1 as usize,
+        hw.nic.chain_local_antenna_2 as usize,
+    ];
+    let nic = NicModel::new(
+        &hw.nic,
+        spec.band,
+        hw.ap.tx_power_dbm,
+        spec.seed,
+        spec.experiment,
+    );
+    let motor = hw.scan.motor_angles_rad();
+    let pps = hw.scan.packets_per_state();
+    let mut gyro = stream_rng(spec.seed, spec.experiment, spec.item, GYRO_STREAM);
+    let sigma_angle = hw.robot.gyro_angle_error_deg.to_radians();
+    let true_angles: Vec<f64> = motor
+        .iter()
+        .map(|&a| {
+            let z: f64 = gyro.sample(StandardNormal);
+            a + z * sigma_angle
+        })
+        .collect();
+    let beta = pose.plane_azimuth_true_rad();
+    let pc1 = DVec3::from_array(hw.local_antennas.antenna_1_phase_centre_local_m);
+    let ant2 = Antenna::new(spec.local_pattern.clone()).with_rotation(local_antenna_frame(
+        hw.local_antennas.antenna_2_tilt_deg.to_radians(),
+        beta,
+    ));
+    // Local antenna 2 is fixed: its weighted paths are the same for every state.
+    let fixed: Vec<Vec<Complex64>> = links
+        .links
+        .iter()
+        .map(|l| l[1].weighted(&ant2, DVec3::ZERO))
+        .collect();
+    let dynamic = !spec.people.is_empty();
+    let dt = hw.scan.packet_interval_s();
+
+    let states: Vec<Vec<CsiPacket>> = true_angles
+        .par_iter()
+        .enumerate()
+        .map(|(s, &alpha)| {
+            let frame = local_antenna_frame(alpha, beta);
+            let ant1 = Antenna::new(spec.local_pattern.clone()).with_rotation(frame);
+            let moving: Vec<Vec<Complex64>> = links
+                .links
+                .iter()
+                .map(|l| l[0].weighted(&ant1, frame * pc1))
+                .collect();
+            let fill = |h: &mut ChannelSnapshot, people: Option<&[Cylinder]>| {
+                let mut buf = [Complex64::new(0.0, 0.0); SUBCARRIERS];
+                for tx in 0..n_tx {
+                    for (which, weighted) in [(0, &moving[tx]), (1, &fixed[tx])] {
+                        let w = people.map(|p| links.links[tx][which].people_weights(p));
+                        LinkPaths::sum(weighted, w.as_deref(), &mut buf);
+                        let start = h.index(tx, chains[which], 0);
+                        h.h[start..start + SUBCARRIERS].copy_from_slice(&buf);
+                    }
+                }
+            };
+            let mut h = ChannelSnapshot::zeros(n_tx, n_rx);
+            if !dynamic {
+                fill(&mut h, None);
+            }
+            (0..pps)
+                .map(|p| {
+                    let global = (s * pps + p) as u64;
+                    let t = spec.start_time_s + s as f64 * hw.scan.state_duration_s + p as f64 * dt;
+                    if dynamic {
+                        let people = people_at(spec.people, t);
+                        fill(&mut h, Some(&people));
+                    }
+                    let meta = PacketMeta {
+                        time_s: t,
+                        bfee_count: global as u16,
+                    };
+                    nic.packet(&h, spec.item, global, meta)
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Scan {
+        pose: *pose,
+        motor_angles_rad: motor,
+        true_angles_rad: true_angles,
+        packets_per_state: pps,
+        packets: states.into_iter().flatten().collect(),
+    })
+}
+
+/// The AP antennas of a scenario AP at the band's frequency: patterns from the antennas
+/// registry, layout and separation from the scenario, each antenna's tilt, pivoting at its
+/// base (element centres via [`Antenna::phase_centre_world_m`]).
+pub fn scenario_ap_antennas(
+    ap: &rooms::scenario::Ap,
+    freq_hz: f64,
+) -> Result<Vec<ApAntenna>, EstimatorError> {
+    let base = antennas::by_name(&ap.antenna_type, freq_hz)?;
+    let layout = match ap.layout {
+        rooms::scenario::Layout::Linear => antennas::Layout::Linear,
+        rooms::scenario::Layout::Triangular => antennas::Layout::Triangular,
+    };
+    let separation = match ap.separation {
+        rooms::scenario::Separation::HalfWavelength => antennas::Separation::HalfWavelength,
+        rooms::scenario::Separation::Wavelength => antennas::Separation::Wavelength,
+    };
+    let mounted = layout.antennas(&base, &ap.orientations_rad(), separation, freq_hz, 0.0)?;
+    let centre = ap.position();
+    Ok(mounted
+        .into_iter()
+        .map(|m| ApAntenna {
+            position_m: centre + m.element_centre_offset_m(),
+            antenna: m.antenna,
+        })
+        .collect())
+}
+
+/// One plane of one scenario AP, as `anteumbler csi` writes it.
+#[derive(Debug, Clone)]
+pub struct PlaneScanRequest<'a> {
+    pub scenario: &'a rooms::scenario::Scenario,
+    pub ap_id: &'a str,
+    pub hw: &'a HardwareConfig,
+    /// `5g40` or `2g20` (a band of `hw`).
+    pub band: &'a str,
+    pub plane_azimuth_rad: f64,
+    /// Robot distance from the AP centre; `None`: the AP's first scenario distance.
+    pub distance_m: Option<f64>,
+    pub trace: rt::TraceParams,
+    pub seed: u64,
+    pub experiment: u64,
+    pub item: u64,
+    /// Let the scenario's people that cross this AP's LoS walk during the scan.
+    pub people: bool,
+}
+
+/// Summary of a simulated plane scan (for printing and tests).
+#[derive(Debug, Clone)]
+pub struct PlaneScan {
+    pub scan: Scan,
+    /// Paths traced per link, `[tx][local antenna]`.
+    pub path_counts: Vec<[usize; 2]>,
+    pub ap_centre_m: DVec3,
+    pub people: usize,
+}
+
+/// Loads the scenario's scene, traces the AP's links from a drawn robot pose and
+/// synthesises the scan: the whole `anteumbler csi` pipeline, without I/O.
+pub fn simulate_plane_scan(req: &PlaneScanRequest<'_>) -> Result<PlaneScan, EstimatorError> {
+    let band = req.hw.band(req.band)?;
+    let ap = req.scenario.ap_by_id(req.ap_id).ok_or_else(|| {
+        let ids: Vec<&str> = req.scenario.ap.iter().map(|a| a.id.as_str()).collect();
+        EstimatorError::invalid(
+            format!("AP {}", req.ap_id),
+            format!(
+                "not in scenario {} (APs: {})",
+                req.scenario.name,
+                ids.join(", ")
+            ),
+        )
+    })?;
+    let distance_m = match req.distance_m {
+        Some(d) => d,
+        None => *ap.distances_m.first().ok_or_else(|| {
+            EstimatorError::invalid(format!("AP {}", ap.id), "the scenario lists no distance")
+        })?,
+    };
+    if !(distance_m.is_finite() && distance_m > 0.0 && req.plane_azimuth_rad.is_finite()) {
+        return Err(EstimatorError::invalid("robot position", format!("distance {distance_m} m, plane azimuth {} rad: need a finite azimuth and a distance > 0", req.plane_azimuth_rad)));
+    }
+    let scene = req.scenario.scene()?;
+    let tracer = rt::Tracer::new(&scene)?;
+    let mut params = req.trace;
+    params.freq_hz = band.center_freq_hz;
+    let ap_antennas = scenario_ap_antennas(ap, band.center_freq_hz)?;
+    let mut target = ap.position();
+    if let Some(h) = ap.robot_height_m {
+        // The scenario fixes the robot's height for this AP.
+        target.z = h;
+    }
+    let mut hw_pose = req.hw.clone();
+    if ap.robot_height_m.is_some() {
+        hw_pose.robot.follow_target_height = true;
+    }
+    let mut rng = stream_rng(req.seed, req.experiment, req.item, POSE_STREAM);
+    // The robot stands at the AP centre's plan position + d n, at the scenario's robot
+    // height for this AP, else as the hardware file says.
+    let pose = RobotPose::draw(
+        &hw_pose,
+        target,
+        req.plane_azimuth_rad,
+        distance_m,
+        &mut rng,
+    );
+    let links = trace_pose(&tracer, &params, &ap_antennas, &pose, req.hw, band)?;
+    let local_pattern =
+        antennas::pattern_by_name(&req.hw.local_antennas.antenna, band.center_freq_hz)?;
+    let people: Vec<rooms::scenario::Person> = if req.people {
+        req.scenario
+            .person
+            .iter()
+            .filter(|p| p.crosses_ap == ap.id)
+            .cloned()
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let spec = ScanSpec {
+        hw: req.hw,
+        band,
+        local_pattern,
+        seed: req.seed,
+        experiment: req.experiment,
+        item: req.item,
+        people: &people,
+        start_time_s: 0.0,
+    };
+    let scan = synthesize_scan(&links, &pose, &spec)?;
+    Ok(PlaneScan {
+        scan,
+        path_counts: links
+            .links
+            .iter()
+            .map(|l| [l[0].len(), l[1].len()])
+            .collect(),
+        ap_centre_m: ap.position(),
+        people: people.len(),
+    })
+}
+
+/// Mean power ratio `|H_1|^2 / |H_2|^2` of the two local antennas' chains per motor state
+/// and AP antenna, dB: `ratio_db[state][tx]`, averaged over the state's packets and the
+/// subcarriers (the paper's dual-antenna ratio, which cancels AGC and common noise).
+pub fn power_ratio_db(scan: &Scan, chain_1: usize, chain_2: usize) -> Vec<Vec<f64>> {
+    let pps = scan.packets_per_state.max(1);
+    scan.packets
+        .chunks(pps)
+        .map(|state| {
+            let n_tx = state.first().map_or(0, |p| p.n_tx as usize);
+            (0..n_tx)
+                .map(|tx| {
+                    let (mut p1, mut p2) = (0.0, 0.0);
+                    for p in state {
+                        for k in 0..SUBCARRIERS {
+                            p1 += p.csi(tx, chain_1, k).norm_sqr();
+                            p2 += p.csi(tx, chain_2, k).norm_sqr();
+                        }
+                    }
+                    10.0 * (p1 / p2).log10()
+                })
+                .collect()
+        })
+        .collect()
+}

@@ -1,0 +1,78 @@
+//! The absorber box around the local antennas (paper, "Reflected power reduction"): a path
+//! is blocked when `D/L < D_i/L_i`, with `D`, `L` the box's aperture and depth and `D_i`,
+//! `L_i` the components of the path's arrival direction across and along the box axis.
+//!
+//! The box has a square opening, so the condition is applied to each transverse direction
+//! (horizontal and vertical) separately: a path is blocked when
+//! `max(|u . side|, |u . up|) / (u . axis) > D/L` or when it arrives from behind the opening
+//! (`u . axis <= 0`), `u = -k_arr` being the unit vector from the antennas towards where the
+//! wave comes from. A blocked path keeps `10^(-leakage_db/20)` of its amplitude.
+
+use glam::DVec3;
+
+use crate::hardware::ShieldingConfig;
+
+/// The box as mounted on the robot: its acceptance ratio and its frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShieldingBox {
+    pub enabled: bool,
+    /// `D / L`.
+    pub ratio: f64,
+    /// Amplitude factor of a blocked path, `10^(-leakage_db/20)`.
+    pub leakage_amplitude: f64,
+    /// Unit vector along the box axis, pointing out of the opening (towards the AP).
+    pub axis: DVec3,
+    /// Unit vector across the opening, horizontal where possible.
+    pub side: DVec3,
+    /// Unit vector across the opening, completing (axis, side, up).
+    pub up: DVec3,
+}
+
+impl ShieldingBox {
+    /// The configured box turned so that its opening faces `axis` (any non-zero vector).
+    pub fn new(config: &ShieldingConfig, axis: DVec3) -> Self {
+        let axis = axis.normalize();
+        // `side` is horizontal unless the box looks straight up or down.
+        let side = DVec3::Z.cross(axis);
+        let side = if side.length_squared() < 1e-12 {
+            DVec3::Y
+        } else {
+            side.normalize()
+        };
+        let up = axis.cross(side);
+        Self {
+            enabled: config.enabled,
+            ratio: config.aperture_m / config.depth_m,
+            leakage_amplitude: 10f64.powf(-config.leakage_db / 20.0),
+            axis,
+            side,
+            up,
+        }
+    }
+
+    /// True when the paper's condition blocks a wave travelling along `k_arr` at the antennas.
+    pub fn blocks(&self, k_arr: DVec3) -> bool {
+        let u = -k_arr.normalize();
+        let l_i = u.dot(self.axis);
+        if l_i <= 0.0 {
+            return true;
+        }
+        let d_i = u.dot(self.side).abs().max(u.dot(self.up).abs());
+        d_i / l_i > self.ratio
+    }
+
+    /// Amplitude factor for a path arriving along `k_arr`: 1 inside the aperture, the
+    /// leakage outside it, 1 everywhere when the box is disabled.
+    pub fn amplitude(&self, k_arr: DVec3) -> f64 {
+        if self.enabled && self.blocks(k_arr) {
+            self.leakage_amplitude
+        } else {
+            1.0
+        }
+    }
+
+    /// Half-angle of acceptance in one transverse plane, `atan(D/L)`, radians.
+    pub fn half_angle_rad(&self) -> f64 {
+        self.ratio.atan()
+    }
+}
