@@ -18,6 +18,7 @@
 
 use std::sync::{Arc, OnceLock};
 
+use crate::antenna::Antenna;
 use crate::error::AntennaError;
 use crate::pattern::{Collinear, FieldPattern, FiniteDipole, RotatedPattern, WithCrossPolar};
 use crate::table::PatternTable;
@@ -158,6 +159,17 @@ impl ApAntennaType {
             PatternTable::sample(model.as_ref(), AP_TABLE_N_THETA, AP_TABLE_N_PHI)?
                 .with_name(self.name()),
         )
+    }
+
+    /// The type mounted on its pivot and tilted to `e(alpha, beta)`:
+    /// [`Antenna::ap_mounted`] with the shipped table and [`Self::element_centre_height_m`].
+    pub fn antenna(self, alpha_rad: f64, beta_rad: f64) -> Result<Antenna, AntennaError> {
+        Ok(Antenna::ap_mounted(
+            self.table()?,
+            alpha_rad,
+            beta_rad,
+            self.element_centre_height_m(),
+        ))
     }
 
     /// File name of the shipped table inside `antennas/patterns/`.

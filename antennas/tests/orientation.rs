@@ -106,6 +106,9 @@ fn ap_mounted_antenna_pivots_at_its_base() {
     let by = by_name(t.name(), 5.19e9).unwrap().with_tilt(a, b);
     let expect = t.element_centre_height_m() * axis_from_tilt(a, b);
     assert!((by.phase_centre_offset_world_m() - expect).length() < IDENTITY_TOL);
+    let direct = t.antenna(a, b).unwrap();
+    assert!((direct.phase_centre_offset_world_m() - expect).length() < IDENTITY_TOL);
+    assert!((direct.gain_world(DVec3::X) - by.gain_world(DVec3::X)).abs() < IDENTITY_TOL);
     assert!(Antenna::rotated(Arc::new(Isotropic), DMat3::IDENTITY).axis_world() == DVec3::Z);
 }
 
