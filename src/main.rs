@@ -22,6 +22,8 @@ enum Command {
     Antenna(cmd::antenna::Args),
     /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
     Scene(cmd::scene::Args),
+    /// Trace one link: exact paths (LoS, reflections, transmissions) and their coefficients.
+    Paths(cmd::paths::Args),
     /// Estimate the AP antennas' orientations from .dat captures named by a plan (TOML).
     Estimate(cmd::estimate::Args),
     /// Simulate one plane's scan of an AP (all motor states) and write it as a CSI Tool .dat.
@@ -33,6 +35,7 @@ fn main() {
     let result = match cli.command {
         Command::Antenna(args) => cmd::antenna::run(args),
         Command::Scene(args) => cmd::scene::run(args),
+        Command::Paths(args) => cmd::paths::run(args),
         Command::Estimate(args) => cmd::estimate::run(args),
         Command::Csi(args) => cmd::csi::run(args),
     };

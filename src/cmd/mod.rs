@@ -1,5 +1,6 @@
 //! One module per subcommand.
 pub mod antenna;
+pub mod paths;
 pub mod scene;
 pub mod estimate;
 pub mod csi;
