@@ -532,3 +532,71 @@ fn bad_input_is_an_error_not_a_panic() {
     };
     assert!(process_plane(&input, 0, &PipelineConfig::paper()).is_err());
 }
+
+/// The strategy table of the issue note (run with `cargo test --release -p estimator --
+/// --ignored strategy_table --nocapture`); prints, asserts nothing beyond running.
+#[test]
+#[ignore]
+fn strategy_table() {
+    let strategies = vec![
+        Strategy::FullTraversal3d {
+            step_rad: 6.0 * DEG,
+        },
+        Strategy::PlaneSweep {
+            step_rad: 2.0 * DEG,
+        },
+        Strategy::DualPlaneArgmax {
+            first_azimuth_rad: 0.0,
+            spacing_rad: 90.0 * DEG,
+            states: StateGrid::paper(),
+            smooth_half_width: 2,
+        },
+        Strategy::PaperIterative(IterativeParams::paper(0.0)),
+        Strategy::FitPlanes {
+            first_azimuth_rad: 0.0,
+            spacing_rad: 90.0 * DEG,
+            planes: 2,
+            states: StateGrid::paper(),
+        },
+        Strategy::FitPlanes {
+            first_azimuth_rad: 0.0,
+            spacing_rad: 90.0 * DEG,
+            planes: 2,
+            states: StateGrid::uniform(6),
+        },
+        Strategy::FitPlanes {
+            first_azimuth_rad: 0.0,
+            spacing_rad: 90.0 * DEG,
+            planes: 2,
+            states: StateGrid::uniform(3),
+        },
+        Strategy::AdaptiveFit {
+            first_azimuth_rad: 0.0,
+            coarse: 4,
+            refine: 2,
+            min_contrast: 0.2,
+        },
+    ];
+    for (noise, rel) in [
+        (0.0, 0.0),
+        (0.01, 0.0),
+        (0.03, 0.0),
+        (0.1, 0.0),
+        (0.0, 0.05),
+    ] {
+        println!("noise_sd {noise}, rel_noise_sd {rel}, 200 random axes");
+        for s in synthetic::compare_strategies(&strategies, 200, noise, rel, 7) {
+            println!(
+                "{:<18} states {:>8.1} (max {:>6}, planned {:>7}) axis error median {:>7.3} p90 {:>7.3} max {:>7.3} deg, failures {}",
+                s.strategy,
+                s.mean_states,
+                s.max_states,
+                s.planned_states.map_or("-".to_string(), |p| p.to_string()),
+                s.median_axis_error_deg,
+                s.p90_axis_error_deg,
+                s.max_axis_error_deg,
+                s.failures
+            );
+        }
+    }
+}
