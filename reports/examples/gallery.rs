@@ -1,5 +1,6 @@
-//! Draws every figure type from synthetic data into a folder, to look at them:
-//! `cargo run --release -p reports --example gallery -- /tmp/gallery`.
+//! Writes a complete example output folder (figures of every type, report.md,
+//! results.json, a CSV of raw errors) from synthetic data, the way `anteumbler evaluate`
+//! wires this crate: `cargo run --release -p reports --example gallery -- /tmp/gallery`.
 //! The data are made up (smooth functions and a fixed pseudo-random sequence); they show the
 //! layout, not results.
 
@@ -19,12 +20,70 @@ fn uniform(n: usize, mut state: u64) -> Vec<f64> {
 }
 
 fn main() -> Result<(), ReportsError> {
-    let dir = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "gallery".into()));
-    std::fs::create_dir_all(&dir).map_err(|e| ReportsError::Io {
-        op: "create directory",
-        path: dir.clone(),
-        source: e,
+    let out_dir = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "gallery".into()));
+    let summary = OutputDir::write(&out_dir, |out| {
+        draw_all(&out.path().join("figures"))?;
+        let mut report = Report::new("Example report (synthetic data)", 7, true);
+        report.preamble = "Every number below is made up; this shows the layout.".into();
+        let e = uniform(20, 9);
+        let e_deg: Vec<f64> = e.iter().map(|u| 5.0 * u).collect();
+        let summary = ErrorSummary::from_errors(&e_deg, &[], &e_deg)?;
+        let mut row = serde_json::Map::new();
+        row.insert("band".into(), "5g40".into());
+        row.insert("distance_m".into(), 4.0.into());
+        row.insert("alpha_deg".into(), 20.0.into());
+        summary.insert_into(&mut row);
+        let mut table = Table::new(&["band", "distance (m)", "median E error (°)", "paper (°)"]);
+        table.push_row(vec![
+            "5 GHz / 40 MHz".into(),
+            "4".into(),
+            fmt_value(summary.median_e_error_deg.unwrap_or(f64::NAN)),
+            "< 6".into(),
+        ])?;
+        report.push(Section {
+            id: "R1".into(),
+            title: "Baseline E_angle accuracy".into(),
+            setup: "Synthetic errors.".into(),
+            paper_result: "all errors < 6°".into(),
+            table,
+            figures: vec![
+                FigureRef {
+                    file: "figures/cdf.png".into(),
+                    caption: "E_angle error CDF".into(),
+                },
+                FigureRef {
+                    file: "figures/line.png".into(),
+                    caption: "median error vs distance".into(),
+                },
+            ],
+            headline: format!(
+                "median {}°",
+                fmt_value(summary.median_e_error_deg.unwrap_or(f64::NAN))
+            ),
+            paper_headline: "< 6°".into(),
+            agreement: Agreement::Agrees,
+            verdict: "Synthetic numbers, within the bound by construction.".into(),
+            rows: vec![row],
+        })?;
+        let csv_rows: Vec<Vec<String>> = e_deg
+            .iter()
+            .enumerate()
+            .map(|(i, v)| vec![i.to_string(), format!("{v:.6}")])
+            .collect();
+        write_csv(
+            &out.csv("r1_errors.csv"),
+            &["repeat", "e_error_deg"],
+            &csv_rows,
+        )?;
+        report.write(out.path())?;
+        Ok::<_, ReportsError>(report.summary_table())
     })?;
+    print!("{summary}");
+    println!("example output written to {}", out_dir.display());
+    Ok(())
+}
+
+fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
     let a: Vec<f64> = uniform(100, 1).iter().map(|u| 6.0 * u * u).collect();
     let b: Vec<f64> = uniform(100, 2).iter().map(|u| 9.0 * u).collect();
     cdf_plot(
@@ -240,6 +299,5 @@ fn main() -> Result<(), ReportsError> {
             markers: &markers,
         },
     )?;
-    println!("figures written to {}", dir.display());
     Ok(())
 }

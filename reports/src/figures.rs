@@ -40,7 +40,7 @@ impl<T, E: std::fmt::Display> OrMessage<T> for Result<T, E> {
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// Relative padding added to data ranges so that curves do not touch the frame.
-const RANGE_PAD_FRACTION: f64 = 0.04;
+const RANGE_PAD_FRACTION: f64 = 0.06;
 
 // ---------------------------------------------------------------------------------------
 // Plain input types
@@ -600,7 +600,7 @@ type Chart2d<'c, 'b> =
 fn fmt_tick(v: &f64) -> String {
     let v = *v;
     if v.abs() >= 1e6 {
-        return format!("{v:.1e}");
+        return format!("{v:e}");
     }
     if (v - v.round()).abs() < 1e-9 * v.abs().max(1.0) {
         return format!("{:.0}", v.round() + 0.0);

@@ -16,6 +16,8 @@
 //!   success.
 //!
 //! Every file is written atomically (temporary sibling + rename): [`write_atomic`].
+//! `cargo run --release -p reports --example gallery -- DIR` writes an example output folder
+//! with every figure type, the way `anteumbler evaluate` uses this crate.
 //!
 //! ```no_run
 //! use reports::{cdf_plot, OutputDir, Report, Section, Table, ErrorSummary};

@@ -363,12 +363,12 @@ impl Report {
     pub fn to_markdown(&self) -> String {
         let mut md = format!("# {}\n\n", self.title);
         md.push_str(&format!(
-            "Seed {}, {} run.\n\n",
+            "Seed {}; {}.\n\n",
             self.seed,
             if self.quick {
-                "quick (few repeats: numbers are noisy)"
+                "quick run (few repeats: the numbers are noisy)"
             } else {
-                "full"
+                "full run"
             }
         ));
         if !self.preamble.is_empty() {
@@ -496,7 +496,7 @@ pub fn text_table<S: AsRef<str>>(header: &[&str], rows: &[Vec<S>]) -> String {
         }
     }
     let is_number = |s: &str| {
-        let t = s.trim().trim_end_matches(['°', '%', 's']);
+        let t = s.trim().trim_end_matches(['°', '%', 's']).trim_end();
         !t.is_empty() && t.parse::<f64>().is_ok()
     };
     let pad = |s: &str, w: usize, right: bool| {

@@ -796,7 +796,7 @@ fn results_read_reports_the_file_on_bad_json() {
 fn report_markdown_has_sections_tables_and_figures() {
     let md = sample_report().to_markdown();
     assert!(md.starts_with("# Anteumbler bench\n"));
-    assert!(md.contains("Seed 42, quick"));
+    assert!(md.contains("Seed 42; quick run"));
     assert!(md.contains("## Summary"));
     assert!(md.contains("| R1 | Baseline E_angle accuracy | median 2.0° | < 6° | agrees |"));
     assert!(md.contains("## R1: Baseline E_angle accuracy"));
