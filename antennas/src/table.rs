@@ -33,7 +33,7 @@ pub const CSV_GAIN_HEADER: &str = "theta_deg,phi_deg,gain_db";
 /// physical pattern has one field vector at each pole, so its pole rows agree in Cartesian
 /// form; a table that violates this (e.g. an isotropic `C_theta = 1`) is still interpolated,
 /// but near the pole it blends the row's values.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct PatternTable {
     name: String,
     n_theta: usize,
@@ -42,6 +42,17 @@ pub struct PatternTable {
     nodes: Vec<(Complex64, Complex64)>,
     /// Cartesian field vector at each node.
     cartesian: Vec<CVec3>,
+}
+
+impl std::fmt::Debug for PatternTable {
+    /// Name and grid only: the node values would fill a screen.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PatternTable")
+            .field("name", &self.name)
+            .field("n_theta", &self.n_theta)
+            .field("n_phi", &self.n_phi)
+            .finish_non_exhaustive()
+    }
 }
 
 fn grid_error(message: String) -> AntennaError {
