@@ -1,0 +1,191 @@
+//! `anteumbler paths`: DESIGN.md's JSON, agreement with the library, bad arguments.
+use std::process::{Command, Output};
+
+use glam::DVec3;
+
+/// Gains recomputed from the printed coefficients, dB.
+const GAIN_TOL_DB: f64 = 1e-9;
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+        .arg("paths")
+        .args(args)
+        .output()
+        .expect("run anteumbler")
+}
+
+const LINK: [&str; 8] = [
+    "--scene",
+    "hall",
+    "--tx",
+    "2,3,2",
+    "--rx",
+    "10,8,1.2",
+    "--samples",
+    "20000",
+];
+
+#[test]
+fn json_is_design_shape_and_self_consistent() {
+    let out = run(&[&LINK[..], &["--json"]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("stdout is one JSON document");
+    assert_eq!(doc["frequency_hz"].as_f64(), Some(5.19e9));
+    let paths = doc["paths"].as_array().unwrap();
+    assert_eq!(doc["num_paths"].as_u64(), Some(paths.len() as u64));
+    assert!(!paths.is_empty());
+    let mut power = 0.0;
+    for p in paths {
+        let (re, im) = (p["a_re"].as_f64().unwrap(), p["a_im"].as_f64().unwrap());
+        let g = re * re + im * im;
+        power += g;
+        assert!((p["gain_db"].as_f64().unwrap() - 10.0 * g.log10()).abs() < GAIN_TOL_DB);
+        assert!(p["delay_s"].as_f64().unwrap() > 0.0);
+        let inter = p["interactions"].as_array().unwrap();
+        assert_eq!(inter.len(), p["vertices"].as_array().unwrap().len());
+        assert!(inter
+            .iter()
+            .all(|i| i == "reflection" || i == "transmission"));
+    }
+    assert!((doc["path_gain_db"].as_f64().unwrap() - 10.0 * power.log10()).abs() < GAIN_TOL_DB);
+    assert!(doc["coherent_gain_db"].as_f64().is_some());
+    for k in ["load", "build", "solve"] {
+        assert!(
+            doc["timings_s"][k].as_f64().unwrap() >= 0.0,
+            "timings_s.{k}"
+        );
+    }
+    // The same link through the library.
+    let scene = rooms::builtin_scene("hall").unwrap();
+    let tracer = rt::Tracer::new(&scene).unwrap();
+    let params = rt::TraceParams::builder().num_rays(20_000).build().unwrap();
+    let lib = tracer
+        .trace(
+            DVec3::new(2.0, 3.0, 2.0),
+            DVec3::new(10.0, 8.0, 1.2),
+            &params,
+        )
+        .unwrap();
+    assert_eq!(lib.len(), paths.len());
+    let hw = antennas::resolve("half_wave_dipole", 5.19e9).unwrap();
+    assert!(
+        (lib.path_gain_db(&hw, &hw) - doc["path_gain_db"].as_f64().unwrap()).abs() < GAIN_TOL_DB
+    );
+}
+
+#[test]
+fn table_output_and_tilted_antennas() {
+    let out = run(&[
+        &LINK[..],
+        &[
+            "--tx-antenna",
+            "short_dipole",
+            "--tx-tilt",
+            "45,30",
+            "--rx-tilt",
+            "90,-10",
+            "--max-depth",
+            "2",
+        ],
+    ]
+    .concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("num_paths") && text.contains("delay_ns"),
+        "{text}"
+    );
+}
+
+fn one_line_error(args: &[&str], needle: &str) {
+    let out = run(args);
+    assert!(!out.status.success(), "{args:?} must fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(needle), "{needle:?} not in: {err}");
+}
+
+#[test]
+fn bad_arguments_give_one_clear_line() {
+    let base = ["--scene", "hall", "--samples", "1000"];
+    one_line_error(
+        &[&base[..], &["--tx", "nan,0,1", "--rx", "1,1,1"]].concat(),
+        "--tx",
+    );
+    one_line_error(
+        &[&base[..], &["--tx", "1,1", "--rx", "1,1,1"]].concat(),
+        "--tx",
+    );
+    one_line_error(
+        &[&base[..], &["--tx", "1,1,1", "--rx", "1,inf,1"]].concat(),
+        "--rx",
+    );
+    one_line_error(
+        &[
+            &base[..],
+            &[
+                "--tx",
+                "1,1,1",
+                "--rx",
+                "2,2,1",
+                "--rx-antenna",
+                "no_such_antenna",
+            ],
+        ]
+        .concat(),
+        "no_such_antenna",
+    );
+    one_line_error(
+        &[
+            &base[..],
+            &["--tx", "1,1,1", "--rx", "2,2,1", "--tx-tilt", "200,0"],
+        ]
+        .concat(),
+        "alpha",
+    );
+    one_line_error(
+        &[
+            &base[..],
+            &["--tx", "1,1,1", "--rx", "2,2,1", "--rx-tilt", "10,nan"],
+        ]
+        .concat(),
+        "--rx-tilt",
+    );
+    // 200 GHz is outside every ITU material's range: the error names one.
+    one_line_error(
+        &[
+            &base[..],
+            &["--tx", "1,1,1", "--rx", "2,2,1", "--freq-hz", "2e11"],
+        ]
+        .concat(),
+        "itu_",
+    );
+}
+
+#[test]
+fn point_outside_the_scene_warns() {
+    let out = run(&[
+        "--scene",
+        "hall",
+        "--tx",
+        "2,3,2",
+        "--rx",
+        "-500,8,1.2",
+        "--samples",
+        "2000",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning") && err.contains("rx"), "{err}");
+    let _: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+}
