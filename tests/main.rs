@@ -7,3 +7,4 @@ mod estimator_plan;
 mod scene_bad_input;
 mod scene_load;
 mod scene_scenario;
+mod paths_cli;
