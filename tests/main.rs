@@ -3,6 +3,7 @@ mod materials;
 mod antenna;
 mod dat;
 mod csi;
+mod csi_platform;
 mod estimator_plan;
 mod scene_bad_input;
 mod scene_load;

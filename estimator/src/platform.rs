@@ -17,7 +17,7 @@
 //! antenna position) ([`trace_pose`]); [`LinkPaths`] stores per path the AP side
 //! `v_i = (lambda / 4 pi L_i) T_i C_t(k_dep)`, the delay phases and the shielding factor, and
 //! every motor state re-weights them: `a_i = C_r(-k_arr)^T v_i`, with the plane-wave phase
-//! `exp(+j 2 pi f k_arr . dr / c)` of the phase centre's displacement `dr` from the traced
+//! `exp(-j 2 pi f k_arr . dr / c)` of the phase centre's displacement `dr` from the traced
 //! point (the motor axis). People attenuate paths per packet ([`crate::people`]).
 
 use std::sync::Arc;
@@ -202,7 +202,7 @@ impl LinkPaths {
         self.v.is_empty()
     }
 
-    /// Per path and subcarrier, `b_i[k] = a_i exp(-j 2 pi f_k tau_i) exp(+j 2 pi f_k k_arr . dr / c)`
+    /// Per path and subcarrier, `b_i[k] = a_i exp(-j 2 pi f_k (tau_i + k_arr . dr / c))`
     /// for receive antenna `rx` whose phase centre sits `dr_rx_m` from the traced point.
     pub fn weighted(&self, rx: &Antenna, dr_rx_m: DVec3) -> Vec<Complex64> {
         let nk = self.freqs_hz.len();
@@ -215,7 +215,7 @@ impl LinkPaths {
             for (k, &f) in self.freqs_hz.iter().enumerate() {
                 out.push(
                     a * self.delay_phase[i * nk + k]
-                        * Complex64::from_polar(1.0, std::f64::consts::TAU * f * shift_s),
+                        * Complex64::from_polar(1.0, -std::f64::consts::TAU * f * shift_s),
                 );
             }
         }
