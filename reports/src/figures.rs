@@ -39,6 +39,10 @@ impl<T, E: std::fmt::Display> OrMessage<T> for Result<T, E> {
 }
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
+/// A line series with at most this many points gets a dot at each point; denser series
+/// (pattern cuts, sweeps) are drawn as plain lines.
+pub const MAX_POINTS_WITH_MARKERS: usize = 40;
+
 /// Relative padding added to data ranges so that curves do not touch the frame.
 const RANGE_PAD_FRACTION: f64 = 0.06;
 
@@ -778,7 +782,8 @@ pub fn cdf_plot(
 // Line plot
 // ---------------------------------------------------------------------------------------
 
-/// Error-vs-parameter lines (ours, solid with filled dots), optionally with reference
+/// Error-vs-parameter lines (ours, solid, with a filled dot at each point when a series has
+/// at most [`MAX_POINTS_WITH_MARKERS`] points), optionally with reference
 /// series (the paper's values: hollow squares joined by a dashed line) and horizontal bounds
 /// (e.g. the paper's 6° bound, dashed grey). Every series must be non-empty with finite
 /// points. Size: [`FIGURE_SIZE_PX`].
@@ -830,13 +835,18 @@ pub fn line_plot(
         y0 = 0.0;
     }
     let mut entries = Vec::new();
-    for (i, (label, _)) in series.iter().enumerate() {
+    let with_dots = |pts: &[(f64, f64)]| pts.len() <= MAX_POINTS_WITH_MARKERS;
+    for (i, (label, pts)) in series.iter().enumerate() {
         entries.push(LegendEntry::line(
             *label,
             series_color(i),
             LINE_WIDTH_PX,
             Dash::Solid,
-            Mark::Dot,
+            if with_dots(pts) {
+                Mark::Dot
+            } else {
+                Mark::None
+            },
         ));
     }
     for (j, (label, _)) in overlay.reference.iter().enumerate() {
@@ -890,9 +900,11 @@ pub fn line_plot(
                     color.stroke_width(LINE_WIDTH_PX),
                 ))
                 .m()?;
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))
-                .m()?;
+            if with_dots(pts) {
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 5, color.filled())))
+                    .m()?;
+            }
         }
         Ok(())
     })
