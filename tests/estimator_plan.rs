@@ -74,6 +74,7 @@ fn estimate_recovers_every_antenna_from_dat_captures() {
     let (ok, stdout, stderr) = run_estimate(&plan);
     assert!(ok, "{stderr}");
     let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(doc["states_measured"], 2 * 90);
     let ants = doc["antennas"].as_array().unwrap();
     assert_eq!(ants.len(), 3);
     for (a, e) in ants.iter().zip(axes()) {

@@ -22,15 +22,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let estimates = plan
         .estimate_with(|p| estimator::dat::read_dat(p))
         .with_context(|| format!("estimate --plan {}", args.plan.display()))?;
+    // Every planned state was measured (at 1 s per state, as the paper counts).
+    let states: usize = (0..plan.plan.plane.len())
+        .map(|i| plan.states_rad(i).len())
+        .sum();
+    let time_s = states as f64 * estimator::pipeline::search::SECONDS_PER_STATE;
     if args.json {
         let doc = json!({
             "plan": args.plan.display().to_string(),
             "band": plan.plan.band.name(),
+            "states_measured": states,
+            "time_s": time_s,
             "antennas": estimates.iter().map(antenna_json).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print_text(&plan, &estimates);
+        println!("{states} states measured ({time_s:.0} s at 1 s per state)");
     }
     Ok(())
 }

@@ -52,6 +52,12 @@ pub struct SyntheticMeasurer {
     pub plane_gain: fn(f64) -> f64,
     /// Plane azimuths the measurer reports as NLoS (within 1e-9 rad).
     pub nlos_planes_rad: Vec<f64>,
+    /// Standard deviation of the plane azimuth error (rad): the robot's SLAM position error
+    /// turns the true LoS of a plane by `delta ~ N(0, sd)` (drawn once per plane) while the
+    /// motor plane stays perpendicular to the believed LoS (the paper: `< 1.9 deg` at d > 3 m).
+    pub plane_azimuth_error_sd_rad: f64,
+    /// The drawn azimuth error per plane (keyed by the plane azimuth's bits).
+    pub plane_errors_rad: std::collections::HashMap<u64, f64>,
     pub rng: ChaCha8Rng,
 }
 
@@ -70,15 +76,38 @@ impl SyntheticMeasurer {
             leakage: 0.0,
             plane_gain: |_| 1.0,
             nlos_planes_rad: Vec::new(),
+            plane_azimuth_error_sd_rad: 0.0,
+            plane_errors_rad: std::collections::HashMap::new(),
             rng,
         }
     }
 
-    /// Noiseless power for the local axis `u` at the robot position of plane `beta`.
+    /// Noiseless power for the local axis `u` at the robot position of plane `beta`, with
+    /// the wave arriving along the plane's true LoS `n(beta + delta)` (`delta` = 0 unless a
+    /// plane azimuth error was drawn for it).
     pub fn exact_power(&self, plane_azimuth_rad: f64, local_axis_world: DVec3) -> f64 {
-        let n = plane_normal(plane_azimuth_rad);
-        let e_perp = self.ap_axis - self.ap_axis.dot(n) * n;
+        let delta = self
+            .plane_errors_rad
+            .get(&plane_azimuth_rad.to_bits())
+            .copied()
+            .unwrap_or(0.0);
+        let k = plane_normal(plane_azimuth_rad + delta);
+        let e_perp = self.ap_axis - self.ap_axis.dot(k) * k;
         (self.plane_gain)(plane_azimuth_rad) * (local_axis_world.dot(e_perp).powi(2) + self.leakage)
+    }
+
+    /// Draw the plane's azimuth error on first use.
+    fn visit_plane(&mut self, plane_azimuth_rad: f64) {
+        if self.plane_azimuth_error_sd_rad > 0.0 {
+            let sd = self.plane_azimuth_error_sd_rad;
+            let rng = &mut self.rng;
+            self.plane_errors_rad
+                .entry(plane_azimuth_rad.to_bits())
+                .or_insert_with(|| {
+                    let z: f64 = StandardNormal.sample(rng);
+                    sd * z
+                });
+        }
     }
 
     fn noisy(&mut self, p: f64) -> f64 {
@@ -97,11 +126,13 @@ impl SyntheticMeasurer {
 
 impl Measurer for SyntheticMeasurer {
     fn measure(&mut self, plane_azimuth_rad: f64, state_rad: f64) -> f64 {
+        self.visit_plane(plane_azimuth_rad);
         let p = self.exact_power(plane_azimuth_rad, local_axis(plane_azimuth_rad, state_rad));
         self.noisy(p)
     }
 
     fn measure_axis(&mut self, plane_azimuth_rad: f64, local_axis_world: DVec3) -> Option<f64> {
+        self.visit_plane(plane_azimuth_rad);
         let p = self.exact_power(plane_azimuth_rad, local_axis_world.normalize());
         Some(self.noisy(p))
     }
@@ -347,13 +378,15 @@ pub struct StrategySummary {
 
 /// Run every strategy on `cases` uniformly random AP axes (upper hemisphere) with the
 /// [`SyntheticMeasurer`] noise `noise_sd` (additive, units of the aligned power) and
-/// `rel_noise_sd` (multiplicative). Case `i` uses the axis from stream `(seed, 1, i)` and
+/// `rel_noise_sd` (multiplicative) and plane azimuth errors of `plane_azimuth_error_sd_rad`.
+/// Case `i` uses the axis from stream `(seed, 1, i)` and
 /// strategy `j` the noise stream `(seed, 100 + j, i)`: results do not depend on the order.
 pub fn compare_strategies(
     strategies: &[super::search::Strategy],
     cases: usize,
     noise_sd: f64,
     rel_noise_sd: f64,
+    plane_azimuth_error_sd_rad: f64,
     seed: u64,
 ) -> Vec<StrategySummary> {
     let axes: Vec<DVec3> = (0..cases)
@@ -368,6 +401,7 @@ pub fn compare_strategies(
             for (i, &e) in axes.iter().enumerate() {
                 let rng = stream(seed, 100 + j as u64, i as u64);
                 let mut m = SyntheticMeasurer::with_noise(e, noise_sd, rel_noise_sd, rng);
+                m.plane_azimuth_error_sd_rad = plane_azimuth_error_sd_rad;
                 match s.run(&mut m) {
                     Ok(out) => {
                         errs.push(

@@ -577,15 +577,21 @@ fn strategy_table() {
             min_contrast: 0.2,
         },
     ];
-    for (noise, rel) in [
-        (0.0, 0.0),
-        (0.01, 0.0),
-        (0.03, 0.0),
-        (0.1, 0.0),
-        (0.0, 0.05),
+    for (noise, rel, plane_err_deg) in [
+        (0.0, 0.0, 0.0),
+        (0.01, 0.0, 0.0),
+        (0.03, 0.0, 0.0),
+        (0.1, 0.0, 0.0),
+        (0.0, 0.05, 0.0),
+        (0.0, 0.0, 1.0),
+        (0.01, 0.0, 1.0),
     ] {
-        println!("noise_sd {noise}, rel_noise_sd {rel}, 200 random axes");
-        for s in synthetic::compare_strategies(&strategies, 200, noise, rel, 7) {
+        println!(
+            "noise_sd {noise}, rel_noise_sd {rel}, plane azimuth error sd {plane_err_deg} deg, \
+             200 random axes"
+        );
+        for s in synthetic::compare_strategies(&strategies, 200, noise, rel, plane_err_deg * DEG, 7)
+        {
             println!(
                 "{:<18} states {:>8.1} (max {:>6}, planned {:>7}) axis error median {:>7.3} p90 {:>7.3} max {:>7.3} deg, failures {}",
                 s.strategy,
