@@ -10,6 +10,8 @@
 //!   [`cdf_plot`], [`line_plot`], [`grouped_bar_plot`], [`heatmap`] /
 //!   [`orientation_heatmap`], [`power_curve_plot`], [`radio_map`]. Colour maps are viridis,
 //!   series colours the Okabe-Ito palette.
+//! - [`floorplan`]: [`slice_at_height`] cuts a triangle mesh at a height into the wall and
+//!   obstacle segments a radio map draws.
 //! - [`report`]: [`Report`] (sections -> `report.md` and `results.json`),
 //!   [`ErrorSummary`] (the stable row keys), [`write_csv`], [`text_table`] and
 //!   [`OutputDir`], which stages a whole output folder and renames it into place only after
@@ -44,6 +46,7 @@
 
 mod error;
 pub mod figures;
+pub mod floorplan;
 mod fsutil;
 pub mod report;
 pub mod stats;
@@ -55,6 +58,7 @@ pub use figures::{
     power_curve_plot, radio_map, BarOptions, Grid, HeatmapSpec, LineOverlay, Marker, MarkerKind,
     PlaneCurve, RadioMapSpec, Segment, SegmentKind,
 };
+pub use floorplan::{slice_at_height, CutSegment};
 pub use fsutil::write_atomic;
 pub use report::{
     text_table, write_csv, Agreement, ErrorSummary, ExperimentResults, FigureRef, OutputDir,

@@ -994,3 +994,70 @@ fn output_dir_refuses_to_replace_a_foreign_folder() {
     assert!(OutputDir::create(Path::new("..")).is_err());
     std::fs::remove_dir_all(&parent).unwrap();
 }
+
+// ---------------------------------------------------------------------------------------
+// Floor plan
+// ---------------------------------------------------------------------------------------
+
+fn seg_len(s: &CutSegment) -> f64 {
+    ((s.b_m[0] - s.a_m[0]).powi(2) + (s.b_m[1] - s.a_m[1]).powi(2)).sqrt()
+}
+
+#[test]
+fn slicing_a_vertical_wall_gives_its_footprint() {
+    // A 4 m x 3 m wall in the plane x = 2, from y = 1 to y = 5, as two triangles.
+    let (a, b, c, d) = (
+        [2.0, 1.0, 0.0],
+        [2.0, 5.0, 0.0],
+        [2.0, 5.0, 3.0],
+        [2.0, 1.0, 3.0],
+    );
+    let cut = slice_at_height([[a, b, c], [a, c, d]], 1.2);
+    assert_eq!(cut.len(), 2);
+    let total: f64 = cut.iter().map(seg_len).sum();
+    assert!((total - 4.0).abs() < EXACT_TOL, "footprint length {total}");
+    for s in &cut {
+        assert_eq!(s.a_m[0], 2.0);
+        assert_eq!(s.b_m[0], 2.0);
+        for y in [s.a_m[1], s.b_m[1]] {
+            assert!((1.0..=5.0).contains(&y));
+        }
+    }
+    assert_eq!(cut[0].triangle, 0);
+    assert_eq!(cut[1].triangle, 1);
+}
+
+#[test]
+fn slicing_a_tilted_triangle_interpolates_the_edges() {
+    // Vertices at z = 0, 2, 4 along x; the plane z = 1 cuts edges 0-1 and 0-2.
+    let t = [[0.0, 0.0, 0.0], [2.0, 0.0, 2.0], [0.0, 4.0, 4.0]];
+    let cut = slice_at_height([t], 1.0);
+    assert_eq!(cut.len(), 1);
+    let mut pts = [cut[0].a_m, cut[0].b_m];
+    pts.sort_by(|p, q| p[1].total_cmp(&q[1]));
+    // Edge 0-1 at s = 1/2: (1, 0); edge 0-2 at s = 1/4: (0, 1).
+    assert!((pts[0][0] - 1.0).abs() < EXACT_TOL && pts[0][1].abs() < EXACT_TOL);
+    assert!(pts[1][0].abs() < EXACT_TOL && (pts[1][1] - 1.0).abs() < EXACT_TOL);
+}
+
+#[test]
+fn slicing_skips_floors_misses_touches_and_nan() {
+    let floor = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let above = [[0.0, 0.0, 2.0], [1.0, 0.0, 3.0], [0.0, 1.0, 2.5]];
+    let touch = [[0.0, 0.0, 1.0], [1.0, 0.0, 3.0], [0.0, 1.0, 2.0]];
+    let nan = [[0.0, f64::NAN, 0.0], [1.0, 0.0, 3.0], [0.0, 1.0, 2.0]];
+    assert!(slice_at_height([floor], 0.0).is_empty());
+    assert!(slice_at_height([above], 1.0).is_empty());
+    assert!(slice_at_height([touch], 1.0).is_empty());
+    assert!(slice_at_height([nan], 1.0).is_empty());
+    // A vertex on the plane plus a crossing edge: one segment from the vertex.
+    let through = [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [1.0, 1.0, 2.0]];
+    let cut = slice_at_height([through], 1.0);
+    assert_eq!(cut.len(), 1);
+    assert!(cut[0].a_m == [0.0, 0.0] || cut[0].b_m == [0.0, 0.0]);
+    // An edge lying in the plane is the cut.
+    let edge = [[0.0, 0.0, 1.0], [3.0, 0.0, 1.0], [0.0, 0.0, 2.0]];
+    let cut = slice_at_height([edge], 1.0);
+    assert_eq!(cut.len(), 1);
+    assert!((seg_len(&cut[0]) - 3.0).abs() < EXACT_TOL);
+}
