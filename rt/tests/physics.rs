@@ -486,3 +486,34 @@ fn bad_input_gives_errors() {
         .unwrap_err();
     assert!(err.to_string().contains("itu_floorboard"), "{err}");
 }
+
+#[test]
+fn result_does_not_depend_on_thread_count() {
+    let scene = furnished_room();
+    let tracer = Tracer::new(&scene).unwrap();
+    let (a, b) = (DVec3::new(1.2, 1.0, 1.6), DVec3::new(4.7, 2.1, 1.1));
+    let p = params(3, 50_000, true);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| tracer.trace(a, b, &p).unwrap())
+    };
+    let one = run(1);
+    assert!(!one.is_empty());
+    assert_eq!(one, run(3));
+}
+
+#[test]
+fn reference_and_fast_presets_are_valid() {
+    for p in [
+        TraceParams::reference(),
+        TraceParams::fast(),
+        TraceParams::default(),
+    ] {
+        p.validate().unwrap();
+        assert_eq!(p.max_depth, 3);
+    }
+    assert!(TraceParams::reference().num_rays > TraceParams::fast().num_rays);
+}
