@@ -568,3 +568,40 @@ fn paper_iterative(
         p.states.state(best.1),
     )))
 }
+
+/// Measurements looked up in recorded per-plane curves (for example the state ratios of
+/// captured or ray-traced full scans), so that a strategy that measures fewer states can be
+/// replayed on real data: `measure(beta, alpha)` returns the recorded value of the plane
+/// whose azimuth equals `beta` (within [`TABLE_AZIMUTH_TOL_RAD`]) at the recorded state
+/// nearest to `alpha` mod 180 deg. Unknown planes give NaN (strategies then fail with a
+/// non-finite-measurement error instead of inventing data).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TableMeasurer {
+    /// `(plane_azimuth_rad, states_rad, values)` per recorded plane.
+    pub planes: Vec<(f64, Vec<f64>, Vec<f64>)>,
+}
+
+/// Plane azimuths closer than this are the same recorded plane.
+pub const TABLE_AZIMUTH_TOL_RAD: f64 = 1e-6;
+
+impl Measurer for TableMeasurer {
+    fn measure(&mut self, plane_azimuth_rad: f64, state_rad: f64) -> f64 {
+        let pi = std::f64::consts::PI;
+        // Same azimuth mod 360 deg: the plane at beta + 180 is the same plane seen from the
+        // other side, where state alpha is state -alpha here; it is a different record.
+        let Some((_, states, values)) = self.planes.iter().find(|(b, _, _)| {
+            ((b - plane_azimuth_rad + pi).rem_euclid(2.0 * pi) - pi).abs() < TABLE_AZIMUTH_TOL_RAD
+        }) else {
+            return f64::NAN;
+        };
+        states
+            .iter()
+            .zip(values)
+            .min_by(|a, b| {
+                let da = orientation::fold_line_angle(a.0 - state_rad).abs();
+                let db = orientation::fold_line_angle(b.0 - state_rad).abs();
+                da.total_cmp(&db)
+            })
+            .map_or(f64::NAN, |(_, &v)| v)
+    }
+}

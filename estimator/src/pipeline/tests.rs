@@ -606,3 +606,34 @@ fn strategy_table() {
         }
     }
 }
+
+#[test]
+fn table_measurer_replays_recorded_scans() {
+    let e = antennas::axis_from_tilt(35.0 * DEG, 50.0 * DEG);
+    let grid = StateGrid::paper().states();
+    let mut m = SyntheticMeasurer::noiseless(e);
+    let mut table = search::TableMeasurer::default();
+    for b in [0.0, 90.0 * DEG] {
+        let v: Vec<f64> = grid.iter().map(|&a| m.measure(b, a)).collect();
+        table.planes.push((b, grid.clone(), v));
+    }
+    // Six states picked out of the recorded 90 (all on the grid): the fit is exact.
+    let s = Strategy::FitPlanes {
+        first_azimuth_rad: 0.0,
+        spacing_rad: 90.0 * DEG,
+        planes: 2,
+        states: StateGrid::uniform(6),
+    };
+    let out = s.run(&mut table).unwrap();
+    assert_eq!(out.states_measured, 12);
+    assert!(axis_error_rad(out.estimate.axis, e) / DEG < NOISELESS_TOL_DEG);
+    // A plane that was not recorded is not invented.
+    assert!(table.measure(45.0 * DEG, 0.0).is_nan());
+    let far = Strategy::FitPlanes {
+        first_azimuth_rad: 0.3,
+        spacing_rad: 90.0 * DEG,
+        planes: 2,
+        states: StateGrid::uniform(6),
+    };
+    assert!(far.run(&mut table).is_err());
+}
