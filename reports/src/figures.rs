@@ -112,6 +112,8 @@ pub enum SegmentKind {
     Wall,
     /// An obstacle: pillar, board, furniture (orange).
     Obstacle,
+    /// A window or glass pane (sky blue).
+    Window,
     /// A person (magenta).
     Person,
     /// Anything else (black, thin).
@@ -123,6 +125,7 @@ impl SegmentKind {
         match self {
             SegmentKind::Wall => "wall",
             SegmentKind::Obstacle => "obstacle",
+            SegmentKind::Window => "window",
             SegmentKind::Person => "person",
             SegmentKind::Other => "other",
         }
@@ -132,6 +135,7 @@ impl SegmentKind {
         let (color, width) = match self {
             SegmentKind::Wall => (RGBColor(0xFF, 0xFF, 0xFF), 4),
             SegmentKind::Obstacle => (RGBColor(0xE6, 0x9F, 0x00), 4),
+            SegmentKind::Window => (RGBColor(0x56, 0xB4, 0xE9), 4),
             SegmentKind::Person => (RGBColor(0xFF, 0x00, 0xFF), 4),
             SegmentKind::Other => (RGBColor(0x00, 0x00, 0x00), 2),
         };

@@ -86,7 +86,7 @@ const VIRIDIS_STOPS: [(u8, u8, u8); 11] = [
     (0xfd, 0xe7, 0x25),
 ];
 
-/// Viridis colour at `t` in [0, 1] (clamped; NaN gives [`NO_DATA_COLOR`]), by linear
+/// Viridis colour at `t` in [0, 1] (clamped; NaN gives the no-data grey #C8C8C8), by linear
 /// interpolation in sRGB between the 11 stops above.
 pub fn viridis(t: f64) -> RGBColor {
     if t.is_nan() {
