@@ -156,6 +156,8 @@ fn unknown_field_and_bad_values_are_errors() {
     let one_plane = "band = \"5g40\"\nrotating_rx = 0\nfixed_rx = 1\n[[plane]]\ncsi = \"a.dat\"\n\
                      azimuth_deg = 0.0\nstates_deg = [0.0, 60.0, 120.0]\npackets_per_state = 1\n";
     expect_error("oneplane", one_plane, false, &["plane", "at least 2"]);
+    let huge = plan_text("5g40", 3, "").replace("count = 90", "count = 1000000000000");
+    expect_error("huge", &huge, false, &["plane[0].states_deg", "count"]);
 }
 
 #[test]

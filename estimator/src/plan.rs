@@ -24,6 +24,11 @@ use crate::pipeline::{self, AntennaEstimate, PipelineConfig, PipelineError, Plan
 
 /// Receive chains of the IWL5300.
 pub const MAX_RX_CHAINS: usize = 3;
+/// Largest accepted number of states per plane (a 0.01 deg motor over 180 deg is 18,000).
+pub const MAX_STATES_PER_PLANE: usize = 100_000;
+/// Largest accepted number of packets per state (1 s at the NIC's top rate is a few
+/// thousand).
+pub const MAX_PACKETS_PER_STATE: usize = 100_000;
 
 /// The band a plan's captures were taken on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -225,10 +230,25 @@ impl LoadedPlan {
                     "must be at least 1",
                 ));
             }
+            if pl.packets_per_state > MAX_PACKETS_PER_STATE {
+                return Err(self.field_error(
+                    format!("plane[{i}].packets_per_state"),
+                    format!(
+                        "{} is more than {MAX_PACKETS_PER_STATE}",
+                        pl.packets_per_state
+                    ),
+                ));
+            }
             let field = format!("plane[{i}].states_deg");
             if let StatesDeg::Range(r) = &pl.states_deg {
                 if !(r.start.is_finite() && r.step.is_finite() && r.step > 0.0) {
                     return Err(self.field_error(field, "start must be finite and step positive"));
+                }
+                if r.count > MAX_STATES_PER_PLANE {
+                    return Err(self.field_error(
+                        field,
+                        format!("count {} is more than {MAX_STATES_PER_PLANE}", r.count),
+                    ));
                 }
             }
             let states = pl.states_deg.degrees();
