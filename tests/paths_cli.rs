@@ -63,7 +63,11 @@ fn json_is_design_shape_and_self_consistent() {
     // The same link through the library.
     let scene = rooms::builtin_scene("hall").unwrap();
     let tracer = rt::Tracer::new(&scene).unwrap();
-    let params = rt::TraceParams::builder().num_rays(20_000).build().unwrap();
+    let params = rt::TraceParams::builder()
+        .num_rays(20_000)
+        .search(rt::CandidateSearch::Rays)
+        .build()
+        .unwrap();
     let lib = tracer
         .trace(
             DVec3::new(2.0, 3.0, 2.0),
@@ -188,4 +192,39 @@ fn point_outside_the_scene_warns() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("warning") && err.contains("rx"), "{err}");
     let _: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+}
+
+#[test]
+fn default_search_matches_the_library_default() {
+    let out = run(&[
+        "--scene", "office", "--tx", "2,3,2", "--rx", "6,4,1.2", "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let scene = rooms::builtin_scene("office").unwrap();
+    let lib = rt::Tracer::new(&scene)
+        .unwrap()
+        .trace(
+            DVec3::new(2.0, 3.0, 2.0),
+            DVec3::new(6.0, 4.0, 1.2),
+            &rt::TraceParams::fast(),
+        )
+        .unwrap();
+    assert_eq!(doc["num_paths"].as_u64(), Some(lib.len() as u64));
+    let delays: Vec<f64> = doc["paths"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["delay_s"].as_f64().unwrap())
+        .collect();
+    let lib_delays: Vec<f64> = lib.paths.iter().map(|p| p.delay_s).collect();
+    assert_eq!(delays.len(), lib_delays.len());
+    for (a, b) in delays.iter().zip(&lib_delays) {
+        // JSON printing and parsing may move the last bit.
+        assert!((a - b).abs() <= 1e-14 * b, "{a} vs {b}");
+    }
 }

@@ -5,7 +5,8 @@
 //!   the built-in hall: this crate's [`CwBvhCaster`] (padded AABBs, BVH-order triangles,
 //!   watertight test) next to obvhs used as is (unpadded, Moeller-Trumbore via
 //!   `primitive_indices`) on the same rays, plus both threads through rayon.
-//! - `paths/*`: one link solved at depth 3 with the default rays (`TraceParams::fast()`).
+//! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
+//!   rooms) and with 10^5 rays (`TraceParams::fast()` forced to rays), and stage 2 alone.
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -15,7 +16,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use rooms::{ItuMaterial, MaterialKind, RadioMaterial, Scene};
-use rt::{CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams, Tracer};
+use rt::{
+    CandidateSearch, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams, Tracer,
+};
 
 const RAYS: usize = 1 << 16;
 
@@ -222,17 +225,22 @@ fn paths(c: &mut Criterion) {
     ] {
         let scene = rooms::builtin_scene(name).unwrap();
         let tracer = Tracer::new(&scene).unwrap();
-        let params = TraceParams::fast();
-        g.bench_function(BenchmarkId::new(name, "depth3_fast_2threads"), |b| {
+        let auto = TraceParams::fast();
+        g.bench_function(BenchmarkId::new(name, "depth3_image_tree_2threads"), |b| {
+            b.iter(|| tracer.trace(tx, rx, &auto).unwrap().len())
+        });
+        let params = TraceParams::builder()
+            .search(CandidateSearch::Rays)
+            .build()
+            .unwrap();
+        g.bench_function(BenchmarkId::new(name, "depth3_1e5_rays_2threads"), |b| {
             b.iter(|| tracer.trace(tx, rx, &params).unwrap().len())
         });
         let chains = tracer.candidates(tx, &params).unwrap();
-        g.bench_function(BenchmarkId::new(name, "candidates_only"), |b| {
-            b.iter(|| tracer.candidates(tx, &params).unwrap().len())
-        });
-        g.bench_function(BenchmarkId::new(name, "refine_only"), |b| {
-            b.iter(|| tracer.trace_chains(&chains, tx, rx, &params).unwrap().len())
-        });
+        g.bench_function(
+            BenchmarkId::new(name, "refine_only_1e5_ray_candidates"),
+            |b| b.iter(|| tracer.trace_chains(&chains, tx, rx, &params).unwrap().len()),
+        );
     }
     g.finish();
 }

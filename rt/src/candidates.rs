@@ -59,6 +59,17 @@ impl Chain {
         Some(c)
     }
 
+    /// The `i`-th `(plane, interaction)` from the transmitter (`i < len()`).
+    pub fn get(&self, i: usize) -> (u32, Interaction) {
+        let v = self.items[i];
+        let kind = if v & 1 == 1 {
+            Interaction::Transmission
+        } else {
+            Interaction::Reflection
+        };
+        (v >> 1, kind)
+    }
+
     /// `(plane, interaction)` pairs from the transmitter.
     pub fn iter(&self) -> impl Iterator<Item = (u32, Interaction)> + '_ {
         self.items[..self.len()].iter().map(|&i| {

@@ -6,7 +6,9 @@
 //! 2. [`bvh`]: closest-hit and occlusion queries behind [`RayCaster`]; [`CwBvhCaster`]
 //!    (obvhs CWBVH, watertight triangle test, its pitfalls handled) and [`BruteForceCaster`].
 //! 3. [`candidates`]: shooting and bouncing rays from a Fibonacci sphere; every visited
-//!    [`Chain`] of (plane, interaction) is a candidate.
+//!    [`Chain`] of (plane, interaction) is a candidate. Or [`image_tree`]: every chain of
+//!    planes, pre-filtered by the image method (complete, no rays; for rooms of few planes).
+//!    [`CandidateSearch::Auto`] picks the image tree when it is small enough.
 //! 4. [`refine`]: each chain made exact by the image method in f64, vertices checked to lie on
 //!    their faces, segments re-checked for occlusion.
 //! 5. [`field`]: per-interaction TE/TM transfer matrices from the slab coefficients.
@@ -39,6 +41,7 @@ pub mod cmat;
 pub mod error;
 pub mod field;
 pub mod geometry;
+pub mod image_tree;
 pub mod params;
 pub mod paths;
 pub mod refine;
@@ -51,6 +54,9 @@ pub use cmat::{CMat3, CVec3};
 pub use error::RtError;
 pub use field::Interaction;
 pub use geometry::{Geometry, Plane};
-pub use params::{TraceParams, TraceParamsBuilder, DEFAULT_FREQ_HZ, MAX_DEPTH_LIMIT};
+pub use params::{
+    CandidateSearch, TraceParams, TraceParamsBuilder, DEFAULT_FREQ_HZ, IMAGE_TREE_CHAIN_BUDGET,
+    MAX_DEPTH_LIMIT,
+};
 pub use paths::{Path, Paths};
 pub use solver::Tracer;

@@ -8,8 +8,27 @@ pub const MAX_DEPTH_LIMIT: u32 = 8;
 /// The frequency of the paper's 5 GHz measurements, Hz.
 pub const DEFAULT_FREQ_HZ: f64 = 5.19e9;
 
+/// How the solver finds candidate chains (stage 1). Either way every candidate is validated
+/// exactly by the image method, so both give the same paths once the rays are enough.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CandidateSearch {
+    /// Shooting and bouncing `num_rays` rays from the transmitter (Fibonacci sphere).
+    Rays,
+    /// Every chain of planes up to `max_depth`, pre-filtered by the image method against the
+    /// planes' bounding boxes: complete and independent of any ray count, but its cost grows
+    /// as (2 x planes)^depth.
+    ImageTree,
+    /// [`CandidateSearch::ImageTree`] when its chain count is at most
+    /// [`IMAGE_TREE_CHAIN_BUDGET`], otherwise [`CandidateSearch::Rays`].
+    #[default]
+    Auto,
+}
+
+/// Largest number of chains [`CandidateSearch::Auto`] enumerates exhaustively.
+pub const IMAGE_TREE_CHAIN_BUDGET: f64 = 400_000.0;
+
 /// What the path solver does: carrier frequency, interaction depth, number of launched rays,
-/// whether walls transmit.
+/// whether walls transmit, how candidates are searched.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceParams {
     /// Carrier frequency, Hz: sets lambda in the path coefficients and the slab coefficients.
@@ -20,26 +39,32 @@ pub struct TraceParams {
     pub num_rays: usize,
     /// Follow transmissions through walls.
     pub transmission: bool,
+    /// Candidate search (stage 1).
+    pub search: CandidateSearch,
 }
 
 impl TraceParams {
-    /// Reference quality: 5.19 GHz, depth 3, 10^6 rays, transmission on.
+    /// Reference quality: 5.19 GHz, depth 3, 10^6 rays (when rays are used), transmission on,
+    /// automatic candidate search.
     pub const fn reference() -> TraceParams {
         TraceParams {
             freq_hz: DEFAULT_FREQ_HZ,
             max_depth: 3,
             num_rays: 1_000_000,
             transmission: true,
+            search: CandidateSearch::Auto,
         }
     }
 
-    /// Fast: 5.19 GHz, depth 3, 10^5 rays, transmission on (the `paths` command default).
+    /// Fast: 5.19 GHz, depth 3, 10^5 rays (when rays are used), transmission on, automatic
+    /// candidate search (the `paths` command default).
     pub const fn fast() -> TraceParams {
         TraceParams {
             freq_hz: DEFAULT_FREQ_HZ,
             max_depth: 3,
             num_rays: 100_000,
             transmission: true,
+            search: CandidateSearch::Auto,
         }
     }
 
@@ -101,6 +126,10 @@ impl TraceParamsBuilder {
     }
     pub fn transmission(mut self, on: bool) -> Self {
         self.params.transmission = on;
+        self
+    }
+    pub fn search(mut self, search: CandidateSearch) -> Self {
+        self.params.search = search;
         self
     }
     pub fn build(self) -> Result<TraceParams, RtError> {

@@ -10,9 +10,10 @@ use crate::candidates::{collect_chains, Chain, MaterialFlags};
 use crate::cmat::CMat3;
 use crate::field::{cos_incidence, interaction_matrix, Interaction};
 use crate::geometry::{Geometry, TriangleSet};
-use crate::params::TraceParams;
+use crate::image_tree::{chain_count, image_tree_chains, interaction_options, PlaneOptions};
+use crate::params::{CandidateSearch, TraceParams, IMAGE_TREE_CHAIN_BUDGET};
 use crate::paths::{Path, Paths};
-use crate::refine::refine_chain;
+use crate::refine::{refine_chain, INSIDE_PROBE_M};
 use crate::RtError;
 
 /// Geometric tolerance relative to the scene scale (vertex on plane, minimum segment length).
@@ -26,6 +27,9 @@ pub struct Tracer<C: RayCaster = CwBvhCaster> {
     materials: Vec<RadioMaterial>,
     /// Materials referenced by at least one kept triangle.
     used: Vec<bool>,
+    /// Per plane: padded bounds of its triangles and the materials on it.
+    plane_bounds_m: Vec<(DVec3, DVec3)>,
+    plane_materials: Vec<Vec<u32>>,
 }
 
 impl Tracer<CwBvhCaster> {
@@ -48,11 +52,33 @@ impl<C: RayCaster> Tracer<C> {
         for &m in &geometry.triangles.material {
             used[m as usize] = true;
         }
+        let np = geometry.planes.len();
+        let mut plane_bounds_m =
+            vec![(DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)); np];
+        let mut plane_materials: Vec<Vec<u32>> = vec![Vec::new(); np];
+        let t = &geometry.triangles;
+        for i in 0..t.len() {
+            let p = t.plane[i] as usize;
+            for v in t.vertices[i] {
+                plane_bounds_m[p].0 = plane_bounds_m[p].0.min(v.as_dvec3());
+                plane_bounds_m[p].1 = plane_bounds_m[p].1.max(v.as_dvec3());
+            }
+            if !plane_materials[p].contains(&t.material[i]) {
+                plane_materials[p].push(t.material[i]);
+            }
+        }
+        // Vertices are probed up to INSIDE_PROBE_M off the plane; f32 corners need slack.
+        let pad = DVec3::splat(INSIDE_PROBE_M + GEOM_TOL_REL * geometry.scale_m());
+        for b in &mut plane_bounds_m {
+            *b = (b.0 - pad, b.1 + pad);
+        }
         Ok(Tracer {
             geometry,
             caster,
             materials: scene.materials.clone(),
             used,
+            plane_bounds_m,
+            plane_materials,
         })
     }
 
@@ -115,12 +141,68 @@ impl<C: RayCaster> Tracer<C> {
         ))
     }
 
-    /// All exact paths from `tx_m` to `rx_m`: candidates, image method, occlusion re-check,
-    /// polarisation transfer at `params.freq_hz`. Paths whose transfer is exactly zero (an
-    /// absorber) are dropped, as is a LoS of zero length (tx = rx).
-    pub fn trace(&self, tx_m: DVec3, rx_m: DVec3, params: &TraceParams) -> Result<Paths, RtError> {
+    fn plane_options(&self, params: &TraceParams) -> Result<Vec<PlaneOptions>, RtError> {
+        let flags = self.material_flags(params)?;
+        Ok(self
+            .plane_materials
+            .iter()
+            .zip(&self.plane_bounds_m)
+            .map(|(mats, &bounds_m)| PlaneOptions {
+                bounds_m,
+                reflects: mats.iter().any(|&m| flags[m as usize].reflects),
+                transmits: mats.iter().any(|&m| flags[m as usize].transmits),
+            })
+            .collect())
+    }
+
+    /// The search `params.search` resolves to for this scene ([`CandidateSearch::Auto`]
+    /// becomes the image tree when it has at most [`IMAGE_TREE_CHAIN_BUDGET`] chains).
+    pub fn resolved_search(&self, params: &TraceParams) -> Result<CandidateSearch, RtError> {
+        Ok(match params.search {
+            CandidateSearch::Auto => {
+                let options = interaction_options(&self.plane_options(params)?).len();
+                if chain_count(options, params.max_depth) <= IMAGE_TREE_CHAIN_BUDGET {
+                    CandidateSearch::ImageTree
+                } else {
+                    CandidateSearch::Rays
+                }
+            }
+            s => s,
+        })
+    }
+
+    /// Stage 1 by the image tree for one link ([`crate::image_tree`]).
+    pub fn image_tree_candidates(
+        &self,
+        tx_m: DVec3,
+        rx_m: DVec3,
+        params: &TraceParams,
+    ) -> Result<Vec<Chain>, RtError> {
+        params.validate()?;
+        check_point("tx", tx_m)?;
         check_point("rx", rx_m)?;
-        let chains = self.candidates(tx_m, params)?;
+        self.check_frequency(params.freq_hz)?;
+        let info = self.plane_options(params)?;
+        Ok(image_tree_chains(
+            &self.geometry.planes,
+            &info,
+            tx_m,
+            rx_m,
+            params.max_depth,
+            self.tol_m(),
+        ))
+    }
+
+    /// All exact paths from `tx_m` to `rx_m`: candidates (by `params.search`), image method,
+    /// occlusion re-check, polarisation transfer at `params.freq_hz`. Paths whose transfer is
+    /// exactly zero (an absorber) are dropped, as is a LoS of zero length (tx = rx).
+    pub fn trace(&self, tx_m: DVec3, rx_m: DVec3, params: &TraceParams) -> Result<Paths, RtError> {
+        check_point("tx", tx_m)?;
+        check_point("rx", rx_m)?;
+        let chains = match self.resolved_search(params)? {
+            CandidateSearch::ImageTree => self.image_tree_candidates(tx_m, rx_m, params)?,
+            _ => self.candidates(tx_m, params)?,
+        };
         self.trace_chains(&chains, tx_m, rx_m, params)
     }
 

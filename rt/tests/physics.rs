@@ -10,7 +10,7 @@ use common::*;
 use glam::{DMat3, DVec3, Vec3};
 use num_complex::Complex64;
 use rooms::{slab_coefficients, Scene, C0};
-use rt::{Interaction, Paths, RtError, TraceParams, Tracer};
+use rt::{CandidateSearch, Interaction, Paths, RtError, TraceParams, Tracer};
 
 /// Friis amplitude, dB.
 const FRIIS_TOL_DB: f64 = 0.01;
@@ -38,12 +38,24 @@ fn antenna(p: impl FieldPattern + 'static, alpha_deg: f64, beta_deg: f64) -> Ant
     Antenna::new(Arc::new(p)).with_tilt(alpha_deg.to_radians(), beta_deg.to_radians())
 }
 
+/// Candidates by shooting and bouncing rays (the image tree is checked against it below).
 fn params(depth: u32, rays: usize, transmission: bool) -> TraceParams {
     TraceParams::builder()
         .freq_hz(F_HZ)
         .max_depth(depth)
         .num_rays(rays)
         .transmission(transmission)
+        .search(CandidateSearch::Rays)
+        .build()
+        .unwrap()
+}
+
+fn image_tree(depth: u32, transmission: bool) -> TraceParams {
+    TraceParams::builder()
+        .freq_hz(F_HZ)
+        .max_depth(depth)
+        .transmission(transmission)
+        .search(CandidateSearch::ImageTree)
         .build()
         .unwrap()
 }
@@ -516,4 +528,77 @@ fn reference_and_fast_presets_are_valid() {
         assert_eq!(p.max_depth, 3);
     }
     assert!(TraceParams::reference().num_rays > TraceParams::fast().num_rays);
+}
+
+#[test]
+fn image_tree_finds_the_same_paths_as_many_rays() {
+    let rooms_and_links = [
+        (box_scene(BOX_LO, BOX_HI, itu("metal", 0.1)), BOX_TX, BOX_RX),
+        (
+            furnished_room(),
+            DVec3::new(1.2, 1.0, 1.6),
+            DVec3::new(4.7, 2.1, 1.1),
+        ),
+        (
+            furnished_room(),
+            DVec3::new(5.0, 1.0, 1.0),
+            DVec3::new(0.5, 3.5, 2.5),
+        ),
+        (
+            rooms::builtin_scene("hall").unwrap(),
+            DVec3::new(2.0, 3.0, 2.0),
+            DVec3::new(10.0, 8.0, 1.2),
+        ),
+        (
+            rooms::builtin_scene("office").unwrap(),
+            DVec3::new(2.0, 3.0, 2.0),
+            DVec3::new(6.0, 4.0, 1.2),
+        ),
+    ];
+    for (scene, tx, rx) in rooms_and_links {
+        let tracer = Tracer::new(&scene).unwrap();
+        let rays = tracer.trace(tx, rx, &params(3, 1_000_000, true)).unwrap();
+        let tree = tracer.trace(tx, rx, &image_tree(3, true)).unwrap();
+        assert_eq!(tree.len(), rays.len(), "{tx} -> {rx}");
+        assert!(!tree.is_empty());
+        assert_eq!(tree, rays, "{tx} -> {rx}");
+    }
+}
+
+#[test]
+fn auto_search_uses_the_image_tree_in_small_rooms() {
+    let tracer = Tracer::new(&furnished_room()).unwrap();
+    let auto = TraceParams::builder().build().unwrap();
+    assert_eq!(
+        tracer.resolved_search(&auto).unwrap(),
+        CandidateSearch::ImageTree
+    );
+    let rays = TraceParams::builder()
+        .search(CandidateSearch::Rays)
+        .build()
+        .unwrap();
+    assert_eq!(
+        tracer.resolved_search(&rays).unwrap(),
+        CandidateSearch::Rays
+    );
+}
+
+#[test]
+fn candidates_from_tx_serve_every_receiver() {
+    // Ray candidates depend on the transmitter only: tracing many receivers from one set
+    // equals tracing each link afresh.
+    let tracer = Tracer::new(&furnished_room()).unwrap();
+    let tx = DVec3::new(1.2, 1.0, 1.6);
+    let p = params(3, 100_000, true);
+    let chains = tracer.candidates(tx, &p).unwrap();
+    for rx in [
+        DVec3::new(4.7, 2.1, 1.1),
+        DVec3::new(2.0, 3.5, 0.4),
+        DVec3::new(5.5, 0.5, 2.9),
+    ] {
+        assert_eq!(
+            tracer.trace_chains(&chains, tx, rx, &p).unwrap(),
+            tracer.trace(tx, rx, &p).unwrap()
+        );
+    }
 }

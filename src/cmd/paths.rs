@@ -24,9 +24,11 @@ pub struct Args {
     /// Most interactions (reflections + transmissions) per path.
     #[arg(long, default_value_t = 3)]
     pub max_depth: u32,
-    /// Rays launched from the transmitter to find candidate paths.
-    #[arg(long, default_value_t = TraceParams::fast().num_rays)]
-    pub samples: usize,
+    /// Find candidates with N rays from the transmitter (shooting and bouncing). Without it
+    /// the search is automatic: the exhaustive image tree in rooms of few planes (the hall,
+    /// the office), else 10^5 rays.
+    #[arg(long)]
+    pub samples: Option<usize>,
     /// Transmit antenna: a built-in name or a pattern file.
     #[arg(long, default_value = "half_wave_dipole")]
     pub tx_antenna: String,
@@ -135,12 +137,14 @@ fn warn_outside(what: &str, p: DVec3, bounds: (DVec3, DVec3)) {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let tx_m = DVec3::from_array(parse_numbers::<3>("--tx", &args.tx)?);
     let rx_m = DVec3::from_array(parse_numbers::<3>("--rx", &args.rx)?);
-    let params = TraceParams::builder()
+    let mut builder = TraceParams::builder()
         .freq_hz(args.freq_hz)
         .max_depth(args.max_depth)
-        .num_rays(args.samples)
-        .transmission(!args.no_transmission)
-        .build()?;
+        .transmission(!args.no_transmission);
+    if let Some(n) = args.samples {
+        builder = builder.num_rays(n).search(rt::CandidateSearch::Rays);
+    }
+    let params = builder.build()?;
     let tx_ant = antenna(
         "--tx-antenna",
         &args.tx_antenna,
@@ -167,6 +171,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         warn_outside("rx", rx_m, tracer.geometry().bounds_m);
     }
     let t2 = Instant::now();
+    let search = tracer.resolved_search(&params)?;
     let paths = tracer.trace(tx_m, rx_m, &params)?;
     let solve = t2.elapsed().as_secs_f64();
 
@@ -215,9 +220,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         rx_m.x, rx_m.y, rx_m.z, args.rx_antenna, args.rx_tilt
     );
     println!("frequency_hz      {}", params.freq_hz);
+    let search_text = match search {
+        rt::CandidateSearch::Rays => format!("{} rays", params.num_rays),
+        _ => "image tree".to_string(),
+    };
     println!(
-        "max_depth         {}  samples {}  transmission {}",
-        params.max_depth, params.num_rays, params.transmission
+        "max_depth         {}  candidates {}  transmission {}",
+        params.max_depth, search_text, params.transmission
     );
     println!("num_paths         {}", report.num_paths);
     println!("path_gain_db      {path_gain_db:.3}");
