@@ -602,3 +602,40 @@ fn candidates_from_tx_serve_every_receiver() {
         );
     }
 }
+
+/// Phase-centre displacement against re-tracing (rad).
+const DISPLACEMENT_PHASE_TOL_RAD: f64 = 1e-9;
+
+#[test]
+fn phase_centre_displacement_equals_moving_the_point_along_the_path() {
+    // Free space: moving rx by dr along k_arr lengthens the LoS by |dr| exactly, so the
+    // displaced CFR must carry the re-traced phase; moving tx by dr against k_dep likewise.
+    let iso = antenna(Isotropic, 0.0, 0.0);
+    let tx = DVec3::new(0.0, 0.0, 1.0);
+    let rx = DVec3::new(6.0, 2.0, 1.5);
+    let k = (rx - tx).normalize();
+    let dr = 0.037;
+    let free = Scene::default();
+    let p = params(0, 10, false);
+    let base = trace(&free, tx, rx, &p);
+    let freqs = [5.17e9, 5.19e9, 5.21e9];
+    for (dr_tx, dr_rx, tx2, rx2) in [
+        (DVec3::ZERO, k * dr, tx, rx + k * dr),
+        (-k * dr, DVec3::ZERO, tx - k * dr, rx),
+    ] {
+        let moved = trace(&free, tx2, rx2, &p);
+        let h_disp = base.cfr_displaced(&iso, &iso, dr_tx, dr_rx, &freqs);
+        let h_true = moved.cfr(&iso, &iso, &freqs);
+        for (a, b) in h_disp.iter().zip(&h_true) {
+            let dphi = (a / b).arg();
+            assert!(dphi.abs() < DISPLACEMENT_PHASE_TOL_RAD, "{dphi}");
+        }
+    }
+    // A displacement perpendicular to the LoS leaves the phase unchanged.
+    let perp = k.any_orthonormal_vector() * 0.01;
+    let h0 = base.cfr(&iso, &iso, &freqs);
+    let h1 = base.cfr_displaced(&iso, &iso, perp, -perp, &freqs);
+    for (a, b) in h0.iter().zip(&h1) {
+        assert!((a - b).norm() < 1e-15);
+    }
+}
