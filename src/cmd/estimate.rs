@@ -62,7 +62,7 @@ fn axis_json(est: &Result<AxisEstimate, String>) -> Value {
             "alpha_deg": num(deg(e.alpha_rad)),
             "beta_deg": num(deg(e.beta_rad)),
             "axis": [e.axis.x, e.axis.y, e.axis.z],
-            "intersection_sin": num(e.intersection_sin),
+            "conditioning": num(e.conditioning),
         }),
         Err(msg) => json!({ "error": msg }),
     }

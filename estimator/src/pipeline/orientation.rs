@@ -8,14 +8,15 @@
 //! `alpha` in that plane has axis `(-sin a sin b, sin a cos b, cos a) = cos a z + sin a t`,
 //! with `t = (-sin b, cos b, 0)`.
 use glam::DVec3;
-use nalgebra::{Matrix3, SMatrix};
+use nalgebra::DMatrix;
 
 use super::PipelineError;
 
-/// Below this singular-value ratio the plane normals are treated as parallel: the planes
-/// do not intersect in a unique line (e.g. a horizontal AP axis, whose projections are all
-/// horizontal, so every plane through LoS and projection is the horizontal plane).
-pub const DEGENERATE_INTERSECTION_SIN: f64 = 1e-9;
+/// Below this conditioning (singular-value ratio) the plane normals are treated as
+/// parallel: the planes do not intersect in a unique line (e.g. a horizontal AP axis, whose
+/// projections are all horizontal, so every plane through LoS and projection is the
+/// horizontal plane).
+pub const DEGENERATE_CONDITIONING: f64 = 1e-9;
 
 /// Normal of the vertical plane `Pi_beta`: `n = (cos b, sin b, 0)`, the horizontal LoS
 /// direction.
@@ -82,10 +83,10 @@ pub struct AxisEstimate {
     pub alpha_rad: f64,
     /// A_angle in `(-pi, pi]`.
     pub beta_rad: f64,
-    /// Ratio of the two smallest singular values' complement: the sine of the angle between
-    /// the two plane normals for K = 2 (1 = perpendicular, 0 = degenerate). For K planes, the
-    /// second-smallest over the largest singular value of the stacked weighted normals.
-    pub intersection_sin: f64,
+    /// Conditioning of the intersection: the middle over the largest singular value of the
+    /// stacked weighted normals. For two equal-weight planes `tan(theta/2)`, theta the angle
+    /// between the normals: 1 when perpendicular, 0 when parallel (degenerate).
+    pub conditioning: f64,
 }
 
 impl AxisEstimate {
@@ -96,7 +97,7 @@ impl AxisEstimate {
             axis,
             alpha_rad,
             beta_rad,
-            intersection_sin: 1.0,
+            conditioning: 1.0,
         }
     }
 }
@@ -149,12 +150,11 @@ pub fn a_angle_error_rad(estimate: DVec3, truth: DVec3) -> f64 {
 /// Each observation gives a unit normal `m_k` (see [`projection_plane_normal`]); the AP axis
 /// satisfies `e . m_k = 0`. Minimising `sum_k w_k^2 (e . m_k)^2` over unit `e` gives the
 /// right singular vector of the stacked rows `w_k m_k` with the smallest singular value
-/// (for K = 2, `e = m_1 x m_2` exactly). Non-finite or negative weights are errors;
-/// zero-weight planes are ignored. Errors when fewer than two planes carry weight or the
-/// normals are parallel (see [`DEGENERATE_INTERSECTION_SIN`]).
+/// (nalgebra SVD; for K = 2, `e = m_1 x m_2` exactly). Non-finite or negative weights are
+/// errors; zero-weight planes are ignored. Errors when fewer than two planes carry weight or the
+/// normals are parallel (see [`DEGENERATE_CONDITIONING`]).
 pub fn intersect_planes(observations: &[PlaneObservation]) -> Result<AxisEstimate, PipelineError> {
-    let mut normal_matrix = Matrix3::<f64>::zeros();
-    let mut used = 0;
+    let mut rows: Vec<DVec3> = Vec::with_capacity(observations.len().max(3));
     for (i, o) in observations.iter().enumerate() {
         if !(o.weight.is_finite()
             && o.weight >= 0.0
@@ -165,30 +165,32 @@ pub fn intersect_planes(observations: &[PlaneObservation]) -> Result<AxisEstimat
                 "plane observation {i}: non-finite or negative value ({o:?})"
             )));
         }
-        if o.weight == 0.0 {
-            continue;
+        if o.weight > 0.0 {
+            rows.push(projection_plane_normal(o.plane_azimuth_rad, o.projection_rad) * o.weight);
         }
-        let m = projection_plane_normal(o.plane_azimuth_rad, o.projection_rad) * o.weight;
-        let v = SMatrix::<f64, 3, 1>::new(m.x, m.y, m.z);
-        normal_matrix += v * v.transpose();
-        used += 1;
     }
+    let used = rows.len();
     if used < 2 {
         return Err(PipelineError::TooFewPlanes { usable: used });
     }
-    // Eigen-decomposition of M^T M is the SVD of M (singular values = sqrt(eigenvalues)),
-    // and keeps the problem 3x3 whatever K is.
-    let eig = normal_matrix.symmetric_eigen();
+    // Zero rows change nothing and give the SVD a full 3x3 V even for K = 2.
+    rows.resize(used.max(3), DVec3::ZERO);
+    let m = DMatrix::<f64>::from_fn(rows.len(), 3, |r, c| rows[r][c]);
+    let svd = m.svd(false, true);
+    let v_t = svd
+        .v_t
+        .ok_or_else(|| PipelineError::InvalidInput("SVD of the plane normals failed".into()))?;
     let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let sv = |i: usize| eig.eigenvalues[order[i]].max(0.0).sqrt();
-    let intersection_sin = if sv(2) > 0.0 { sv(1) / sv(2) } else { 0.0 };
-    if intersection_sin < DEGENERATE_INTERSECTION_SIN {
+    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    let sv = |i: usize| svd.singular_values[order[i]];
+    // sv(0) >= sv(1) >= sv(2); the axis is the right singular vector of sv(2).
+    let conditioning = if sv(0) > 0.0 { sv(1) / sv(0) } else { 0.0 };
+    if conditioning < DEGENERATE_CONDITIONING {
         return Err(PipelineError::DegenerateIntersection);
     }
-    let col = eig.eigenvectors.column(order[0]);
-    let mut est = AxisEstimate::from_axis(DVec3::new(col[0], col[1], col[2]));
-    est.intersection_sin = intersection_sin;
+    let row = v_t.row(order[2]);
+    let mut est = AxisEstimate::from_axis(DVec3::new(row[0], row[1], row[2]));
+    est.conditioning = conditioning;
     Ok(est)
 }
 
@@ -246,6 +248,26 @@ mod tests {
         // Vertical: the axis error is defined.
         assert!((axis_error_rad(DVec3::Z, antennas::axis_from_tilt(0.2, 1.0)) - 0.2).abs() < 1e-12);
         assert!((fold_line_angle(PI / 2.0) + PI / 2.0).abs() < EXACT);
+    }
+
+    #[test]
+    fn two_plane_conditioning_is_tan_half_the_normal_angle() {
+        // A vertical axis projects to alpha = 0 in every plane: m_k = n_k x z, horizontal,
+        // so the normals are as far apart as the planes.
+        for spacing_deg in [10.0_f64, 60.0, 90.0] {
+            let obs = [0.0, spacing_deg.to_radians()].map(|b| PlaneObservation {
+                plane_azimuth_rad: b,
+                projection_rad: 0.0,
+                weight: 1.0,
+            });
+            let est = intersect_planes(&obs).unwrap();
+            let expected = (spacing_deg.to_radians() / 2.0).tan();
+            assert!(
+                (est.conditioning - expected).abs() < 1e-12,
+                "{spacing_deg}: {est:?}"
+            );
+            assert!(axis_error_rad(est.axis, DVec3::Z) < EXACT);
+        }
     }
 
     #[test]

@@ -593,7 +593,8 @@ fn strategy_table() {
         for s in synthetic::compare_strategies(&strategies, 200, noise, rel, plane_err_deg * DEG, 7)
         {
             println!(
-                "{:<18} states {:>8.1} (max {:>6}, planned {:>7}) axis error median {:>7.3} p90 {:>7.3} max {:>7.3} deg, failures {}",
+                "{:<18} states {:>8.1} (max {:>6}, planned {:>7}) axis error median \
+                 {:>7.3} p90 {:>7.3} max {:>7.3} deg, failures {}",
                 s.strategy,
                 s.mean_states,
                 s.max_states,
