@@ -174,6 +174,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let search = tracer.resolved_search(&params)?;
     let paths = tracer.trace(tx_m, rx_m, &params)?;
     let solve = t2.elapsed().as_secs_f64();
+    if paths.is_empty() {
+        eprintln!(
+            "warning: no paths from tx to rx (is one of them inside a closed object or a wall?)"
+        );
+    }
 
     let a = paths.coefficients(&tx_ant, &rx_ant);
     let path_gain_db = paths.path_gain_db(&tx_ant, &rx_ant);
