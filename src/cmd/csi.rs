@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, default_value = "5g40")]
     pub band: String,
     /// Robot distance from the AP centre, m (default: the AP's first scenario distance).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub distance_m: Option<f64>,
     /// Run seed (SLAM draw, NIC impairments and noise).
     #[arg(long, default_value_t = 0)]
