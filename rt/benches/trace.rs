@@ -10,133 +10,23 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use glam::{DVec3, Vec3, Vec3A};
+use glam::{DVec3, Vec3};
 use obvhs::{cwbvh::builder::build_cwbvh_from_tris, ray::Ray, triangle::Triangle, BvhBuildParams};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use rooms::{ItuMaterial, MaterialKind, RadioMaterial, Scene};
-use rt::{
-    CandidateSearch, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams, Tracer,
-};
+use rooms::Scene;
+use rt::{CandidateSearch, CwBvhCaster, Geometry, HitFilter, RayCaster, TraceParams, Tracer};
 
 const RAYS: usize = 1 << 16;
 
-fn push_tri(s: &mut Scene, t: [Vec3; 3], m: u32) {
-    s.triangles.push(t);
-    s.triangle_material.push(m);
-    s.triangle_object.push(0);
-}
-
-fn push_quad(s: &mut Scene, q: [Vec3; 4], m: u32) {
-    push_tri(s, [q[0], q[1], q[2]], m);
-    push_tri(s, [q[0], q[2], q[3]], m);
-}
-
-fn push_box(s: &mut Scene, lo: Vec3, hi: Vec3, m: u32) {
-    let v = |x: bool, y: bool, z: bool| {
-        Vec3::new(
-            if x { hi.x } else { lo.x },
-            if y { hi.y } else { lo.y },
-            if z { hi.z } else { lo.z },
-        )
-    };
-    let (f, t) = (false, true);
-    for q in [
-        [v(f, f, f), v(f, t, f), v(f, t, t), v(f, f, t)],
-        [v(t, f, f), v(t, t, f), v(t, t, t), v(t, f, t)],
-        [v(f, f, f), v(t, f, f), v(t, f, t), v(f, f, t)],
-        [v(f, t, f), v(t, t, f), v(t, t, t), v(f, t, t)],
-        [v(f, f, f), v(t, f, f), v(t, t, f), v(f, t, f)],
-        [v(f, f, t), v(t, f, t), v(t, t, t), v(f, t, t)],
-    ] {
-        push_quad(s, q, m);
-    }
-}
-
-/// A closed 40 x 30 x 5 m room (walls tiled 1 m) with `boxes` random clutter boxes.
-fn synthetic_room(boxes: usize, rng: &mut ChaCha8Rng) -> (Scene, Vec3) {
-    let size = Vec3::new(40.0, 30.0, 5.0);
-    let concrete = ItuMaterial::by_name("concrete").unwrap();
-    let mut s = Scene {
-        materials: vec![RadioMaterial::new(
-            "itu_concrete",
-            MaterialKind::Itu(concrete),
-            0.2,
-        )],
-        objects: vec!["room".into()],
-        ..Scene::default()
-    };
-    for axis in 0..3 {
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        let (nu, nv) = (size[u] as usize, size[v] as usize);
-        for side in [0.0f32, 1.0] {
-            for a in 0..nu {
-                for b in 0..nv {
-                    let p = |i: usize, j: usize| {
-                        let mut x = Vec3::ZERO;
-                        x[axis] = side * size[axis];
-                        x[u] = i as f32;
-                        x[v] = j as f32;
-                        x
-                    };
-                    push_quad(
-                        &mut s,
-                        [p(a, b), p(a + 1, b), p(a + 1, b + 1), p(a, b + 1)],
-                        0,
-                    );
-                }
-            }
-        }
-    }
-    for _ in 0..boxes {
-        let e = Vec3::new(
-            rng.gen_range(0.05..0.8),
-            rng.gen_range(0.05..0.8),
-            rng.gen_range(0.05..1.5),
-        );
-        let lo = Vec3::new(
-            rng.gen_range(0.0..size.x - e.x),
-            rng.gen_range(0.0..size.y - e.y),
-            rng.gen_range(0.0..size.z - e.z),
-        );
-        push_box(&mut s, lo, lo + e, 0);
-    }
-    (s, size)
-}
-
-fn incoherent_rays(rng: &mut ChaCha8Rng, lo: Vec3, hi: Vec3) -> Vec<Query> {
-    (0..RAYS)
-        .map(|_| {
-            let o = Vec3A::new(
-                rng.gen_range(lo.x..hi.x),
-                rng.gen_range(lo.y..hi.y),
-                rng.gen_range(lo.z..hi.z),
-            );
-            let d = loop {
-                let d = Vec3A::new(
-                    rng.gen_range(-1.0..1.0),
-                    rng.gen_range(-1.0..1.0),
-                    rng.gen_range(-1.0..1.0),
-                );
-                let l = d.length();
-                if l > 0.1 && l < 1.0 {
-                    break d / l;
-                }
-            };
-            Query {
-                origin: o,
-                dir: d,
-                t_min: 0.0,
-                t_max: f32::INFINITY,
-            }
-        })
-        .collect()
-}
+#[path = "support/synthetic.rs"]
+mod synthetic;
+use synthetic::{big_room, incoherent_rays};
 
 fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, lo: Vec3, hi: Vec3) {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let rays = incoherent_rays(&mut rng, lo, hi);
+    let rays = incoherent_rays(&mut rng, RAYS, lo, hi);
     let geometry = Geometry::from_scene(scene).unwrap();
     let ours = CwBvhCaster::new(&geometry.triangles);
     let raw_tris: Vec<Triangle> = scene
@@ -199,9 +89,8 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, lo: Vec3, hi
 }
 
 fn closest_hit(c: &mut Criterion) {
-    let mut rng = ChaCha8Rng::seed_from_u64(42);
-    let (big, size) = synthetic_room(8_100, &mut rng);
-    bench_closest_hit(c, "synthetic_room", &big, Vec3::splat(0.01), size - 0.01);
+    let (big, lo, hi) = big_room();
+    bench_closest_hit(c, "synthetic_room", &big, lo, hi);
     let hall = rooms::builtin_scene("hall").unwrap();
     let g = Geometry::from_scene(&hall).unwrap();
     let (lo, hi) = g.bounds_m;
