@@ -94,6 +94,32 @@ impl Paths {
             .collect()
     }
 
+    /// Per path `v_i = (lambda / (4 pi L_i)) T_i C_t(k_dep)`: everything of `a_i` but the
+    /// receive pattern. With these, a receive antenna's state costs one pattern lookup and
+    /// one dot product per path ([`Paths::coefficients_from_transmit_vectors`]); the 90 motor
+    /// states of a plane re-weight stored paths this way instead of re-tracing.
+    pub fn transmit_vectors(&self, tx: &Antenna) -> Vec<CVec3> {
+        let lambda = self.wavelength_m();
+        self.paths
+            .iter()
+            .map(|p| {
+                let spread = lambda / (4.0 * std::f64::consts::PI * p.length_m);
+                p.transfer
+                    .mul_vec(&tx.field_world(p.k_dep))
+                    .map(|c| c * spread)
+            })
+            .collect()
+    }
+
+    /// `a_i = C_r(-k_arr)^T v_i` from [`Paths::transmit_vectors`] (same order).
+    pub fn coefficients_from_transmit_vectors(&self, v: &[CVec3], rx: &Antenna) -> Vec<Complex64> {
+        self.paths
+            .iter()
+            .zip(v)
+            .map(|(p, v)| dot_t(&rx.field_world(-p.k_arr), v))
+            .collect()
+    }
+
     /// Channel frequency response `H(f) = sum_i a_i exp(-j 2 pi f tau_i)` at each of
     /// `freqs_hz`. The `a_i` (slab coefficients, lambda) are those of the trace frequency: a
     /// narrow-band model, valid over a WiFi channel's width.

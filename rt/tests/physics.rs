@@ -639,3 +639,28 @@ fn phase_centre_displacement_equals_moving_the_point_along_the_path() {
         assert!((a - b).norm() < 1e-15);
     }
 }
+
+#[test]
+fn reweighting_stored_paths_equals_direct_coefficients() {
+    let scene = furnished_room();
+    let paths = trace(
+        &scene,
+        DVec3::new(1.2, 1.0, 1.6),
+        DVec3::new(4.7, 2.1, 1.1),
+        &image_tree(3, true),
+    );
+    let tx = antenna(HalfWaveDipole, 20.0, 10.0);
+    let v = paths.transmit_vectors(&tx);
+    for alpha_deg in [-90.0, -46.0, 0.0, 30.0, 88.0] {
+        let rx = antenna(
+            ShortDipole,
+            f64::abs(alpha_deg),
+            if alpha_deg < 0.0 { 270.0 } else { 90.0 },
+        );
+        let direct = paths.coefficients(&tx, &rx);
+        let reweighted = paths.coefficients_from_transmit_vectors(&v, &rx);
+        for (a, b) in direct.iter().zip(&reweighted) {
+            assert!((a - b).norm() <= 1e-12 * a.norm() + 1e-300);
+        }
+    }
+}
