@@ -420,3 +420,16 @@ fn scenario_files_that_do_not_exist() {
     let err = Scenario::builtin("garage").unwrap_err().to_string();
     assert!(err.contains("garage"), "{err}");
 }
+
+#[test]
+fn regression_position_accessor_index_out_of_range_does_not_panic() {
+    // Found by `cargo fuzz run gltf`: the gltf-json validation indexed accessors[POSITION]
+    // without a bounds check.
+    let mut doc = valid_doc();
+    doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = serde_json::json!(60);
+    let err = slice_error(doc.to_string().as_bytes(), SceneKind::Gltf);
+    assert!(
+        err.contains("POSITION: accessor 60 out of range (2 accessors)"),
+        "{err}"
+    );
+}

@@ -28,7 +28,7 @@ pub(crate) fn load(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Sce
     if bytes.starts_with(b"glTF") {
         check_glb_header(bytes).map_err(err)?;
     }
-    let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| err(describe_gltf_error(&e)))?;
+    let gltf = parse_and_validate(bytes).map_err(err)?;
     let buffers = load_buffers(&gltf.document, gltf.blob.clone(), base).map_err(err)?;
     let mut import = Import {
         path,
@@ -46,6 +46,36 @@ pub(crate) fn load(bytes: &[u8], path: &Path, base: Option<&Path>) -> Result<Sce
         import.node(&node, &world_from_y_up(), 0, &mut visited)?;
     }
     Ok(import.scene)
+}
+
+/// Parses, checks what the `gltf` crate's validation indexes without checking, then runs
+/// that validation (every index reference must resolve).
+fn parse_and_validate(bytes: &[u8]) -> Result<::gltf::Gltf, String> {
+    let raw =
+        ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| describe_gltf_error(&e))?;
+    let json = raw.document.into_json();
+    // Found by fuzzing (fuzz/, target gltf): gltf-json 1.4.1's primitive validation reads
+    // `accessors[POSITION]` before checking the index, and panics when it is out of range.
+    let positions =
+        ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = prim.attributes.get(&positions) {
+                if index.value() >= json.accessors.len() {
+                    return Err(format!(
+                        "invalid glTF: meshes[{m}].primitives[{p}].attributes.POSITION: accessor {} out of range ({} accessors)",
+                        index.value(),
+                        json.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    let document = ::gltf::Document::from_json(json).map_err(|e| describe_gltf_error(&e))?;
+    Ok(::gltf::Gltf {
+        document,
+        blob: raw.blob,
+    })
 }
 
 /// The GLB header's declared length must cover the header and fit the bytes we have

@@ -541,6 +541,24 @@ mod tests {
         assert_eq!(d.thickness_m, DEFAULT_THICKNESS_M);
     }
 
+    proptest::proptest! {
+        /// Any prefix and any suffix that starts with a non-alphanumeric character keep the
+        /// ITU material (DESIGN.md: `mat-itu_concrete.001`).
+        #[test]
+        fn prefixes_and_suffixes_keep_the_material(
+            // No `_` in the prefix, so it cannot hold an `itu_` name of its own.
+            prefix in "[a-zA-Z0-9 .-]{0,8}",
+            suffix in "([._ -][a-zA-Z0-9]{0,4})?",
+            which in 0usize..ITU_MATERIALS.len(),
+        ) {
+            let m = &ITU_MATERIALS[which];
+            let name = format!("{prefix}itu_{}{suffix}", m.name);
+            let got = RadioMaterial::from_scene_name(&name, None).map(|r| r.kind_name());
+            let want = format!("itu_{}", m.name);
+            proptest::prop_assert_eq!(got.as_deref(), Some(want.as_str()));
+        }
+    }
+
     #[test]
     fn absorber_is_opaque() {
         let m = RadioMaterial::from_scene_name("absorber", None).unwrap();
