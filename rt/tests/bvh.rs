@@ -240,3 +240,53 @@ fn tiny_and_empty_triangle_sets() {
         .expect("hit along -0.0");
     assert!((h.t - 2.0).abs() < 1e-6);
 }
+
+#[test]
+fn coplanar_triangles_merge_into_planes() {
+    let mut s = scene_with(vec![itu("concrete", 0.2)]);
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0003);
+    // Tiles of the plane x + 2y + 3z = 6 with f32-sized noise and both windings, plus a
+    // parallel plane 1 cm away and a slightly tilted one (1 mrad).
+    let n = Vec3::new(1.0, 2.0, 3.0).normalize();
+    let u = n.any_orthonormal_vector();
+    let w = n.cross(u);
+    let c = n * (6.0 / Vec3::new(1.0, 2.0, 3.0).length());
+    for i in 0..40 {
+        let o = c + u * rng.gen_range(-5.0..5.0) + w * rng.gen_range(-5.0..5.0);
+        let mut jitter = || {
+            Vec3::new(
+                rng.gen_range(-1e-6..1e-6),
+                rng.gen_range(-1e-6..1e-6),
+                rng.gen_range(-1e-6..1e-6),
+            )
+        };
+        let (a, b, d) = (o + jitter(), o + u * 0.7 + jitter(), o + w * 0.5 + jitter());
+        s.triangles
+            .push(if i % 2 == 0 { [a, b, d] } else { [a, d, b] });
+        s.triangle_material.push(0);
+        s.triangle_object.push(0);
+    }
+    s.triangles
+        .push([c + n * 0.01, c + n * 0.01 + u, c + n * 0.01 + w]);
+    let tilt = (n + u * 1e-3).normalize();
+    s.triangles.push([c, c + tilt.cross(w), c + w]);
+    for _ in 0..2 {
+        s.triangle_material.push(0);
+        s.triangle_object.push(0);
+    }
+    let g = Geometry::from_scene(&s).unwrap();
+    let planes = &g.triangles.plane;
+    assert!(
+        planes[..40].iter().all(|&p| p == planes[0]),
+        "the tiles share one plane"
+    );
+    assert_ne!(
+        planes[40], planes[0],
+        "a parallel plane 1 cm away is another plane"
+    );
+    assert_ne!(
+        planes[41], planes[0],
+        "a plane tilted by 1 mrad is another plane"
+    );
+    assert_eq!(g.planes.len(), 3);
+}

@@ -664,3 +664,32 @@ fn reweighting_stored_paths_equals_direct_coefficients() {
         }
     }
 }
+
+/// At grazing incidence the ground path cancels the LoS for either polarisation (the
+/// reflection coefficient tends to -1 in the field's own frame): |H| / |a_LoS| below this.
+const GRAZING_CANCELLATION: f64 = 0.05;
+
+#[test]
+fn grazing_two_ray_cancels_for_both_polarisations() {
+    // A convention check independent of how TE/TM are signed: with the DESIGN basis,
+    // r_TM -> -1 at grazing must give destructive interference for vertical antennas, as
+    // r_TE -> -1 does for horizontal ones.
+    let floor = slab_floor(500.0, itu("concrete", 0.2));
+    let tx = DVec3::new(0.0, 0.0, 0.05);
+    let rx = DVec3::new(100.0, 0.0, 0.05);
+    let paths = trace(&floor, tx, rx, &image_tree(1, true));
+    assert_eq!(paths.len(), 2);
+    for ant in [
+        antenna(Isotropic, 0.0, 0.0),
+        antenna(ShortDipole, 90.0, 90.0),
+    ] {
+        let a_los = paths.coefficient(0, &ant, &ant);
+        let h = paths.cfr(&ant, &ant, &[F_HZ])[0];
+        assert!(
+            h.norm() < GRAZING_CANCELLATION * a_los.norm(),
+            "{} vs {}",
+            h.norm(),
+            a_los.norm()
+        );
+    }
+}
