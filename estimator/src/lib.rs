@@ -11,8 +11,11 @@
 //! - [`pipeline`]: the Anteumbler orientation pipeline (NLoS check, power ratio, projection
 //!   per plane, dual-plane intersection, search strategies).
 //! - [`plan`]: estimate plans (`anteumbler estimate --plan FILE.toml`).
+//! - [`casestudy`]: SpotFi and LocAP, and the case studies R8-R10 (measured orientations
+//!   correct the array geometry).
 #![forbid(unsafe_code)]
 
+pub mod casestudy;
 pub mod csi;
 pub mod dat;
 pub mod error;
