@@ -18,6 +18,10 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the paper's experiments and write report.md, results.json, figures and CSVs.
+    Evaluate(cmd::evaluate::Args),
+    /// Draw the received power over a room from one AP antenna (PNG).
+    Radiomap(cmd::radiomap::Args),
     /// Show an antenna pattern: integrated directivity, beamwidth, XPD; plot its cuts.
     Antenna(cmd::antenna::Args),
     /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
@@ -33,6 +37,8 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Evaluate(args) => cmd::evaluate::run(args),
+        Command::Radiomap(args) => cmd::radiomap::run(args),
         Command::Antenna(args) => cmd::antenna::run(args),
         Command::Scene(args) => cmd::scene::run(args),
         Command::Paths(args) => cmd::paths::run(args),

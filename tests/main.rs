@@ -12,3 +12,4 @@ mod scene_scenario;
 mod paths_cli;
 mod evaluate;
 mod casestudy;
+mod evaluate;

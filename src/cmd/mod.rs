@@ -4,3 +4,5 @@ pub mod paths;
 pub mod scene;
 pub mod estimate;
 pub mod csi;
+pub mod evaluate;
+pub mod radiomap;

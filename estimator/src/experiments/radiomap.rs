@@ -1,0 +1,165 @@
+//! Radio maps: received power over a horizontal grid from one AP antenna, and the floor plan
+//! (walls, obstacles) of a scene seen from above.
+use glam::DVec3;
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+use super::Bench;
+use crate::error::EstimatorError;
+use crate::hardware::HardwareConfig;
+
+/// Grid points closer than this to a surface are left out (NaN): inside or on a wall.
+pub const RADIO_MAP_CLEARANCE_M: f64 = 0.05;
+/// Floor-plan triangles count as vertical when `|n_z|` is below this.
+pub const VERTICAL_NORMAL_Z: f64 = 0.2;
+
+/// A wall or obstacle edge seen from above, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FloorSegment {
+    pub a_m: [f64; 2],
+    pub b_m: [f64; 2],
+    /// Walls and windows of the room shell (object name starting `wall` or `window`).
+    pub wall: bool,
+}
+
+/// Received power over a grid: `power_dbm[iy * x.len() + ix]`, NaN where left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RadioMapGrid {
+    pub x_m: Vec<f64>,
+    pub y_m: Vec<f64>,
+    pub power_dbm: Vec<f64>,
+    /// The transmitting antenna's element centre.
+    pub tx_m: DVec3,
+    pub height_m: f64,
+    pub freq_hz: f64,
+}
+
+/// The floor plan of a scene: the horizontal extent of every vertical triangle as one
+/// segment (its two farthest-apart vertices in plan), duplicates removed.
+pub fn floor_plan_segments(scene: &rooms::Scene) -> Vec<FloorSegment> {
+    let mut out: Vec<FloorSegment> = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    for (i, t) in scene.triangles.iter().enumerate() {
+        let n = (t[1] - t[0]).cross(t[2] - t[0]);
+        let len = n.length();
+        if len.is_nan() || len <= 0.0 || (n.z / len).abs() >= VERTICAL_NORMAL_Z as f32 {
+            continue;
+        }
+        let pts: Vec<[f64; 2]> = t.iter().map(|v| [v.x as f64, v.y as f64]).collect();
+        let mut best = (0.0, 0, 1);
+        for a in 0..3 {
+            for b in a + 1..3 {
+                let d = (pts[a][0] - pts[b][0]).hypot(pts[a][1] - pts[b][1]);
+                if d > best.0 {
+                    best = (d, a, b);
+                }
+            }
+        }
+        if best.0 < 1e-3 {
+            continue;
+        }
+        let (mut a, mut b) = (pts[best.1], pts[best.2]);
+        if (a[0], a[1]) > (b[0], b[1]) {
+            std::mem::swap(&mut a, &mut b);
+        }
+        let key = [a[0], a[1], b[0], b[1]].map(|v| (v * 1000.0).round() as i64);
+        if !seen.insert(key) {
+            continue;
+        }
+        let name = scene.object_of(i);
+        out.push(FloorSegment {
+            a_m: a,
+            b_m: b,
+            wall: name.starts_with("wall") || name.starts_with("window"),
+        });
+    }
+    out
+}
+
+/// Received power (dBm) from AP antenna `antenna` (0-based) of AP `ap_id` over a grid of
+/// `cell_m` cells at `height_m`, received by a vertical local antenna of the hardware
+/// (`P_r = P_t / Ntx * mean_k |H(f_k)|^2` over the band's subcarriers).
+pub fn radio_map_grid(
+    bench: &Bench,
+    hw: &HardwareConfig,
+    band: &str,
+    ap_id: &str,
+    antenna: usize,
+    height_m: f64,
+    cell_m: f64,
+) -> Result<RadioMapGrid, EstimatorError> {
+    if !(cell_m.is_finite() && cell_m > 0.0 && height_m.is_finite()) {
+        return Err(EstimatorError::invalid(
+            "radio map",
+            format!("cell {cell_m} m, height {height_m} m: need a cell > 0 and a finite height"),
+        ));
+    }
+    let band = hw.band(band)?;
+    let ap = bench.scenario.ap_by_id(ap_id).ok_or_else(|| {
+        let ids: Vec<&str> = bench.scenario.ap.iter().map(|a| a.id.as_str()).collect();
+        EstimatorError::invalid(
+            format!("AP {ap_id}"),
+            format!(
+                "not in scenario {} (APs: {})",
+                bench.scenario.name,
+                ids.join(", ")
+            ),
+        )
+    })?;
+    let ants = super::ap_antennas(ap, band.center_freq_hz)?;
+    let tx = ants.get(antenna).ok_or_else(|| {
+        EstimatorError::invalid(
+            format!("AP {ap_id} antenna"),
+            format!("{} out of range (the AP has {})", antenna + 1, ants.len()),
+        )
+    })?;
+    let bounds = bench
+        .scene
+        .bounds()
+        .ok_or_else(|| EstimatorError::invalid("radio map", "the scene is empty"))?;
+    let axis = |lo: f32, hi: f32| -> Vec<f64> {
+        let n = ((hi - lo) as f64 / cell_m).floor().max(1.0) as usize;
+        (0..n)
+            .map(|i| lo as f64 + (i as f64 + 0.5) * cell_m)
+            .collect()
+    };
+    let xs = axis(bounds[0].x, bounds[1].x);
+    let ys = axis(bounds[0].y, bounds[1].y);
+    bench.prepare(&[tx.position_m])?;
+    let rx_ant = antennas::Antenna::new(antennas::pattern_by_name(
+        &hw.local_antennas.antenna,
+        band.center_freq_hz,
+    )?);
+    let freqs = band.subcarrier_freqs_hz();
+    let pt_mw = 10f64.powf(hw.ap.tx_power_dbm / 10.0) / ants.len() as f64;
+    let points: Vec<DVec3> = ys
+        .iter()
+        .flat_map(|&y| xs.iter().map(move |&x| DVec3::new(x, y, height_m)))
+        .collect();
+    let power = points
+        .par_iter()
+        .map(|&p| {
+            if bench.scene.distance_to_nearest_m(p) < RADIO_MAP_CLEARANCE_M
+                || (p - tx.position_m).length() < RADIO_MAP_CLEARANCE_M
+            {
+                return Ok(f64::NAN);
+            }
+            let paths = bench.trace_link(tx.position_m, p, band.center_freq_hz)?;
+            let h: Vec<Complex64> = paths.cfr(&tx.antenna, &rx_ant, &freqs);
+            let g = h.iter().map(|v| v.norm_sqr()).sum::<f64>() / h.len().max(1) as f64;
+            Ok(if g > 0.0 {
+                10.0 * (pt_mw * g).log10()
+            } else {
+                f64::NAN
+            })
+        })
+        .collect::<Result<Vec<f64>, EstimatorError>>()?;
+    Ok(RadioMapGrid {
+        x_m: xs,
+        y_m: ys,
+        power_dbm: power,
+        tx_m: tx.position_m,
+        height_m,
+        freq_hz: band.center_freq_hz,
+    })
+}

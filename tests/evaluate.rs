@@ -1,0 +1,269 @@
+//! `anteumbler evaluate` and `anteumbler radiomap` through the binary: every output exists
+//! and parses, the results do not depend on the thread count, bad input fails cleanly.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+/// The experiments every run must report.
+const EXPERIMENT_IDS: [&str; 8] = ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R11"];
+/// The strategy rows R7 must carry.
+const R7_STRATEGIES: [&str; 4] = ["traverse_3d", "traverse_2plane", "iterative_paper", "ours"];
+/// Seconds per state of the paper (time_s = states x this).
+const SECONDS_PER_STATE: f64 = 1.0;
+/// Tolerance of time_s against states x 1 s (both printed from the same f64).
+const TIME_TOL_S: f64 = 1e-9;
+
+fn exe() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "anteumbler-evaluate-{tag}-{}-{}",
+        std::process::id(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos())
+            .unwrap_or(0)
+    ));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs a quick evaluation with `threads` rayon threads into `out`.
+fn quick_run(out: &Path, seed: u64, threads: usize) {
+    let o = exe()
+        .args(["evaluate", "--quick", "--seed", &seed.to_string(), "--out"])
+        .arg(out)
+        .env("RAYON_NUM_THREADS", threads.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "evaluate failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for id in EXPERIMENT_IDS {
+        assert!(stdout.contains(id), "summary table lacks {id}:\n{stdout}");
+    }
+}
+
+/// Minimal RFC 4180 reader: fields per record (quoted fields may hold commas and "").
+fn parse_csv(text: &str) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    let mut row = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (quoted, c) {
+            (true, '"') if chars.peek() == Some(&'"') => {
+                chars.next();
+                field.push('"');
+            }
+            (true, '"') => quoted = false,
+            (true, c) => field.push(c),
+            (false, '"') if field.is_empty() => quoted = true,
+            (false, ',') => row.push(std::mem::take(&mut field)),
+            (false, '\n') => {
+                row.push(std::mem::take(&mut field));
+                rows.push(std::mem::take(&mut row));
+            }
+            (false, c) => field.push(c),
+        }
+    }
+    assert!(!quoted, "unterminated quoted field");
+    if !field.is_empty() || !row.is_empty() {
+        row.push(field);
+        rows.push(row);
+    }
+    rows
+}
+
+fn check_outputs(out: &Path, seed: u64) {
+    // results.json: the schema of issue 7.
+    let text = std::fs::read_to_string(out.join("results.json")).unwrap();
+    let doc: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(doc["seed"].as_u64(), Some(seed));
+    assert_eq!(doc["quick"].as_bool(), Some(true));
+    let exps = doc["experiments"].as_object().unwrap();
+    for id in EXPERIMENT_IDS {
+        let rows = exps[id]["rows"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{id} rows"));
+        assert!(!rows.is_empty(), "{id} has no rows");
+    }
+    for r in exps["R1"]["rows"].as_array().unwrap() {
+        assert!(r["band"].is_string(), "{r}");
+        assert!(
+            r["distance_m"].is_number() && r["alpha_deg"].is_number(),
+            "{r}"
+        );
+        assert!(r["median_e_error_deg"].is_number(), "{r}");
+    }
+    let r3 = exps["R3"]["rows"].as_array().unwrap();
+    assert!(r3.iter().all(|r| r.get("spacing_deg").is_some()));
+    assert!(r3.iter().any(|r| r["spacing_deg"].as_f64() == Some(90.0)));
+    for id in ["R3", "R4", "R5", "R6"] {
+        for r in exps[id]["rows"].as_array().unwrap() {
+            for key in [
+                "median_e_error_deg",
+                "median_a_error_deg",
+                "median_axis_error_deg",
+                "p90_axis_error_deg",
+            ] {
+                assert!(r[key].is_number(), "{id} row lacks {key}: {r}");
+            }
+        }
+    }
+    let r7 = exps["R7"]["rows"].as_array().unwrap();
+    for name in R7_STRATEGIES {
+        let r = r7
+            .iter()
+            .find(|r| r["strategy"].as_str() == Some(name))
+            .unwrap_or_else(|| panic!("R7 lacks {name}"));
+        let states = r["states"].as_f64().unwrap();
+        assert!(states >= 1.0, "{r}");
+        assert!(
+            (r["time_s"].as_f64().unwrap() - states * SECONDS_PER_STATE).abs() < TIME_TOL_S,
+            "{r}"
+        );
+        assert!(r["median_axis_error_deg"].is_number(), "{r}");
+    }
+    // The two-plane traversal measures the paper's (180/2 + 1)^2 states; the 3-D traversal
+    // at most its plan (repeated axes, e.g. alpha = 0 at every beta, are measured once).
+    let row = |n: &str| {
+        r7.iter()
+            .find(|r| r["strategy"].as_str() == Some(n))
+            .unwrap()
+    };
+    assert_eq!(
+        row("traverse_2plane")["states"].as_f64(),
+        Some(91f64.powi(2))
+    );
+    let t3 = row("traverse_3d");
+    assert!(t3["states"].as_f64().unwrap() <= t3["planned_states"].as_f64().unwrap());
+
+    // report.md: a section per experiment, every linked figure present and decodable.
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for id in EXPERIMENT_IDS {
+        assert!(md.contains(&format!("## {id}: ")), "report.md lacks {id}");
+    }
+    let mut linked = 0;
+    for part in md.split("](figures/").skip(1) {
+        let name = part.split(')').next().unwrap();
+        assert!(out.join("figures").join(name).exists(), "missing {name}");
+        linked += 1;
+    }
+    assert!(
+        linked >= EXPERIMENT_IDS.len(),
+        "only {linked} figures linked"
+    );
+    let mut pngs = 0;
+    for e in std::fs::read_dir(out.join("figures")).unwrap() {
+        let p = e.unwrap().path();
+        let img = image::open(&p).unwrap_or_else(|err| panic!("{}: {err}", p.display()));
+        assert!(img.width() > 100 && img.height() > 100, "{}", p.display());
+        pngs += 1;
+    }
+    assert!(pngs >= linked.min(1));
+    for name in [
+        "radiomap_hall.png",
+        "radiomap_office.png",
+        "r3_heatmap_1.png",
+    ] {
+        assert!(out.join("figures").join(name).exists(), "missing {name}");
+    }
+    // csv/: one raw-error file per experiment, every record as wide as the header.
+    for id in EXPERIMENT_IDS {
+        let p = out
+            .join("csv")
+            .join(format!("{}_errors.csv", id.to_lowercase()));
+        let rows = parse_csv(&std::fs::read_to_string(&p).unwrap());
+        let width = rows[0].len();
+        assert_eq!(rows[0][0], "cell");
+        for r in &rows[1..] {
+            assert_eq!(r.len(), width, "{}: {r:?}", p.display());
+            let v: f64 = r[width - 1].parse().unwrap();
+            assert!(v.is_finite() && v >= 0.0, "{}: {r:?}", p.display());
+        }
+    }
+}
+
+#[test]
+fn quick_evaluate_writes_every_output_and_ignores_the_thread_count() {
+    let dir = temp_dir("quick");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    quick_run(&a, 5, 2);
+    check_outputs(&a, 5);
+    quick_run(&b, 5, 1);
+    let ra = std::fs::read(a.join("results.json")).unwrap();
+    let rb = std::fs::read(b.join("results.json")).unwrap();
+    assert!(
+        ra == rb,
+        "results.json differs between 2 threads and 1 thread"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_scenario_file_fails_on_one_line_and_writes_nothing() {
+    let dir = temp_dir("bad");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = \"x\"\nscene = 3\n").unwrap();
+    let out = dir.join("out");
+    let o = exe()
+        .args(["evaluate", "--quick", "--scenario"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(
+        lines[0].starts_with("error:") && lines[0].contains("bad.toml"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn radiomap_draws_a_png_and_rejects_an_unknown_ap() {
+    let dir = temp_dir("radiomap");
+    let png = dir.join("office.png");
+    let o = exe()
+        .args([
+            "radiomap",
+            "--scenario",
+            "office",
+            "--ap",
+            "AP7",
+            "--cell-m",
+            "1.0",
+            "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&png).unwrap();
+    assert!(img.width() > 100 && img.height() > 100);
+
+    let o = exe()
+        .args(["radiomap", "--scenario", "office", "--ap", "AP99", "--out"])
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("AP99"), "{err}");
+    assert!(!dir.join("x.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
