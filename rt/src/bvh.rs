@@ -129,11 +129,37 @@ impl Boundable for PaddedBox {
     }
 }
 
+/// Deepest CWBVH the obvhs traversal handles: its stack has 32 entries and silently
+/// overwrites the last one when full; deeper trees fall back to brute force.
+pub const MAX_TRAVERSAL_DEPTH: usize = 30;
+
+/// Depth of a CWBVH in nodes (root = 1; 0 when it has no nodes).
+pub fn cwbvh_depth(bvh: &CwBvh) -> usize {
+    if bvh.nodes.is_empty() {
+        return 0;
+    }
+    let mut deepest = 0;
+    let mut stack = vec![(0usize, 1usize)];
+    while let Some((i, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        let node = &bvh.nodes[i];
+        for k in 0..node.imask.count_ones() as usize {
+            let child = node.child_base_idx as usize + k;
+            if child < bvh.nodes.len() {
+                stack.push((child, d + 1));
+            }
+        }
+    }
+    deepest
+}
+
 /// obvhs CWBVH (medium build) over triangles stored in BVH order.
 #[derive(Debug, Clone)]
 pub struct CwBvhCaster {
     bvh: Option<CwBvh>,
     tris: TriangleSet,
+    /// Set when the tree is deeper than [`MAX_TRAVERSAL_DEPTH`] (degenerate geometry).
+    brute: Option<BruteForceCaster>,
 }
 
 impl CwBvhCaster {
@@ -147,6 +173,7 @@ impl CwBvhCaster {
             return CwBvhCaster {
                 bvh: None,
                 tris: tris.clone(),
+                brute: None,
             };
         }
         let mut scale = 1.0f32;
@@ -166,10 +193,18 @@ impl CwBvhCaster {
             .collect();
         let bvh = build_cwbvh(&boxes, params, &mut Duration::default());
         let ordered = tris.permuted(&bvh.primitive_indices);
+        let brute =
+            (cwbvh_depth(&bvh) > MAX_TRAVERSAL_DEPTH).then(|| BruteForceCaster::new(&ordered));
         CwBvhCaster {
             bvh: Some(bvh),
             tris: ordered,
+            brute,
         }
+    }
+
+    /// Depth of the built tree (0 for an empty scene).
+    pub fn depth(&self) -> usize {
+        self.bvh.as_ref().map_or(0, cwbvh_depth)
     }
 }
 
@@ -179,6 +214,9 @@ impl RayCaster for CwBvhCaster {
     }
 
     fn closest_hit(&self, q: &Query, filter: HitFilter) -> Option<Hit> {
+        if let Some(b) = &self.brute {
+            return b.closest_hit(q, filter);
+        }
         let bvh = self.bvh.as_ref()?;
         let (wray, dir, t_min, t_max) = backed_off(q);
         let ray = Ray::new(wray.origin, dir, t_min, obvhs_tmax(t_max));
@@ -199,6 +237,9 @@ impl RayCaster for CwBvhCaster {
     }
 
     fn occluded(&self, q: &Query, filter: HitFilter) -> bool {
+        if let Some(b) = &self.brute {
+            return b.occluded(q, filter);
+        }
         let Some(bvh) = self.bvh.as_ref() else {
             return false;
         };

@@ -143,6 +143,11 @@ fn bvh_closest_hit_and_occlusion_equal_brute_force() {
     let scene = with_clutter(tiled_box(lo, hi, 4), &mut rng, 2000, lo, hi);
     let g = Geometry::from_scene(&scene).unwrap();
     let bvh = CwBvhCaster::new(&g.triangles);
+    assert!(
+        (2..=rt::bvh::MAX_TRAVERSAL_DEPTH).contains(&bvh.depth()),
+        "depth {}",
+        bvh.depth()
+    );
     let brute = BruteForceCaster::new(&g.triangles);
     for q in rays(&mut rng, &scene, lo, hi) {
         let a = bvh.closest_hit(&q, HitFilter::ALL);
