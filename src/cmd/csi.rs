@@ -2,6 +2,9 @@
 //! [--seed N] --out FILE.dat`: one plane's simulated scan as a Linux 802.11n CSI Tool log.
 use std::path::PathBuf;
 
+use std::fmt::Write as _;
+use std::io::Write as _;
+
 use anyhow::Context;
 use estimator::hardware::HardwareConfig;
 use estimator::platform::{power_ratio_db, simulate_plane_scan, PlaneScanRequest};
@@ -115,12 +118,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "elapsed_s": elapsed_s,
             "per_state": states,
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
-        return Ok(());
+        return emit(&(serde_json::to_string_pretty(&doc)? + "\n"));
     }
+    let mut text = String::new();
     let p = scan.pose.position_m;
     let n = scan.pose.nominal_position_m;
-    println!(
+    writeln!(
+        text,
         "wrote {}: {} packets = {} motor states x {} packets (alpha {:.0}..{:.0} deg, step {} deg)",
         args.out.display(),
         scan.packets.len(),
@@ -129,16 +133,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         hw.scan.motor_start_deg,
         scan.motor_angles_rad.last().map_or(0.0, |a| a.to_degrees()),
         hw.scan.motor_step_deg
-    );
-    println!("  {} {} band {} plane {:.1} deg, distance {:.2} m; Ntx {} x Nrx {} (local antenna 1 on chain {}, 2 on chain {})",
+    )?;
+    writeln!(
+        text,"  {} {} band {} plane {:.1} deg, distance {:.2} m; Ntx {} x Nrx {} (local antenna 1 on chain {}, 2 on chain {})",
         scenario.name, args.ap, args.band, args.plane_deg, scan.pose.distance_m, first.n_tx, first.n_rx,
-        hw.nic.chain_local_antenna_1, hw.nic.chain_local_antenna_2);
-    println!("  robot at ({:.3}, {:.3}, {:.3}) m (nominal ({:.3}, {:.3}, {:.3}), SLAM error {:.3} m), heading error {:.2} deg",
-        p.x, p.y, p.z, n.x, n.y, n.z, (p - n).length(), scan.pose.heading_error_rad.to_degrees());
-    println!(
+        hw.nic.chain_local_antenna_1, hw.nic.chain_local_antenna_2)?;
+    writeln!(
+        text,"  robot at ({:.3}, {:.3}, {:.3}) m (nominal ({:.3}, {:.3}, {:.3}), SLAM error {:.3} m), heading error {:.2} deg",
+        p.x, p.y, p.z, n.x, n.y, n.z, (p - n).length(), scan.pose.heading_error_rad.to_degrees())?;
+    writeln!(
+        text,
         "  paths per link [antenna 1, antenna 2] per AP antenna: {:?}; people walking: {}; {:.2} s",
         result.path_counts, result.people, elapsed_s
-    );
+    )?;
     for tx in 0..first.n_tx as usize {
         let (best, r) = ratio
             .iter()
@@ -146,8 +153,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|(s, r)| (s, r[tx]))
             .fold((0, f64::MIN), |acc, x| if x.1 > acc.1 { x } else { acc });
         let worst = ratio.iter().map(|r| r[tx]).fold(f64::MAX, f64::min);
-        println!("  AP antenna {}: power ratio chain 1/2 peaks at alpha = {:.0} deg ({:.1} dB), minimum {:.1} dB",
-            tx + 1, scan.motor_angles_rad[best].to_degrees(), r, worst);
+        writeln!(
+        text,"  AP antenna {}: power ratio chain 1/2 peaks at alpha = {:.0} deg ({:.1} dB), minimum {:.1} dB",
+            tx + 1, scan.motor_angles_rad[best].to_degrees(), r, worst)?;
     }
+    emit(&text)
+}
+
+/// Writes `text` to stdout; a closed pipe (`| head`) is an error, not a panic.
+fn emit(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())?;
+    out.flush()?;
     Ok(())
 }
