@@ -35,7 +35,8 @@ pub struct TraceParams {
     pub freq_hz: f64,
     /// Most interactions (reflections + transmissions) per path, 0 = line of sight only.
     pub max_depth: u32,
-    /// Rays launched from the transmitter (Fibonacci sphere) to find candidate chains.
+    /// Rays launched from the transmitter (Fibonacci sphere) to find candidate chains, when
+    /// the search uses rays.
     pub num_rays: usize,
     /// Follow transmissions through walls.
     pub transmission: bool,
