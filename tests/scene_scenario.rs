@@ -97,7 +97,7 @@ fn lines_of_sight_are_clear_or_blocked_as_declared() {
                         let o = ap.obstacle.as_ref().unwrap();
                         assert_eq!(
                             &crossed,
-                            &[o.clone()],
+                            std::slice::from_ref(o),
                             "{} plane {}",
                             ap.id,
                             rp.plane_azimuth_deg
