@@ -378,3 +378,15 @@ fn bad_channel_shapes_are_errors() {
     h.h.pop();
     assert!(nic.packet(&h, 0, 0, meta(0)).is_err());
 }
+
+#[test]
+fn hardware_config_serialises_and_parses_back_unchanged() {
+    let mut hw = HardwareConfig::paper();
+    hw.nic.noise_figure_db = 9.5;
+    hw.bands.truncate(1);
+    let text = hw.to_toml_string().unwrap();
+    assert_eq!(
+        HardwareConfig::from_toml_str(&text, "copy.toml").unwrap(),
+        hw
+    );
+}

@@ -422,3 +422,70 @@ fn a_person_on_the_los_attenuates_every_packet_by_the_knife_edge_loss() {
         assert!((loss_db - want_db).abs() < 1e-9, "{loss_db} vs {want_db}");
     }
 }
+
+#[test]
+fn a_walking_persons_loss_follows_its_track_packet_by_packet() {
+    let mut hw = quiet_hw();
+    hw.scan.packet_rate_hz = 20.0;
+    hw.scan.motor_step_deg = 60.0;
+    let band = hw.band("2g20").unwrap();
+    let tracer = rt::Tracer::new(&rooms::Scene::default()).unwrap();
+    let params = rt::TraceParams::builder()
+        .freq_hz(band.center_freq_hz)
+        .max_depth(0)
+        .num_rays(1000)
+        .build()
+        .unwrap();
+    let target = DVec3::new(0.0, 0.0, 1.2);
+    let ap = vec![ApAntenna {
+        position_m: target,
+        antenna: Antenna::new(Arc::new(ShortDipole)),
+    }];
+    let pose = RobotPose::exact(&hw, target, 0.0, 4.0);
+    let links = trace_pose(&tracer, &params, &ap, &pose, &hw, band).unwrap();
+    // Walks across the LoS (y from -1 to 1 m at x = 1.5 m) at 1 m/s, back and forth.
+    let walker = rooms::scenario::Person {
+        id: "W".into(),
+        crosses_ap: "AP".into(),
+        waypoints_m: vec![[1.5, -1.0], [1.5, 1.0]],
+        speed_m_s: 1.0,
+        radius_m: 0.2,
+        height_m: 1.7,
+    };
+    let people = [walker.clone()];
+    let spec = |people| ScanSpec {
+        hw: &hw,
+        band,
+        local_pattern: Arc::new(ShortDipole),
+        seed: 0,
+        experiment: 0,
+        item: 0,
+        people,
+        start_time_s: 0.3,
+    };
+    let clear = synthesize_scan(&links, &pose, &spec(&[])).unwrap();
+    let walking = synthesize_scan(&links, &pose, &spec(&people)).unwrap();
+    let lambda = band.wavelength_m();
+    let c = hw.nic.digital_gain_offset_db;
+    let pps = walking.packets_per_state;
+    let mut losses = Vec::new();
+    for (i, (p0, p1)) in clear.packets.iter().zip(&walking.packets).enumerate() {
+        let t = 0.3
+            + (i / pps) as f64 * hw.scan.state_duration_s
+            + (i % pps) as f64 / hw.scan.packet_rate_hz;
+        let xy = walker.position_at_m(t);
+        let person = Cylinder {
+            centre_xy_m: xy,
+            radius_m: 0.2,
+            height_m: 1.7,
+        };
+        let want = segment_loss_db(target, pose.position_m, &person, lambda);
+        let v0 = p0.csi(0, 0, 3) / 10f64.powf((f64::from(p0.agc) + c) / 20.0);
+        let v1 = p1.csi(0, 0, 3) / 10f64.powf((f64::from(p1.agc) + c) / 20.0);
+        let got = 20.0 * (v0.norm() / v1.norm()).log10();
+        assert!((got - want).abs() < 1e-9, "packet {i}: {got} vs {want} dB");
+        losses.push(got);
+    }
+    // The walker both blocks the LoS and clears it during the scan.
+    assert!(losses.iter().any(|&l| l > 10.0) && losses.iter().any(|&l| l < 0.5));
+}

@@ -206,6 +206,13 @@ impl HardwareConfig {
         Ok(cfg)
     }
 
+    /// The configuration as TOML text (without the shipped file's comments), which
+    /// [`HardwareConfig::from_toml_str`] reads back unchanged.
+    pub fn to_toml_string(&self) -> Result<String, EstimatorError> {
+        toml::to_string(self)
+            .map_err(|e| EstimatorError::invalid("hardware configuration", e.to_string()))
+    }
+
     /// The band called `name` (`5g40`, `2g20`).
     pub fn band(&self, name: &str) -> Result<&BandConfig, EstimatorError> {
         self.bands.iter().find(|b| b.name == name).ok_or_else(|| {
