@@ -164,6 +164,22 @@ fn bad_arguments_give_one_clear_line() {
         .concat(),
         "--rx-tilt",
     );
+    one_line_error(
+        &[
+            &base[..],
+            &["--tx", "1,1,1", "--rx", "2,2,1", "--freq-hz", "-5"],
+        ]
+        .concat(),
+        "freq_hz",
+    );
+    one_line_error(
+        &[
+            &base[..],
+            &["--tx", "1,1,1", "--rx", "2,2,1", "--max-depth", "12"],
+        ]
+        .concat(),
+        "max_depth",
+    );
     // 200 GHz is outside every ITU material's range: the error names one.
     one_line_error(
         &[

@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub rx: String,
     /// Carrier frequency in Hz.
-    #[arg(long, default_value_t = rt::DEFAULT_FREQ_HZ)]
+    #[arg(long, default_value_t = rt::DEFAULT_FREQ_HZ, allow_hyphen_values = true)]
     pub freq_hz: f64,
     /// Most interactions (reflections + transmissions) per path.
     #[arg(long, default_value_t = 3)]
