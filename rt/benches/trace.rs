@@ -134,5 +134,26 @@ fn paths(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, closest_hit, paths);
+fn paths_big_room(c: &mut Criterion) {
+    let mut g = c.benchmark_group("paths");
+    g.sample_size(10);
+    let (scene, _, _) = big_room();
+    let tracer = Tracer::new(&scene).unwrap();
+    let params = TraceParams::fast();
+    assert_eq!(
+        tracer.resolved_search(&params).unwrap(),
+        CandidateSearch::Rays
+    );
+    let (tx, rx) = (DVec3::new(3.3, 4.1, 2.2), DVec3::new(30.7, 21.9, 1.3));
+    g.bench_function(
+        BenchmarkId::new(
+            format!("synthetic_room_{}tris", scene.triangles.len()),
+            "depth3_1e5_rays_2threads",
+        ),
+        |b| b.iter(|| tracer.trace(tx, rx, &params).unwrap().len()),
+    );
+    g.finish();
+}
+
+criterion_group!(benches, closest_hit, paths, paths_big_room);
 criterion_main!(benches);
