@@ -25,7 +25,7 @@ pub enum CandidateSearch {
 }
 
 /// Largest number of chains [`CandidateSearch::Auto`] enumerates exhaustively.
-pub const IMAGE_TREE_CHAIN_BUDGET: f64 = 400_000.0;
+pub const IMAGE_TREE_CHAIN_BUDGET: f64 = 2_000_000.0;
 
 /// What the path solver does: carrier frequency, interaction depth, number of launched rays,
 /// whether walls transmit, how candidates are searched.
