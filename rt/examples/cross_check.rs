@@ -1,5 +1,5 @@
 //! Random links in the built-in scenes: the image tree against many rays (path sets equal?).
-//! `cargo run --release -p rt --example cross_check -- [links] [rays]`
+//! `cargo run --release -p rt --example cross_check -- [links] [rays] [depth]`
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
