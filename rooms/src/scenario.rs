@@ -304,7 +304,11 @@ impl Scenario {
         let mut s: Scenario = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
-                .map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
+                // Count bytes, not chars: a span need not fall on a char boundary.
+                .map(|sp| {
+                    let head = &text.as_bytes()[..sp.start.min(text.len())];
+                    head.iter().filter(|&&b| b == b'\n').count() + 1
+                });
             let probe = Scenario {
                 name: String::new(),
                 description: String::new(),
