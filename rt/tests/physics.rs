@@ -20,8 +20,9 @@ const DELAY_TOL_S: f64 = 1e-12;
 const MISMATCH_TOL: f64 = 1e-9;
 /// Two-ray ground path against the slab coefficient, dB.
 const TWO_RAY_TOL_DB: f64 = 0.05;
-/// Per-path coefficient against the independent image sum in the near-PEC box (relative;
-/// the material differs from a perfect conductor by about 1e-6 / cos theta).
+/// Per-path coefficient against the independent image sum in the near-PEC box, relative to
+/// the path's matched-polarisation size (the material differs from a perfect conductor by
+/// about 1e-6 / cos theta per reflection).
 const BOX_COEFF_REL_TOL: f64 = 1e-4;
 /// Total gains in the near-PEC box against the independent image sum, dB.
 const BOX_GAIN_TOL_DB: f64 = 1e-3;
@@ -220,70 +221,148 @@ fn near_pec_box_matches_independent_image_sum() {
         }
     }
 
-    // Independent sum over the mirror lattice: image I with indices (i, j, k), n = |i|+|j|+|k|
-    // reflections, D = diag((-1)^i, (-1)^j, (-1)^k); a perfect conductor's reflections
-    // multiply the transverse field by (-1)^n D, and k_dep = D k_arr.
+    let want = lattice_paths(
+        BOX_LO.as_dvec3(),
+        BOX_HI.as_dvec3(),
+        BOX_TX,
+        BOX_RX,
+        &tx_ant,
+        &rx_ant,
+        3,
+    );
+    assert_eq!(want.len(), 63);
+    assert_matches_lattice(&paths, want, &tx_ant, &rx_ant);
+}
+
+/// Independent sum over the mirror lattice of the box `lo..hi`: image I with indices
+/// (i, j, k), n = |i|+|j|+|k| <= `depth` reflections, D = diag((-1)^i, (-1)^j, (-1)^k); a
+/// perfect conductor's reflections multiply the transverse field by (-1)^n D, and
+/// k_dep = D k_arr. Returns (length, a, scale) per image, sorted by length; `scale` is
+/// `(lambda / 4 pi L) |C_t| |C_r|`, the size `a` would have with matched polarisations.
+fn lattice_paths(
+    lo: DVec3,
+    hi: DVec3,
+    tx: DVec3,
+    rx: DVec3,
+    tx_ant: &Antenna,
+    rx_ant: &Antenna,
+    depth: i32,
+) -> Vec<(f64, Complex64, f64)> {
     let lam = lambda();
-    let size = (BOX_HI - BOX_LO).as_dvec3();
-    let mut want: Vec<(f64, Complex64)> = Vec::new();
-    for i in -3i32..=3 {
-        for j in -3i32..=3 {
-            for k in -3i32..=3 {
+    let size = hi - lo;
+    let mut want: Vec<(f64, Complex64, f64)> = Vec::new();
+    for i in -depth..=depth {
+        for j in -depth..=depth {
+            for k in -depth..=depth {
                 let n = i.abs() + j.abs() + k.abs();
-                if n > 3 {
+                if n > depth {
                     continue;
                 }
                 let img = DVec3::new(
-                    image_coord(BOX_TX.x, BOX_LO.x as f64, size.x, i),
-                    image_coord(BOX_TX.y, BOX_LO.y as f64, size.y, j),
-                    image_coord(BOX_TX.z, BOX_LO.z as f64, size.z, k),
+                    image_coord(tx.x, lo.x, size.x, i),
+                    image_coord(tx.y, lo.y, size.y, j),
+                    image_coord(tx.z, lo.z, size.z, k),
                 );
-                let l = (BOX_RX - img).length();
-                let k_arr = (BOX_RX - img) / l;
-                let d = DMat3::from_diagonal(DVec3::new(
-                    (-1f64).powi(i),
-                    (-1f64).powi(j),
-                    (-1f64).powi(k),
-                ));
-                let c_t = tx_ant.field_world(d * k_arr);
+                let l = (rx - img).length();
+                let k_arr = (rx - img) / l;
+                let d = DVec3::new((-1f64).powi(i), (-1f64).powi(j), (-1f64).powi(k));
+                let c_t = tx_ant.field_world(DMat3::from_diagonal(d) * k_arr);
                 let c_r = rx_ant.field_world(-k_arr);
                 let sign = (-1f64).powi(n);
-                let dm = d.to_cols_array_2d(); // symmetric
                 let mut a = Complex64::new(0.0, 0.0);
                 for r in 0..3 {
-                    a += c_r[r] * c_t[r] * dm[r][r];
+                    a += c_r[r] * c_t[r] * d[r];
                 }
-                want.push((l, a * sign * lam / (4.0 * PI * l)));
+                let norm = |c: &[Complex64; 3]| c.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+                let spread = lam / (4.0 * PI * l);
+                want.push((l, a * sign * spread, spread * norm(&c_t) * norm(&c_r)));
             }
         }
     }
-    assert_eq!(want.len(), 63);
     want.sort_by(|a, b| a.0.total_cmp(&b.0));
+    want
+}
+
+/// Every path matches its lattice image (length, coefficient) and the totals agree.
+fn assert_matches_lattice(
+    paths: &Paths,
+    want: Vec<(f64, Complex64, f64)>,
+    tx_ant: &Antenna,
+    rx_ant: &Antenna,
+) {
+    assert_eq!(paths.len(), want.len());
     let mut got: Vec<(f64, Complex64)> = paths
         .paths
         .iter()
         .enumerate()
-        .map(|(i, p)| (p.length_m, paths.coefficient(i, &tx_ant, &rx_ant)))
+        .map(|(i, p)| (p.length_m, paths.coefficient(i, tx_ant, rx_ant)))
         .collect();
     got.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (g, w) in got.iter().zip(&want) {
         assert!((g.0 - w.0).abs() < 1e-9, "length {} vs {}", g.0, w.0);
         assert!(
-            (g.1 - w.1).norm() <= BOX_COEFF_REL_TOL * w.1.norm() + 1e-12,
+            (g.1 - w.1).norm() <= BOX_COEFF_REL_TOL * w.2,
             "{:?} vs {:?}",
             g,
             w
         );
     }
     let p_want: f64 = want.iter().map(|w| w.1.norm_sqr()).sum();
-    assert!((paths.path_gain_db(&tx_ant, &rx_ant) - db(p_want)).abs() < BOX_GAIN_TOL_DB);
+    assert!((paths.path_gain_db(tx_ant, rx_ant) - db(p_want)).abs() < BOX_GAIN_TOL_DB);
     let h_want: Complex64 = want
         .iter()
-        .map(|(l, a)| a * Complex64::from_polar(1.0, -2.0 * PI * F_HZ * l / C0))
+        .map(|(l, a, _)| a * Complex64::from_polar(1.0, -2.0 * PI * F_HZ * l / C0))
         .sum();
     assert!(
-        (paths.coherent_gain_db(&tx_ant, &rx_ant) - db(h_want.norm_sqr())).abs() < BOX_GAIN_TOL_DB
+        (paths.coherent_gain_db(tx_ant, rx_ant) - db(h_want.norm_sqr())).abs() < BOX_GAIN_TOL_DB
     );
+}
+
+#[test]
+fn random_near_pec_boxes_match_the_lattice() {
+    // Seeded property loop: box sizes, positions and antenna tilts drawn at random.
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_0004);
+    for _ in 0..12 {
+        let lo = Vec3::new(
+            rng.gen_range(-3.0..3.0),
+            rng.gen_range(-3.0..3.0),
+            rng.gen_range(-1.0..1.0),
+        );
+        let hi = lo
+            + Vec3::new(
+                rng.gen_range(2.0..9.0),
+                rng.gen_range(2.0..9.0),
+                rng.gen_range(2.0..4.0),
+            );
+        let (l, h) = (lo.as_dvec3(), hi.as_dvec3());
+        let mut inside = || {
+            DVec3::new(
+                rng.gen_range(l.x + 0.2..h.x - 0.2),
+                rng.gen_range(l.y + 0.2..h.y - 0.2),
+                rng.gen_range(l.z + 0.2..h.z - 0.2),
+            )
+        };
+        let (tx, rx) = (inside(), inside());
+        let tx_ant = antenna(
+            ShortDipole,
+            rng.gen_range(0.0..180.0),
+            rng.gen_range(-180.0..180.0),
+        );
+        let rx_ant = antenna(
+            HalfWaveDipole,
+            rng.gen_range(0.0..180.0),
+            rng.gen_range(-180.0..180.0),
+        );
+        let scene = box_scene(lo, hi, near_pec());
+        let paths = trace(&scene, tx, rx, &image_tree(3, false));
+        assert_matches_lattice(
+            &paths,
+            lattice_paths(l, h, tx, rx, &tx_ant, &rx_ant, 3),
+            &tx_ant,
+            &rx_ant,
+        );
+    }
 }
 
 #[test]
