@@ -29,6 +29,19 @@
 //! (csiread applies `perm[0..Nrx]` whatever it is, MATLAB only when `sum(perm) ==
 //! Nrx(Nrx+1)/2`); we leave rows unpermuted, and files whose `perm[j] = j` for `j < Nrx` (what
 //! [`crate::nic`] writes) read the same everywhere.
+//!
+//! ```
+//! use estimator::csi::CsiPacket;
+//! use num_complex::Complex64;
+//! let packet = CsiPacket {
+//!     timestamp_low: 1, bfee_count: 0, n_rx: 3, n_tx: 1, rssi: [40, 38, 30],
+//!     noise_dbm: -92, agc: 35, antenna_sel: 0b01_00_10, fake_rate_n_flags: 0x4900,
+//!     csi: (0..90).map(|i| Complex64::new((i % 50) as f64 - 25.0, 3.0)).collect(),
+//! };
+//! let bytes = estimator::dat::write_dat_bytes(std::slice::from_ref(&packet)).unwrap();
+//! assert_eq!(bytes.len(), 2 + 1 + 20 + estimator::dat::payload_len(3, 1));
+//! assert_eq!(estimator::dat::read_dat_bytes(&bytes).unwrap(), vec![packet]);
+//! ```
 
 use std::io::Write;
 use std::path::Path;

@@ -448,6 +448,22 @@ pub fn scenario_ap_antennas(
         .collect())
 }
 
+/// A stable item number for one robot position: FNV-1a (64 bit) over the AP id and the bits
+/// of the plane azimuth and distance, so each navigation to a position draws its own SLAM
+/// error and noise, the same on every machine and run.
+pub fn scan_item(ap_id: &str, plane_azimuth_rad: f64, distance_m: f64) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let bytes = ap_id
+        .bytes()
+        .chain(plane_azimuth_rad.to_bits().to_le_bytes())
+        .chain(distance_m.to_bits().to_le_bytes());
+    for b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
 /// One plane of one scenario AP, as `anteumbler csi` writes it.
 #[derive(Debug, Clone)]
 pub struct PlaneScanRequest<'a> {

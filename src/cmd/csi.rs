@@ -74,7 +74,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         trace,
         seed: args.seed,
         experiment: 0,
-        item: 0,
+        // Each (AP, plane, distance) is its own navigation: its own SLAM draw and noise.
+        item: estimator::platform::scan_item(
+            &args.ap,
+            args.plane_deg.to_radians(),
+            args.distance_m.unwrap_or(0.0),
+        ),
         people: !args.no_people,
     };
     let t0 = std::time::Instant::now();
