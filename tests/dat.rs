@@ -287,3 +287,36 @@ fn writer_refuses_values_that_are_not_int8() {
     assert!(write_dat(&path, &[p]).is_err());
     assert!(!path.exists());
 }
+
+#[test]
+fn random_and_mutated_bytes_never_panic_the_reader() {
+    let (_, valid) = two_packets();
+    let mut rng = ChaCha8Rng::seed_from_u64(404);
+    for round in 0..3000 {
+        let bytes: Vec<u8> = if round % 3 == 0 {
+            let n = rng.gen_range(0..600);
+            (0..n).map(|_| rng.gen()).collect()
+        } else {
+            let mut b = valid.clone();
+            for _ in 0..rng.gen_range(1..6) {
+                let i = rng.gen_range(0..b.len());
+                b[i] = rng.gen();
+            }
+            if round % 3 == 2 {
+                b.truncate(rng.gen_range(0..b.len()));
+            }
+            b
+        };
+        // Ok or a typed error; a record offset, when given, lies inside the data.
+        match read_dat_bytes(&bytes) {
+            Ok(packets) => assert!(packets.iter().all(|p| p.csi.len() == p.expected_len())),
+            Err(
+                EstimatorError::DatTruncated { offset, .. }
+                | EstimatorError::DatCorrupt { offset, .. },
+            ) => {
+                assert!((offset as usize) < bytes.len())
+            }
+            Err(other) => panic!("unexpected error {other:?}"),
+        }
+    }
+}
