@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::{
     experiment_number, item, plane_order_90, projection_errors, target_of, Cell, Context,
-    ExperimentOutput, Param, PlaneJob, Trial, TrialErrors, DEG,
+    ExperimentOutput, PlaneJob, Trial, TrialErrors, DEG,
 };
 use crate::error::EstimatorError;
 use crate::pipeline::orientation::projection_angle;
@@ -98,6 +98,7 @@ pub fn r1(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 people: &[],
                 start_time_s: 0.0,
                 hw: None,
+                nlos_check: false,
             };
             let m = bench.measure_plane(ctx, &job)?;
             let (fit, arg) = projection_errors(&m.results[0], a * DEG);
@@ -127,7 +128,8 @@ pub fn r1(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             "{} AP {} ({}): one {} antenna at the AP's position, A_angle in the scan plane \
              (beta_obj = beta_k), plane at {:.0} deg, distances {:?} m, bands {:?}, \
              alpha {:?} deg; {} motor states x {} packets; {} repeats per cell; projection \
-             E_angle error of the cos 2a fit (the paper's argmax in the CSV).",
+             E_angle error of the cos 2a fit (the paper's argmax in the CSV); LoS by \
+             construction, so the NLoS check is not run.",
             bench.scenario.name,
             ap.id,
             format_condition(ap),
@@ -192,6 +194,7 @@ pub fn r2(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 people: &[],
                 start_time_s: 0.0,
                 hw: None,
+                nlos_check: false,
             };
             let m = bench.measure_plane(ctx, &job)?;
             let truth = antennas::axis_from_tilt(a * DEG, 90.0 * DEG);
@@ -222,7 +225,7 @@ pub fn r2(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         setup: format!(
             "{} AP {}: one {} antenna at (alpha, 90 deg), alpha {:?} deg, planes {:?} deg, \
              {} m, {}; {} repeats per cell; error of the projection E_angle against its \
-             exact value atan2(e.t, e.z).",
+             exact value atan2(e.t, e.z); LoS by construction, so the NLoS check is not run.",
             bench.scenario.name,
             ap.id,
             ap.antenna_type,
@@ -235,10 +238,4 @@ pub fn r2(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         cells,
         ..ExperimentOutput::default()
     })
-}
-
-/// Silences "unused" for [`Param`] in builds where no cell uses an integer.
-#[allow(dead_code)]
-fn _param(p: Param) -> Param {
-    p
 }

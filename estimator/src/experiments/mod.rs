@@ -543,6 +543,9 @@ pub struct PlaneJob<'a> {
     pub start_time_s: f64,
     /// Hardware for this job (`None`: the context's), e.g. another SLAM error (R11).
     pub hw: Option<&'a HardwareConfig>,
+    /// Run the PhaseU NLoS check (off where the setup is LoS by construction and a single
+    /// plane is measured: R1, R2; the check is the costliest pipeline stage).
+    pub nlos_check: bool,
 }
 
 /// One plane's pipeline results for every AP antenna.
@@ -595,7 +598,7 @@ impl Bench {
         };
         ctx.add_time(&ctx.synth_ns, t1);
         let t2 = Instant::now();
-        let results = process_planes(&input, job.ap.len(), &ctx.pipeline)?;
+        let results = process_planes(&input, job.ap.len(), &ctx.pipeline, job.nlos_check)?;
         ctx.add_time(&ctx.pipeline_ns, t2);
         Ok(PlaneMeasurement {
             plane_azimuth_rad: job.plane_azimuth_rad,
@@ -607,34 +610,61 @@ impl Bench {
 
 /// Pipeline stages 1-3 for every AP antenna of one plane's capture. The NLoS check (a
 /// property of the robot position, not of the antenna) runs on the first AP antenna's stream
-/// and is shared by all; the rest is [`process_plane`] per antenna.
+/// and is shared by all (when `nlos_check`); the rest is [`process_plane`] per antenna.
 pub fn process_planes(
     input: &PlaneInput<'_>,
     n_tx: usize,
     config: &PipelineConfig,
+    nlos_check: bool,
 ) -> Result<Vec<PlaneResult>, EstimatorError> {
     use crate::pipeline::{filter, projection, Chains};
     if n_tx == 0 {
         return Err(EstimatorError::invalid("AP antennas", "none"));
     }
-    let first = process_plane(input, 0, config).map_err(pipeline_error)?;
-    let shared = first.nlos.clone();
+    use crate::pipeline::PipelineError;
+    // A state where the fixed antenna received nothing (its CSI quantised to zero, e.g. a
+    // horizontal AP antenna seen by the vertical fixed antenna) leaves the antenna without a
+    // result for this plane: the trial fails, the run goes on.
+    let unusable = |nlos| PlaneResult {
+        plane_azimuth_rad: input.plane_azimuth_rad,
+        nlos,
+        ratios: Vec::new(),
+        smoothed: Vec::new(),
+        argmax_projection_rad: None,
+        fit: None,
+    };
     let mut out = Vec::with_capacity(n_tx);
-    out.push(first);
-    for tx in 1..n_tx {
+    let mut shared = None;
+    if nlos_check {
+        let first = match process_plane(input, 0, config) {
+            Ok(r) => r,
+            Err(PipelineError::NoSignal { .. }) => unusable(None),
+            Err(e) => return Err(pipeline_error(e)),
+        };
+        shared = first.nlos.clone();
+        out.push(first);
+    }
+    for tx in out.len()..n_tx {
         let chains = Chains {
             tx,
             rotating_rx: config.rotating_rx,
             fixed_rx: config.fixed_rx,
         };
-        let ratios = filter::state_power_ratios(input.packets, chains, input.packets_per_state)
-            .map_err(pipeline_error)?;
+        let ratios =
+            match filter::state_power_ratios(input.packets, chains, input.packets_per_state) {
+                Ok(r) => r,
+                Err(PipelineError::NoSignal { .. }) => {
+                    out.push(unusable(shared.clone()));
+                    continue;
+                }
+                Err(e) => return Err(pipeline_error(e)),
+            };
         let smoothed =
             projection::smooth_states(input.states_rad, &ratios, config.smooth_half_width);
         let argmax_projection_rad = projection::argmax_projection(input.states_rad, &smoothed);
         let fit = match projection::fit_projection(input.states_rad, &ratios) {
             Ok(f) => Some(f),
-            Err(crate::pipeline::PipelineError::TooFewStates { .. }) => None,
+            Err(PipelineError::TooFewStates { .. }) => None,
             Err(e) => return Err(pipeline_error(e)),
         };
         out.push(PlaneResult {
@@ -918,5 +948,99 @@ pub fn curve_of(r: &PlaneResult, states_rad: &[f64], truth: Option<DVec3>) -> Cu
             crate::pipeline::orientation::projection_angle(e, r.plane_azimuth_rad)
                 .map(f64::to_degrees)
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Tolerance of closed-form angle checks, degrees.
+    const ANGLE_TOL_DEG: f64 = 1e-9;
+
+    #[test]
+    fn plane_spacing_folds_opposite_planes() {
+        assert!((spacing_deg(-90.0, 90.0)).abs() < ANGLE_TOL_DEG);
+        assert!((spacing_deg(-45.0, 45.0) - 90.0).abs() < ANGLE_TOL_DEG);
+        assert!((spacing_deg(20.0, 155.0) - 45.0).abs() < ANGLE_TOL_DEG);
+        assert!((spacing_deg(180.0, -160.0) - 20.0).abs() < ANGLE_TOL_DEG);
+    }
+
+    #[test]
+    fn measuring_order_starts_with_the_pair_closest_to_90_deg() {
+        let order = plane_order_90(&[-90.0, -65.0, -45.0, -20.0, 0.0, 20.0, 45.0, 65.0, 90.0]);
+        assert_eq!(order.len(), 9);
+        let deg: Vec<f64> = order.iter().map(|r| r.to_degrees()).collect();
+        assert!((deg[0] + 90.0).abs() < ANGLE_TOL_DEG && deg[1].abs() < ANGLE_TOL_DEG);
+        // Every plane appears once.
+        let mut sorted = deg.clone();
+        sorted.sort_by(f64::total_cmp);
+        for (a, b) in sorted
+            .iter()
+            .zip([-90.0, -65.0, -45.0, -20.0, 0.0, 20.0, 45.0, 65.0, 90.0])
+        {
+            assert!((a - b).abs() < 1e-6);
+        }
+        // Only 45 deg apart at best: that pair first.
+        let order = plane_order_90(&[0.0, 20.0, 45.0]);
+        assert!(
+            (order[0].to_degrees()).abs() < 1e-9 && (order[1].to_degrees() - 45.0).abs() < 1e-9
+        );
+    }
+
+    #[test]
+    fn item_numbers_are_unique_and_ids_parse() {
+        let mut seen = std::collections::BTreeSet::new();
+        for c in 0..20 {
+            for p in 0..12 {
+                for r in 0..100 {
+                    assert!(seen.insert(item(c, p, r)));
+                }
+            }
+        }
+        assert_eq!(experiment_number("R1"), 1);
+        assert_eq!(experiment_number("R11"), 11);
+        let ids: Vec<&str> = REGISTRY.iter().map(|s| s.id).collect();
+        assert_eq!(ids, ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R11"]);
+    }
+
+    #[test]
+    fn plane_azimuth_error_is_atan_of_the_sideways_offset() {
+        // Robot 0.1 m to the side of its nominal position 3 m from the target: atan(0.1/3).
+        let hw = HardwareConfig::paper();
+        let target = DVec3::new(1.0, 2.0, 1.2);
+        for b_deg in [0.0_f64, 37.0, -120.0] {
+            let b = b_deg * DEG;
+            let mut pose = RobotPose::exact(&hw, target, b, 3.0);
+            let side = DVec3::new(-b.sin(), b.cos(), 0.0);
+            pose.position_m += side * 0.1;
+            let e = sensitivity::plane_azimuth_error_rad(&pose, target).to_degrees();
+            assert!(
+                (e - (0.1f64 / 3.0).atan().to_degrees()).abs() < ANGLE_TOL_DEG,
+                "{e}"
+            );
+            // Along the LoS the azimuth does not change.
+            let mut pose = RobotPose::exact(&hw, target, b, 3.0);
+            pose.position_m += DVec3::new(b.cos(), b.sin(), 0.0) * 0.1;
+            assert!(
+                sensitivity::plane_azimuth_error_rad(&pose, target).to_degrees() < ANGLE_TOL_DEG
+            );
+        }
+    }
+
+    #[test]
+    fn noiseless_projection_errors_fold_line_angles() {
+        let r = PlaneResult {
+            plane_azimuth_rad: 0.0,
+            nlos: None,
+            ratios: Vec::new(),
+            smoothed: Vec::new(),
+            argmax_projection_rad: Some(-89.0 * DEG),
+            fit: None,
+        };
+        // -89 deg and 89 deg are 2 deg apart as lines.
+        let (fit, arg) = projection_errors(&r, 89.0 * DEG);
+        assert!(fit.is_none());
+        assert!((arg.unwrap() - 2.0).abs() < 1e-9);
     }
 }

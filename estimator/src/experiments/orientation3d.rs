@@ -9,8 +9,8 @@ use rayon::prelude::*;
 
 use super::{
     ap_antennas, estimate_errors, experiment_number, item, measure_los_planes, plane_order_90,
-    spacing_deg, target_of, true_axes, Bench, Cell, Context, CurveData, ExperimentOutput,
-    OrientationHeatmap, Param, PlaneJob, PlaneMeasurement, Trial, DEG,
+    spacing_deg, target_of, true_axes, Bench, Cell, Context, ExperimentOutput, OrientationHeatmap,
+    Param, PlaneJob, PlaneMeasurement, Trial, DEG,
 };
 use crate::error::EstimatorError;
 use crate::pipeline::PlaneResult;
@@ -74,6 +74,7 @@ pub(super) fn two_plane_trials(
                         * ctx.hw.scan.motor_angles_rad().len() as f64
                         * ctx.hw.scan.state_duration_s,
                     hw,
+                    nlos_check: true,
                 }
             })?;
             ctx.progress.inc(1);
@@ -120,7 +121,10 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         aps.truncate(2);
     }
     if aps.is_empty() {
-        return Err(EstimatorError::invalid("R3", "no AP with condition los"));
+        return Ok(ExperimentOutput {
+            setup: "Not run: no scenario AP has condition `los`.".into(),
+            ..ExperimentOutput::default()
+        });
     }
     let band = ctx.band(ORIENTATION_BAND)?;
     let mut ants_of = Vec::new();
@@ -154,6 +158,7 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 people: &[],
                 start_time_s: 0.0,
                 hw: None,
+                nlos_check: true,
             };
             let m = bench.measure_plane(ctx, &job);
             ctx.progress.inc(1);
@@ -235,11 +240,12 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                         .iter()
                         .find(|m| (m.plane_azimuth_rad - b).abs() < 1e-9)
                     {
-                        curves.push(super::curve_of(&m.results[tx], &states, Some(truths[tx])));
+                        if m.results[tx].ratios.len() == states.len() {
+                            curves.push(super::curve_of(&m.results[tx], &states, Some(truths[tx])));
+                        }
                         pair.push(&m.results[tx]);
                     }
                 }
-                let est = super::estimate_errors(&pair, truths[tx]);
                 let est_axis = pair_estimate(&pair);
                 heatmaps.push(orientation_heatmap(
                     ctx,
@@ -249,7 +255,6 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                     order.first().copied().unwrap_or(0.0),
                     est_axis,
                 )?);
-                let _ = est;
             }
         }
     }
@@ -460,6 +465,3 @@ pub fn r5(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         ..ExperimentOutput::default()
     })
 }
-
-#[allow(dead_code)]
-fn _unused(_: CurveData) {}

@@ -34,6 +34,40 @@ pub struct RadioMapGrid {
     pub freq_hz: f64,
 }
 
+/// Whether `p` lies inside a closed obstacle (pillar, cabinet): for some object other than
+/// the room shell (`wall*`, `window*`, `floor*`, `ceiling*`), horizontal segments from `p`
+/// to beyond the scene in +x and in -x both cross its surface an odd number of times. A
+/// single sheet (a board) is crossed on one side only, so it never counts as a volume.
+pub fn inside_obstacle(scene: &rooms::Scene, p: DVec3, reach_m: f64) -> bool {
+    let shell = |name: &str| {
+        ["wall", "window", "floor", "ceiling"]
+            .iter()
+            .any(|s| name.starts_with(s))
+    };
+    // Hit distances per object and direction; a hit on an edge shared by two triangles of
+    // one face is one crossing (distances within HIT_MERGE_REL of each other merge).
+    const HIT_MERGE_REL: f64 = 1e-9;
+    let mut hits: std::collections::BTreeMap<u32, [Vec<f64>; 2]> = Default::default();
+    for i in 0..scene.triangles.len() {
+        if shell(scene.object_of(i)) {
+            continue;
+        }
+        for (k, dir) in [DVec3::X, -DVec3::X].into_iter().enumerate() {
+            if let Some(t) = scene.segment_hits_triangle(i, p, p + dir * reach_m) {
+                hits.entry(scene.triangle_object[i]).or_default()[k].push(t);
+            }
+        }
+    }
+    let crossings = |ts: &[f64]| {
+        let mut ts = ts.to_vec();
+        ts.sort_by(f64::total_cmp);
+        ts.dedup_by(|a, b| (*a - *b).abs() <= HIT_MERGE_REL);
+        ts.len()
+    };
+    hits.values()
+        .any(|[px, mx]| crossings(px) % 2 == 1 && crossings(mx) % 2 == 1)
+}
+
 /// The floor plan of a scene: the horizontal extent of every vertical triangle as one
 /// segment (its two farthest-apart vertices in plan), duplicates removed.
 pub fn floor_plan_segments(scene: &rooms::Scene) -> Vec<FloorSegment> {
@@ -77,7 +111,7 @@ pub fn floor_plan_segments(scene: &rooms::Scene) -> Vec<FloorSegment> {
 }
 
 /// Received power (dBm) from AP antenna `antenna` (0-based) of AP `ap_id` over a grid of
-/// `cell_m` cells at `height_m`, received by a vertical local antenna of the hardware
+/// `cell_m` cells at `height_m` (NaN on surfaces and inside closed obstacles), received by a vertical local antenna of the hardware
 /// (`P_r = P_t / Ntx * mean_k |H(f_k)|^2` over the band's subcarriers).
 pub fn radio_map_grid(
     bench: &Bench,
@@ -136,11 +170,13 @@ pub fn radio_map_grid(
         .iter()
         .flat_map(|&y| xs.iter().map(move |&x| DVec3::new(x, y, height_m)))
         .collect();
+    let reach_m = ((bounds[1] - bounds[0]).length() as f64) * 2.0 + 1.0;
     let power = points
         .par_iter()
         .map(|&p| {
             if bench.scene.distance_to_nearest_m(p) < RADIO_MAP_CLEARANCE_M
                 || (p - tx.position_m).length() < RADIO_MAP_CLEARANCE_M
+                || inside_obstacle(&bench.scene, p, reach_m)
             {
                 return Ok(f64::NAN);
             }
@@ -162,4 +198,88 @@ pub fn radio_map_grid(
         height_m,
         freq_hz: band.center_freq_hz,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+    use rooms::material::{MaterialKind, RadioMaterial};
+
+    /// Reach of the inside test: beyond the 10 m scenes below.
+    const REACH_M: f64 = 100.0;
+
+    fn quad(scene: &mut rooms::Scene, c: [Vec3; 4], m: u32, o: u32) {
+        scene.push_triangle([c[0], c[1], c[2]], m, o);
+        scene.push_triangle([c[0], c[2], c[3]], m, o);
+    }
+
+    /// A 1 m square pillar (four side faces, x and y in 2..3) and a board (one sheet at
+    /// x = 6, y in 0..2), both 0..2 m tall.
+    fn scene() -> rooms::Scene {
+        let mut s = rooms::Scene::default();
+        let m = s.add_material(RadioMaterial::new("absorber", MaterialKind::Absorber, 0.1));
+        let pillar = s.add_object("pillar_1");
+        let board = s.add_object("board");
+        let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+        for (a, b) in [
+            ((2.0, 2.0), (3.0, 2.0)),
+            ((3.0, 2.0), (3.0, 3.0)),
+            ((3.0, 3.0), (2.0, 3.0)),
+            ((2.0, 3.0), (2.0, 2.0)),
+        ] {
+            quad(
+                &mut s,
+                [
+                    v(a.0, a.1, 0.0),
+                    v(b.0, b.1, 0.0),
+                    v(b.0, b.1, 2.0),
+                    v(a.0, a.1, 2.0),
+                ],
+                m,
+                pillar,
+            );
+        }
+        quad(
+            &mut s,
+            [
+                v(6.0, 0.0, 0.0),
+                v(6.0, 2.0, 0.0),
+                v(6.0, 2.0, 2.0),
+                v(6.0, 0.0, 2.0),
+            ],
+            m,
+            board,
+        );
+        s
+    }
+
+    #[test]
+    fn inside_a_closed_pillar_but_never_inside_a_sheet() {
+        let s = scene();
+        // Through the diagonal shared by a face's two triangles, and off it.
+        assert!(inside_obstacle(&s, DVec3::new(2.5, 2.5, 1.0), REACH_M));
+        assert!(inside_obstacle(&s, DVec3::new(2.4, 2.3, 0.7), REACH_M));
+        assert!(!inside_obstacle(&s, DVec3::new(1.5, 2.5, 1.0), REACH_M));
+        assert!(!inside_obstacle(&s, DVec3::new(2.5, 3.5, 1.0), REACH_M));
+        // Above the pillar's top (it has no lid): outside.
+        assert!(!inside_obstacle(&s, DVec3::new(2.5, 2.5, 2.5), REACH_M));
+        // Beside the board on either side: outside.
+        assert!(!inside_obstacle(&s, DVec3::new(5.5, 1.0, 1.0), REACH_M));
+        assert!(!inside_obstacle(&s, DVec3::new(6.5, 1.0, 1.0), REACH_M));
+    }
+
+    #[test]
+    fn floor_plan_has_one_segment_per_vertical_face() {
+        let segs = floor_plan_segments(&scene());
+        // Four pillar sides and one board face (each face's two triangles share the segment).
+        assert_eq!(segs.len(), 5, "{segs:?}");
+        assert!(segs.iter().all(|s| !s.wall));
+        let board: Vec<_> = segs
+            .iter()
+            .filter(|s| s.a_m[0] == 6.0 && s.b_m[0] == 6.0)
+            .collect();
+        assert_eq!(board.len(), 1);
+        assert_eq!((board[0].a_m[1], board[0].b_m[1]), (0.0, 2.0));
+    }
 }
