@@ -1,8 +1,11 @@
 //! Ray-query throughput and path-solve time.
 //!
-//! - `closest_hit/*`: incoherent closest-hit rays (random origins inside the room, random
-//!   directions), single thread, on a synthetic ~100k-triangle closed room with clutter and on
-//!   the built-in hall: this crate's [`CwBvhCaster`] (padded AABBs, BVH-order triangles,
+//! - `closest_hit/*`: incoherent closest-hit rays (random origins, random directions), single
+//!   thread, on two synthetic ~100k-triangle closed 40 x 30 x 5 m rooms and on the built-in
+//!   hall. `furnished_room`: desks, chairs, shelves, lamps and small clutter standing on the
+//!   floor, hanging from walls and ceiling, rays from the free space (the kind of room of the
+//!   reference note). `synthetic_room`: 8100 random boxes floating anywhere, overlapping, rays
+//!   from anywhere, inside boxes too (a stress case: short rays, many overlapping nodes): this crate's [`CwBvhCaster`] (padded AABBs, BVH-order triangles,
 //!   watertight test) next to obvhs used as is (unpadded, Moeller-Trumbore via
 //!   `primitive_indices`) on the same rays, plus both threads through rayon.
 //! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
@@ -10,23 +13,23 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 use obvhs::{cwbvh::builder::build_cwbvh_from_tris, ray::Ray, triangle::Triangle, BvhBuildParams};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use rooms::Scene;
-use rt::{CandidateSearch, CwBvhCaster, Geometry, HitFilter, RayCaster, TraceParams, Tracer};
+use rt::{
+    CandidateSearch, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams, Tracer,
+};
 
 const RAYS: usize = 1 << 16;
 
 #[path = "support/synthetic.rs"]
 mod synthetic;
-use synthetic::{big_room, incoherent_rays};
+use synthetic::{big_room, furnished_big_room, incoherent_rays};
 
-fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, lo: Vec3, hi: Vec3) {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let rays = incoherent_rays(&mut rng, RAYS, lo, hi);
+fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Query]) {
     let geometry = Geometry::from_scene(scene).unwrap();
     let ours = CwBvhCaster::new(&geometry.triangles);
     let raw_tris: Vec<Triangle> = scene
@@ -89,12 +92,21 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, lo: Vec3, hi
 }
 
 fn closest_hit(c: &mut Criterion) {
+    let (room, rays) = furnished_big_room(RAYS);
+    bench_closest_hit(c, "furnished_room", &room, &rays);
     let (big, lo, hi) = big_room();
-    bench_closest_hit(c, "synthetic_room", &big, lo, hi);
+    let rays = incoherent_rays(&mut ChaCha8Rng::seed_from_u64(7), RAYS, lo, hi);
+    bench_closest_hit(c, "synthetic_room", &big, &rays);
     let hall = rooms::builtin_scene("hall").unwrap();
     let g = Geometry::from_scene(&hall).unwrap();
     let (lo, hi) = g.bounds_m;
-    bench_closest_hit(c, "hall", &hall, lo.as_vec3() + 0.01, hi.as_vec3() - 0.01);
+    let rays = incoherent_rays(
+        &mut ChaCha8Rng::seed_from_u64(7),
+        RAYS,
+        lo.as_vec3() + 0.01,
+        hi.as_vec3() - 0.01,
+    );
+    bench_closest_hit(c, "hall", &hall, &rays);
 }
 
 fn paths(c: &mut Criterion) {
