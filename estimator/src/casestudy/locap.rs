@@ -66,13 +66,15 @@ pub struct LocapConfig {
 }
 
 impl LocapConfig {
-    /// Separations 0.3-2.0 lambda in lambda/100 steps, orientation in 2 deg steps.
+    /// Separations 0.3-2.0 lambda in lambda/40 steps, orientation in 4 deg steps (the grid
+    /// only seeds the Levenberg-Marquardt refinement: its steps change the model phase by
+    /// at most ~0.2 rad, well inside the basin).
     pub fn for_wavelength(lambda_m: f64) -> Self {
         Self {
             separation_min_m: 0.3 * lambda_m,
             separation_max_m: 2.0 * lambda_m,
-            separation_step_m: 0.01 * lambda_m,
-            psi_step_rad: 2f64.to_radians(),
+            separation_step_m: 0.025 * lambda_m,
+            psi_step_rad: 4f64.to_radians(),
         }
     }
 }

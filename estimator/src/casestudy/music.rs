@@ -150,11 +150,14 @@ pub struct MusicConfig {
     pub eig_rel_threshold: f64,
     /// Most peaks returned, strongest first.
     pub max_peaks: usize,
+    /// Peaks whose refined AoA lies within this of the AoA bounds are dropped (end-fire
+    /// artefacts of a linear array), radians.
+    pub edge_margin_rad: f64,
 }
 
 impl MusicConfig {
     /// AoA -90..90 deg in 1 deg steps, ToF -200..400 ns in 5 ns steps, up to 5 paths with a
-    /// -25 dB eigenvalue threshold, up to 5 peaks.
+    /// -25 dB eigenvalue threshold, up to 5 peaks, none within 1 deg of +-90 deg.
     pub fn spotfi() -> Self {
         Self {
             aoa_min_rad: -std::f64::consts::FRAC_PI_2,
@@ -166,6 +169,7 @@ impl MusicConfig {
             max_paths: 5,
             eig_rel_threshold: 10f64.powf(-2.5),
             max_peaks: 5,
+            edge_margin_rad: 1f64.to_radians(),
         }
     }
 
@@ -196,6 +200,9 @@ pub struct MusicPeak {
     pub tof_s: f64,
     /// Pseudo-spectrum value `|a|^2 / (a^H E_N E_N^H a)` (capped by [`SPECTRUM_FLOOR`]).
     pub spectrum: f64,
+    /// The path's share of the power when the CSI is fitted by least squares with all the
+    /// returned peaks: `|g_p|^2 / sum_q |g_q|^2`, `y[m][n] = sum_p g_p P_m Omega_p^n`.
+    pub power_fraction: f64,
 }
 
 /// The smoothed CSI matrix of `csi[m][n]` (antenna m, subcarrier n; equal lengths, N even).
@@ -246,6 +253,8 @@ pub struct MusicSpectrum {
     signal: DMatrix<Complex64>,
     /// All eigenvalues, descending.
     pub eigenvalues: Vec<f64>,
+    /// The CSI, `csi[m][n]` (for the path powers).
+    csi: Vec<Vec<Complex64>>,
 }
 
 impl MusicSpectrum {
@@ -305,6 +314,7 @@ impl MusicSpectrum {
             subcarrier_spacing_hz,
             signal,
             eigenvalues,
+            csi: csi.to_vec(),
         })
     }
 
@@ -429,11 +439,16 @@ impl MusicSpectrum {
         }
         cands.sort_by(|a, b| grid[a.0 * n_t + a.1].total_cmp(&grid[b.0 * n_t + b.1]));
         let mut peaks: Vec<MusicPeak> = Vec::new();
-        for &(i, j) in cands
-            .iter()
-            .take(3 * config.max_peaks.max(self.num_paths()))
-        {
+        // Refine the best grid minima only: one per signal eigenvector plus two spares (edge
+        // peaks and duplicates are dropped below).
+        let n_refine = config.max_peaks.min(self.num_paths()) + 2;
+        for &(i, j) in cands.iter().take(n_refine) {
             let (a, t, d) = self.refine(aoa(i), tof(j), config);
+            if a <= config.aoa_min_rad + config.edge_margin_rad
+                || a >= config.aoa_max_rad - config.edge_margin_rad
+            {
+                continue;
+            }
             let dup = peaks.iter().any(|p| {
                 (p.aoa_rad - a).abs() < 0.5 * config.aoa_step_rad
                     && (p.tof_s - t).abs() < 0.5 * config.tof_step_s
@@ -443,13 +458,50 @@ impl MusicSpectrum {
                     aoa_rad: a,
                     tof_s: t,
                     spectrum: 1.0 / d.max(SPECTRUM_FLOOR),
+                    power_fraction: 0.0,
                 });
             }
         }
         peaks.sort_by(|a, b| b.spectrum.total_cmp(&a.spectrum));
         // V signal eigenvectors span V paths: further local maxima are side lobes.
         peaks.truncate(config.max_peaks.min(self.num_paths()));
+        let powers = self.path_powers(&peaks);
+        for (p, w) in peaks.iter_mut().zip(powers) {
+            p.power_fraction = w;
+        }
         peaks
+    }
+
+    /// Least-squares path gains of `peaks` on the CSI, as power fractions (zeros when the
+    /// fit is singular).
+    fn path_powers(&self, peaks: &[MusicPeak]) -> Vec<f64> {
+        if peaks.is_empty() {
+            return Vec::new();
+        }
+        let n_sub = self.csi[0].len();
+        let rows = self.csi.len() * n_sub;
+        let a = DMatrix::from_fn(rows, peaks.len(), |r, c| {
+            let (m, n) = (r / n_sub, r % n_sub);
+            let p = &peaks[c];
+            self.array.element_phases(p.aoa_rad)[m]
+                * Complex64::from_polar(
+                    1.0,
+                    -std::f64::consts::TAU * self.subcarrier_spacing_hz * p.tof_s * n as f64,
+                )
+        });
+        let y = nalgebra::DVector::from_fn(rows, |r, _| self.csi[r / n_sub][r % n_sub]);
+        let g = a.svd(true, true).solve(&y, 1e-12);
+        match g {
+            Ok(g) => {
+                let total: f64 = g.iter().map(|v| v.norm_sqr()).sum();
+                if total > 0.0 {
+                    g.iter().map(|v| v.norm_sqr() / total).collect()
+                } else {
+                    vec![0.0; peaks.len()]
+                }
+            }
+            Err(_) => vec![0.0; peaks.len()],
+        }
     }
 
     /// Pattern search (8 directions, step halving) on the denominator from a grid point.

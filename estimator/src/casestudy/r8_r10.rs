@@ -1,9 +1,9 @@
 //! The simulated case studies R8 (LocAP), R9 (SpotFi) and R10 (localization error against
 //! orientation error) in the hall, on ray-traced channels.
 //!
-//! Deployment ([`hall_deployment`]): four wall-mounted APs, pivots 0.5 m in front of the
-//! south, north, west and east walls at 1.4 m, three antennas each in a line parallel to the
-//! wall, tilted irregularly (per-antenna `(alpha, beta)`), of four different types (element
+//! Deployment ([`hall_deployment`]): four APs on stands 1.5 m in front of the south, north,
+//! west and east walls, pivots at 1.4 m, facing into the hall (every user is in front of every
+//! AP), three antennas each in a line parallel to the wall, tilted irregularly (per-antenna `(alpha, beta)`), of four different types (element
 //! centres 50-110 mm above the pivots). The user device and the robot carry a vertical
 //! half-wave dipole.
 //!
@@ -26,8 +26,11 @@
 //! the measured orientations). The nominal ULA uses SpotFi's 30 x 32 smoothing; the corrected
 //! array is not shift-invariant, so it uses subcarrier smoothing (45 x 16) with the exact
 //! element positions in the steering vector.
-//! R10: the tilted channels with element centres computed from orientations that are off the
-//! truth by `epsilon` in a random direction (uniform over the circle around the true axis).
+//! R10, two kinds of orientation error `epsilon`: `antenna_axis`, the tilted channels with
+//! element centres computed from axes off the truth by `epsilon` in a random direction
+//! (uniform over the circle around the true axis); `ap_yaw`, the ideal (vertical) channels
+//! with the AP's heading assumed off by `+-epsilon` (random sign per AP), i.e. the AoA frame
+//! turned.
 //! R8: separation `lambda`, the robot drives a line 3 m in front of each AP, 20 CSI sets whose
 //! bearings from the AP are 5 deg apart, SLAM pose errors per set, `repeats` times; LocAP fits
 //! each adjacent pair without (`tilted`) and with (`corrected`) the measured orientations.
@@ -124,28 +127,28 @@ pub fn hall_deployment() -> Vec<CaseStudyAp> {
     vec![
         ap(
             "S",
-            [10.0, 0.5],
+            [10.0, 1.5],
             [0.0, 1.0],
             ApAntennaType::Dipole2dbi,
             [(20.0, 0.0), (10.0, 120.0), (25.0, -60.0)],
         ),
         ap(
             "N",
-            [21.0, 19.0],
+            [21.0, 18.0],
             [0.0, -1.0],
             ApAntennaType::Sleeve3dbi,
             [(15.0, 90.0), (25.0, -160.0), (8.0, 30.0)],
         ),
         ap(
             "W",
-            [0.5, 5.0],
+            [1.5, 5.0],
             [1.0, 0.0],
             ApAntennaType::Collinear5dbi,
             [(12.0, -30.0), (18.0, 150.0), (10.0, 60.0)],
         ),
         ap(
             "E",
-            [30.5, 14.5],
+            [29.5, 14.5],
             [-1.0, 0.0],
             ApAntennaType::BentDipole2dbi,
             [(30.0, 45.0), (15.0, -100.0), (22.0, 170.0)],
@@ -193,7 +196,7 @@ pub struct CaseStudyConfig {
 
 impl CaseStudyConfig {
     /// The paper's sizes: 40 users, 10 packets per link, 100 LocAP repeats, R10 0-20 deg in
-    /// 2 deg steps.
+    /// 4 deg steps (one draw of the errors per level).
     pub fn full(seed: u64) -> Self {
         Self {
             seed,
@@ -204,8 +207,8 @@ impl CaseStudyConfig {
             locap_bearing_step_deg: 5.0,
             locap_distance_m: 3.0,
             locap_packets_per_set: 5,
-            orientation_errors_deg: (0..=10).map(|i| 2.0 * i as f64).collect(),
-            r10_draws: 2,
+            orientation_errors_deg: (0..=5).map(|i| 4.0 * i as f64).collect(),
+            r10_draws: 1,
             trace: rt::TraceParams {
                 max_depth: 2,
                 num_rays: 50_000,
@@ -339,6 +342,10 @@ pub struct R9Row {
 /// One R10 row.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct R10Row {
+    /// `antenna_axis`: each antenna's assumed axis off the truth by the error (element
+    /// centres misplaced); `ap_yaw`: vertical antennas, the AP's assumed heading off by the
+    /// error (the AoA frame turned).
+    pub error_kind: String,
     pub orientation_error_deg: f64,
     pub median_localization_error_m: f64,
     pub localized: usize,
@@ -509,7 +516,7 @@ fn spotfi_nic(ctx: &CaseStudyContext, experiment: u64) -> NicModel {
 
 /// Packets `[p][antenna][subcarrier]` of the user at `user` sending to `ap` whose antennas
 /// have the given true axes (pivots `lambda/2` apart).
-fn spotfi_link_packets(
+pub fn spotfi_link_packets(
     ctx: &CaseStudyContext,
     nic: &NicModel,
     chains: &[rt::Chain],
@@ -556,7 +563,7 @@ fn csi_matrix(packet: &CsiPacket, tx: usize, n_rx: usize) -> Vec<Vec<Complex64>>
 
 /// The array a SpotFi AP assumes: element centres at pivot + `h e` for the given axes,
 /// relative to the AP reference point.
-fn assumed_array(ctx: &CaseStudyContext, ap: &CaseStudyAp, axes: &[DVec3; 3]) -> ArrayModel {
+pub fn assumed_array(ctx: &CaseStudyContext, ap: &CaseStudyAp, axes: &[DVec3; 3]) -> ArrayModel {
     let sep = 0.5 * ctx.lambda_m();
     let r = ctx.ap_reference_m(ap);
     ArrayModel {
@@ -599,8 +606,9 @@ fn localize_users(
                 if let Some(c) = direct {
                     obs.push(AoaObservation {
                         reference_m: ctx.ap_reference_m(ap),
-                        axis: ap.axis(),
-                        broadside: ap.broadside,
+                        // The frame the system believes the array has.
+                        axis: array.axis,
+                        broadside: array.broadside,
                         aoa_rad: c.aoa_rad,
                         weight: c.likelihood,
                     });
@@ -621,6 +629,18 @@ fn perturb_axis(e: DVec3, eps_rad: f64, phi_rad: f64) -> DVec3 {
     let t2 = e.cross(t1);
     let w = t1 * phi_rad.cos() + t2 * phi_rad.sin();
     (e * eps_rad.cos() + w * eps_rad.sin()).normalize()
+}
+
+/// The array turned by `yaw_rad` about +z (frame and elements together: the steering
+/// phases per AoA are unchanged, the AoA frame turns).
+fn rotate_array(array: &ArrayModel, yaw_rad: f64) -> ArrayModel {
+    let r = glam::DMat3::from_rotation_z(yaw_rad);
+    ArrayModel {
+        freq_hz: array.freq_hz,
+        axis: r * array.axis,
+        broadside: r * array.broadside,
+        elements_m: array.elements_m.iter().map(|&p| r * p).collect(),
+    }
 }
 
 /// R9 and R10: SpotFi in the hall (module docs).
@@ -744,6 +764,33 @@ pub fn run_spotfi(ctx: &CaseStudyContext) -> Result<SpotFiOutcome, EstimatorErro
             );
         }
         r10.push(R10Row {
+            error_kind: "antenna_axis".to_string(),
+            orientation_error_deg: eps_deg,
+            median_localization_error_m: quantile(&errs, 0.5),
+            localized: errs.len(),
+        });
+    }
+    for (level, &eps_deg) in ctx.config.orientation_errors_deg.iter().enumerate() {
+        let mut errs = Vec::new();
+        for draw in 0..ctx.config.r10_draws {
+            let arrays: Vec<ArrayModel> = nominal
+                .iter()
+                .enumerate()
+                .map(|(a, array)| {
+                    let item = (1 << 20) + (level * 1000 + draw) as u64;
+                    let mut rng = stream_rng(ctx.config.seed, R10_EXPERIMENT, item, a as u64);
+                    let sign = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+                    rotate_array(array, sign * eps_deg.to_radians())
+                })
+                .collect();
+            errs.extend(
+                localize_users(ctx, &users, &ideal_packets, &arrays, Smoothing::SpotFi)?
+                    .into_iter()
+                    .flatten(),
+            );
+        }
+        r10.push(R10Row {
+            error_kind: "ap_yaw".to_string(),
             orientation_error_deg: eps_deg,
             median_localization_error_m: quantile(&errs, 0.5),
             localized: errs.len(),

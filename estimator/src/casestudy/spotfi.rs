@@ -9,14 +9,18 @@
 //! - Clustering: peaks in normalised units (`aoa / cluster_aoa_scale_rad`,
 //!   `tof / cluster_tof_scale_s`) join the nearest cluster whose centroid is within 1, else
 //!   open a new cluster (in packet order: deterministic).
-//! - Likelihood of a cluster (SpotFi's form):
-//!   `exp(w_size * n / n_packets - w_aoa * sd_aoa - w_tof * sd_tof - w_mean * mean_tof)`,
-//!   the spreads and the mean ToF (relative to the earliest cluster's) in the clustering scales. The direct path is the cluster
+//! - Likelihood of a cluster (SpotFi's form plus a power term):
+//!   `exp(w_size * n / n_packets - w_aoa * sd_aoa - w_tof * sd_tof - w_mean * mean_tof +
+//!   w_power * mean_power_fraction)`, the spreads and the mean ToF (relative to the earliest
+//!   cluster's) in the clustering scales. The power term (each peak's share of a
+//!   least-squares fit of the CSI with all the packet's peaks, our addition) is there because
+//!   the MUSIC pseudo-spectrum carries no path power, and the unresolved near-coherent
+//!   reflections of a hall otherwise win on ToF alone. The direct path is the cluster
 //!   with the largest likelihood.
 //! - Localization: minimise `sum_i w_i wrap(theta_i - theta_i(x))^2` over the plan position
 //!   `x` (`theta_i(x)` the AoA of `x` seen from AP i, `w_i` its direct-path likelihood):
-//!   grid search, then Gauss-Newton with a numerical Jacobian. The RSSI-distance term of
-//!   SpotFi is not used.
+//!   grid search, then Gauss-Newton with a numerical Jacobian, the result kept in the area.
+//!   The RSSI-distance term of SpotFi is not used.
 
 use glam::{DVec2, DVec3};
 use num_complex::Complex64;
@@ -90,10 +94,13 @@ pub struct SpotFiConfig {
     pub w_aoa_sd: f64,
     pub w_tof_sd: f64,
     pub w_tof_mean: f64,
+    /// Weight of the cluster's mean power fraction (see [`MusicPeak::power_fraction`]).
+    pub w_power: f64,
 }
 
 impl SpotFiConfig {
-    /// [`MusicConfig::spotfi`], clusters of 5 deg x 10 ns, weights (2, 1, 1, 1).
+    /// [`MusicConfig::spotfi`], clusters of 5 deg x 10 ns, weights size 2, spreads 1, mean
+    /// ToF 0.5, power 4.
     pub fn paper() -> Self {
         Self {
             music: MusicConfig::spotfi(),
@@ -102,7 +109,8 @@ impl SpotFiConfig {
             w_size: 2.0,
             w_aoa_sd: 1.0,
             w_tof_sd: 1.0,
-            w_tof_mean: 1.0,
+            w_tof_mean: 0.5,
+            w_power: 4.0,
         }
     }
 }
@@ -127,6 +135,8 @@ pub struct PathCluster {
     pub aoa_sd_rad: f64,
     pub tof_sd_s: f64,
     pub size: usize,
+    /// Mean power fraction of the members.
+    pub power_fraction: f64,
     /// SpotFi's direct-path likelihood (module docs).
     pub likelihood: f64,
 }
@@ -136,6 +146,7 @@ pub fn cluster_peaks(packets: &[Vec<MusicPeak>], config: &SpotFiConfig) -> Vec<P
     let (sa, st) = (config.cluster_aoa_scale_rad, config.cluster_tof_scale_s);
     // Members per cluster, in normalised units.
     let mut members: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut powers: Vec<f64> = Vec::new();
     let mut centroids: Vec<(f64, f64)> = Vec::new();
     for peaks in packets {
         for p in peaks {
@@ -149,6 +160,7 @@ pub fn cluster_peaks(packets: &[Vec<MusicPeak>], config: &SpotFiConfig) -> Vec<P
             match nearest {
                 Some((i, _)) => {
                     members[i].push(q);
+                    powers[i] += p.power_fraction;
                     let n = members[i].len() as f64;
                     let (ma, mt) = members[i]
                         .iter()
@@ -157,6 +169,7 @@ pub fn cluster_peaks(packets: &[Vec<MusicPeak>], config: &SpotFiConfig) -> Vec<P
                 }
                 None => {
                     members.push(vec![q]);
+                    powers.push(p.power_fraction);
                     centroids.push(q);
                 }
             }
@@ -168,7 +181,8 @@ pub fn cluster_peaks(packets: &[Vec<MusicPeak>], config: &SpotFiConfig) -> Vec<P
     members
         .iter()
         .zip(&centroids)
-        .map(|(m, c)| {
+        .zip(&powers)
+        .map(|((m, c), &pw)| {
             let n = m.len() as f64;
             let va = m.iter().map(|q| (q.0 - c.0).powi(2)).sum::<f64>() / n;
             let vt = m.iter().map(|q| (q.1 - c.1).powi(2)).sum::<f64>() / n;
@@ -176,13 +190,15 @@ pub fn cluster_peaks(packets: &[Vec<MusicPeak>], config: &SpotFiConfig) -> Vec<P
             let score = config.w_size * n / n_packets
                 - config.w_aoa_sd * sd_a
                 - config.w_tof_sd * sd_t
-                - config.w_tof_mean * (c.1 - tof_ref);
+                - config.w_tof_mean * (c.1 - tof_ref)
+                + config.w_power * pw / n;
             PathCluster {
                 aoa_rad: c.0 * sa,
                 tof_s: c.1 * st,
                 aoa_sd_rad: sd_a * sa,
                 tof_sd_s: sd_t * st,
                 size: m.len(),
+                power_fraction: pw / n,
                 likelihood: score.exp(),
             }
         })
@@ -234,10 +250,16 @@ pub struct AoaObservation {
 }
 
 impl AoaObservation {
-    /// The AoA at which this AP sees the plan point `x`.
+    /// The AoA at which this AP sees the plan point `x`, folded to `[-90, 90]` deg as a linear
+    /// array sees it (a point behind the array has the AoA of its mirror image):
+    /// `asin(d . axis / |d|)`.
     pub fn predicted_aoa(&self, x: DVec2) -> f64 {
         let d = DVec3::new(x.x - self.reference_m.x, x.y - self.reference_m.y, 0.0);
-        d.dot(self.axis).atan2(d.dot(self.broadside))
+        let len = d.length();
+        if len == 0.0 {
+            return 0.0;
+        }
+        (d.dot(self.axis) / len).clamp(-1.0, 1.0).asin()
     }
 
     fn residual(&self, x: DVec2) -> f64 {
@@ -332,5 +354,5 @@ pub fn localize(obs: &[AoaObservation], area: &SearchArea) -> Result<DVec2, Esti
             break;
         }
     }
-    Ok(x)
+    Ok(x.clamp(area.min_m, area.max_m))
 }
