@@ -34,7 +34,15 @@ fn temp_dir(tag: &str) -> PathBuf {
 /// Runs a quick evaluation with `threads` rayon threads into `out`.
 fn quick_run(out: &Path, seed: u64, threads: usize) {
     let o = exe()
-        .args(["evaluate", "--quick", "--seed", &seed.to_string(), "--out"])
+        .args([
+            "evaluate",
+            "--quick",
+            "--repeats",
+            "2",
+            "--seed",
+            &seed.to_string(),
+            "--out",
+        ])
         .arg(out)
         .env("RAYON_NUM_THREADS", threads.to_string())
         .output()

@@ -210,8 +210,9 @@ fn preamble(
         ));
     }
     s.push_str(
-        "\nErrors: E_angle `|alpha_hat - alpha|`, A_angle wrapped to [0, 180], axis error the \
-         angle between the lines. Our estimate fits `c0 + c1 cos 2a + c2 sin 2a` per plane and \
+        "\nErrors: E_angle `|alpha_hat - alpha|`, A_angle wrapped to [0, 180] (left out for \
+         antennas within 5° of vertical, whose azimuth is undefined), axis error the angle \
+         between the lines. Our estimate fits `c0 + c1 cos 2a + c2 sin 2a` per plane and \
          intersects (weighted least squares); the paper's argmax estimate is in the rows as \
          `median_*_argmax_deg` and in the CSV files.\n",
     );
@@ -364,7 +365,9 @@ fn section(
         "R1" => r1(dir, out, &mut s)?,
         "R2" => r2(dir, out, &mut s)?,
         "R3" => r3(dir, out, &mut s)?,
-        "R4" => bars_section(dir, out, &mut s, "antenna_type", 6.0, "r4_types")?,
+        "R4" => {
+            bars_section(dir, out, &mut s, "antenna_type", 6.0, "r4_types", 1)?;
+        }
         "R5" => r5(dir, out, &mut s)?,
         "R6" => r6(dir, out, &mut s)?,
         "R7" => r7(dir, out, &mut s)?,
@@ -746,11 +749,14 @@ fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
                 reports::fmt_value(num(cmin, "spacing_deg").unwrap_or(0.0))
             ),
         ));
+        let trials_at = |sp: f64| pair(sp).map_or(0, |c| c.e_errors_deg.len());
         claims.push((
             (best - 90.0).abs() < 1e-9,
             format!(
-                "90° spacing is the best spacing (best: {}°)",
-                reports::fmt_value(best)
+                "90° spacing is the best spacing (best: {}° with {} trials, 90° with {})",
+                reports::fmt_value(best),
+                trials_at(best),
+                trials_at(90.0)
             ),
         ));
         let (e, a) = (
@@ -778,7 +784,8 @@ fn bars_section(
     key: &str,
     bound: f64,
     fig: &str,
-) -> anyhow::Result<()> {
+    label_params: usize,
+) -> anyhow::Result<(bool, String)> {
     s.paper_result = format!("Medians E < {bound}°, A < {bound}° for every {key}.");
     s.paper_headline = format!("< {bound}°");
     let mut t = Table::new(&[
@@ -800,7 +807,7 @@ fn bars_section(
             .iter()
             .map(|(_, v)| param_text(v))
             .filter(|s| !s.is_empty())
-            .take(2)
+            .take(label_params)
             .collect::<Vec<_>>()
             .join(" ");
         cats.push(label.clone());
@@ -841,18 +848,19 @@ fn bars_section(
             &format!("Median E and A errors per {key}; dashed: the paper's bound."),
         );
     }
-    let (a, v) = agreement(&[(
+    let claim = (
         worst < bound,
         format!("every median < {bound}° (worst {worst:.2}°)"),
-    )]);
+    );
+    let (a, v) = agreement(std::slice::from_ref(&claim));
     s.agreement = a;
     s.verdict = v;
     s.headline = format!("worst median {worst:.2}°");
-    Ok(())
+    Ok(claim)
 }
 
 fn r5(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
-    bars_section(dir, out, s, "layout", 6.0, "r5_layouts")?;
+    let bound_claim = bars_section(dir, out, s, "layout", 6.0, "r5_layouts", 2)?;
     s.paper_result = "Medians < 6°; triangular better than linear; the error grows with the separation (array centre as the LoS reference).".into();
     let axis = |l: &str, sep: Option<&str>| {
         median(&pooled(
@@ -873,7 +881,7 @@ fn r5(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
     let (tri, lin) = (axis("triangular", None), axis("linear", None));
     let (half, full) = (sep("half_wavelength"), sep("wavelength"));
     let worst = s.headline.clone();
-    let mut claims = vec![(s.agreement == Agreement::Agrees, s.verdict.clone())];
+    let mut claims = vec![bound_claim];
     claims.push((
         tri < lin,
         format!("triangular better than linear (median axis {tri:.2}° vs {lin:.2}°)"),
@@ -891,7 +899,7 @@ fn r5(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
 }
 
 fn r6(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
-    bars_section(dir, out, s, "environment", 8.0, "r6_environments")?;
+    let bound_claim = bars_section(dir, out, s, "environment", 8.0, "r6_environments", 1)?;
     s.paper_result = "All medians < 8°; static NLoS (pillar, board) keeps better accuracy than dynamic NLoS (people moving).".into();
     let ax = |env: &str| {
         median(&pooled(
@@ -911,7 +919,7 @@ fn r6(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
         .iter()
         .filter_map(|c| median(&c.axis_errors_deg).map(|m| (text(c, "environment"), m)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
-    let mut claims = vec![(s.agreement == Agreement::Agrees, s.verdict.clone())];
+    let mut claims = vec![bound_claim];
     if let (Some(st), Some(dy)) = (stat, dynm) {
         claims.push((
             st < dy,
@@ -924,9 +932,35 @@ fn r6(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
             format!("dynamic NLoS is the worst environment (worst: {env}, {m:.2}°)"),
         ));
     }
+    let frac = |env: &str| {
+        out.cells
+            .iter()
+            .find(|c| text(c, "environment") == env)
+            .and_then(|c| num(c, "nlos_trial_fraction"))
+            .unwrap_or(f64::NAN)
+            * 100.0
+    };
+    let mut why = String::new();
+    if worst_env.as_ref().is_some_and(|(e, _)| e == "pillar") {
+        why.push_str(&format!(
+            " Why: behind the 0.8 m concrete pillar the bench has only the transmission \
+             through the slab and reflections (no edge diffraction: DESIGN lists UTD as a later \
+             mechanism), and the NLoS check flags {:.0}% of those trials, so the estimate falls \
+             back to NLoS planes.",
+            frac("pillar")
+        ));
+    }
+    if claims.iter().skip(1).any(|(ok, _)| !ok) {
+        why.push_str(&format!(
+            " The walking people (knife-edge cylinders) cross a plane's LoS only for the \
+             seconds they pass, so most of a scan's states are clean (NLoS flagged in {:.0}% \
+             of the people trials).",
+            frac("people_moving")
+        ));
+    }
     let (a, v) = agreement(&claims);
     s.agreement = a;
-    s.verdict = v;
+    s.verdict = v + &why;
     s.headline = format!(
         "{}; static NLoS {} vs people {}",
         s.headline,

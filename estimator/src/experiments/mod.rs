@@ -173,12 +173,21 @@ pub struct TrialErrors {
     pub axis_deg: Option<f64>,
 }
 
+/// Below this true E_angle the A_angle of an axis is not defined (a vertical antenna has no
+/// azimuth), so its A_angle error is left out of the statistics (the E and axis errors stay).
+pub const A_ANGLE_MIN_ALPHA_DEG: f64 = 5.0;
+
 impl TrialErrors {
-    /// E, A and axis errors of an estimated axis against the truth.
+    /// E, A and axis errors of an estimated axis against the truth (no A error for a truth
+    /// within [`A_ANGLE_MIN_ALPHA_DEG`] of vertical).
     pub fn of_axis(estimate: DVec3, truth: DVec3) -> Self {
+        let alpha_true_deg = crate::pipeline::orientation::canonical(truth)
+            .1
+            .to_degrees();
         Self {
             e_deg: e_angle_error_rad(estimate, truth).to_degrees(),
-            a_deg: Some(a_angle_error_rad(estimate, truth).to_degrees()),
+            a_deg: (alpha_true_deg >= A_ANGLE_MIN_ALPHA_DEG)
+                .then(|| a_angle_error_rad(estimate, truth).to_degrees()),
             axis_deg: Some(axis_error_rad(estimate, truth).to_degrees()),
         }
     }

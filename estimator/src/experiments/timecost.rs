@@ -31,6 +31,8 @@ use crate::platform::{local_antenna_frame, ApAntenna, LinkPaths, RobotPose, POSE
 pub const R7_BAND: &str = "5g40";
 /// Most repeats per strategy and antenna (full run).
 pub const R7_MAX_REPEATS: usize = 10;
+/// Repeats of the two-plane traversal per antenna (8281 states each).
+pub const R7_TRAVERSE_2PLANE_REPEATS: usize = 3;
 /// Repeats of the full 3-D traversal (full run).
 pub const R7_TRAVERSE_3D_REPEATS: usize = 1;
 /// Grid step of the 3-D traversal in a `--quick` run (30^3 = 27,000 states instead of
@@ -280,13 +282,13 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     // (strategy, antenna, repeat) runs; the 3-D traversal on fewer antennas and repeats.
     let mut runs = Vec::new();
     for (s, (name, _, _)) in strats.iter().enumerate() {
-        let (n_ant, n_rep) = if *name == "traverse_3d" {
-            (
+        let (n_ant, n_rep) = match *name {
+            "traverse_3d" => (
                 if ctx.quick { 1 } else { ants.len() },
                 R7_TRAVERSE_3D_REPEATS.min(repeats),
-            )
-        } else {
-            (ants.len(), repeats)
+            ),
+            "traverse_2plane" => (ants.len(), R7_TRAVERSE_2PLANE_REPEATS.min(repeats)),
+            _ => (ants.len(), repeats),
         };
         for a in 0..n_ant {
             for r in 0..n_rep {
@@ -372,7 +374,8 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             "{} AP {} ({} antennas, each alone), {} m, {}, first plane {:.0} deg; every \
              strategy against a ray-traced measurer (a plane is traced when first visited, \
              pose with SLAM error; {} packets per state, 1 for the 3-D traversal); {} repeats \
-             per antenna ({} for the 3-D traversal); time at 1 s per state.",
+             per antenna ({} for the two-plane and {} for the 3-D traversal); time at 1 s per \
+             state.",
             bench.scenario.name,
             ap.id,
             ants.len(),
@@ -381,6 +384,7 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             first.to_degrees(),
             ctx.hw.scan.packets_per_state(),
             repeats,
+            R7_TRAVERSE_2PLANE_REPEATS.min(repeats),
             R7_TRAVERSE_3D_REPEATS.min(repeats)
         ),
         cells,
