@@ -800,6 +800,7 @@ fn bars_section(
     let mut cats = Vec::new();
     let (mut es, mut as_) = (Vec::new(), Vec::new());
     let mut worst: f64 = 0.0;
+    // Cells without trials (an environment no scenario has) stay in the table only.
     for c in &out.cells {
         let sm = summary(c)?;
         let label = c
@@ -810,9 +811,11 @@ fn bars_section(
             .take(label_params)
             .collect::<Vec<_>>()
             .join(" ");
-        cats.push(label.clone());
-        es.push(sm.median_e_error_deg.unwrap_or(f64::NAN));
-        as_.push(sm.median_a_error_deg.unwrap_or(f64::NAN));
+        if let (Some(e), Some(a)) = (sm.median_e_error_deg, sm.median_a_error_deg) {
+            cats.push(label.clone());
+            es.push(e);
+            as_.push(a);
+        }
         worst = worst
             .max(sm.median_e_error_deg.unwrap_or(0.0))
             .max(sm.median_a_error_deg.unwrap_or(0.0));

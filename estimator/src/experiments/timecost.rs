@@ -125,6 +125,17 @@ impl<'a> TracedMeasurer<'a> {
 
     /// Mean power ratio with local antenna 1 in `frame` at plane `b`.
     fn ratio(&mut self, b: f64, frame: DMat3) -> f64 {
+        // Tracing a newly visited plane is timed in `trace_plane`; the rest is synthesis.
+        let traced = self.planes.contains_key(&b.to_bits());
+        let t0 = std::time::Instant::now();
+        let v = self.ratio_untimed(b, frame);
+        if traced {
+            self.ctx.add_stage_time(super::Stage::Synthesis, t0);
+        }
+        v
+    }
+
+    fn ratio_untimed(&mut self, b: f64, frame: DMat3) -> f64 {
         let hw = &self.ctx.hw;
         let pc1 = DVec3::from_array(hw.local_antennas.antenna_1_phase_centre_local_m);
         let pattern = match self.ctx.local_pattern(R7_BAND) {
