@@ -275,3 +275,55 @@ fn radiomap_draws_a_png_and_rejects_an_unknown_ap() {
     assert!(!dir.join("x.png").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn scenario_file_and_only_run_the_chosen_experiments() {
+    let dir = temp_dir("file");
+    let (_, _, text) = rooms::scenario::BUILTIN_SCENARIOS
+        .iter()
+        .find(|(n, _, _)| *n == "office")
+        .unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/rooms/assets/office.gltf");
+    let text = text.replace("\"../assets/office.gltf\"", &format!("{scene:?}"));
+    let file = dir.join("my_office.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = exe()
+        .args([
+            "evaluate",
+            "--quick",
+            "--repeats",
+            "1",
+            "--only",
+            "R1,R6",
+            "--scenario",
+        ])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let ids: Vec<&String> = doc["experiments"].as_object().unwrap().keys().collect();
+    assert_eq!(ids, ["R1", "R6"]);
+    // The office has no LoS AP: R1 runs on its first AP (AP7); R6 finds the office's two
+    // conditions and reports the others without trials.
+    let r6 = doc["experiments"]["R6"]["rows"].as_array().unwrap();
+    let with_trials: Vec<&str> = r6
+        .iter()
+        .filter(|r| r["trials"].as_u64().unwrap_or(0) > 0)
+        .map(|r| r["environment"].as_str().unwrap())
+        .collect();
+    assert_eq!(with_trials, ["reflectors", "clutter"]);
+    let o = exe()
+        .args(["evaluate", "--quick", "--only", "R99", "--out"])
+        .arg(dir.join("none"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("R99"));
+    assert!(!dir.join("none").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
