@@ -5,9 +5,11 @@
 //!   hall. `furnished_room`: desks, chairs, shelves, lamps and small clutter standing on the
 //!   floor, hanging from walls and ceiling, rays from the free space (the kind of room of the
 //!   reference note). `synthetic_room`: 8100 random boxes floating anywhere, overlapping, rays
-//!   from anywhere, inside boxes too (a stress case: short rays, many overlapping nodes): this crate's [`CwBvhCaster`] (padded AABBs, BVH-order triangles,
-//!   watertight test) next to obvhs used as is (unpadded, Moeller-Trumbore via
-//!   `primitive_indices`) on the same rays, plus both threads through rayon.
+//!   from anywhere, inside boxes too (a stress case: short rays, many overlapping nodes).
+//!   Casters: this crate's [`CwBvhCaster`] (obvhs CWBVH, padded AABBs, BVH-order triangles,
+//!   watertight test) and [`WideBvhCaster`] (4-wide, f32 boxes, same queries), next to obvhs
+//!   used as is (unpadded, Moeller-Trumbore via `primitive_indices`) on the same rays, plus
+//!   both threads through rayon.
 //! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
 //!   rooms) and with 10^5 rays (`TraceParams::fast()` forced to rays), and stage 2 alone.
 use std::time::Duration;
@@ -21,6 +23,7 @@ use rayon::prelude::*;
 use rooms::Scene;
 use rt::{
     CandidateSearch, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams, Tracer,
+    WideBvhCaster,
 };
 
 const RAYS: usize = 1 << 16;
@@ -32,6 +35,7 @@ use synthetic::{big_room, furnished_big_room, incoherent_rays};
 fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Query]) {
     let geometry = Geometry::from_scene(scene).unwrap();
     let ours = CwBvhCaster::new(&geometry.triangles);
+    let wide = WideBvhCaster::new(&geometry.triangles);
     let raw_tris: Vec<Triangle> = scene
         .triangles
         .iter()
@@ -61,6 +65,14 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
                     .map(|h| h.t)
                     .sum::<f32>()
             })
+        })
+    });
+    g.bench_function(BenchmarkId::new("rt_wide_bvh4", "1 thread"), |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter_map(|q| wide.closest_hit(q, HitFilter::ALL))
+                .map(|h| h.t)
+                .sum::<f32>()
         })
     });
     g.bench_function(BenchmarkId::new("obvhs_raw", "1 thread"), |b| {

@@ -1,7 +1,8 @@
 //! Closest-hit throughput on the benchmark's 100k-triangle rooms, one thread, timed by the
 //! thread's CPU time (`/proc/thread-self/schedstat`, robust to a busy machine) and by wall
-//! time: `cargo run --release -p rt --example ray_throughput -- [rays] [rt|padded|raw] [furnished|clutter]`
-//! (`padded`: obvhs with padded AABBs and `RtTriangle`s in BVH order, the reference note's
+//! time: `cargo run --release -p rt --example ray_throughput -- [rays] [wide|cwbvh|padded|raw] [furnished|clutter]`
+//! (`wide`: this crate's [`WideBvhCaster`]; `cwbvh`: its [`CwBvhCaster`] over obvhs's CWBVH;
+//! `padded`: obvhs with padded AABBs and `RtTriangle`s in BVH order, the reference note's
 //! configuration; `raw`: obvhs as is, unpadded AABBs, its Moeller-Trumbore test through `primitive_indices`;
 //! `furnished`: desks, chairs, shelves and lamps, rays from the free space; `clutter`: 8100
 //! random boxes floating anywhere, rays from anywhere).
@@ -18,7 +19,7 @@ use obvhs::{
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rt::{CwBvhCaster, Geometry, HitFilter, Query, RayCaster};
+use rt::{CwBvhCaster, Geometry, HitFilter, Query, RayCaster, WideBvhCaster};
 
 #[path = "../benches/support/synthetic.rs"]
 mod synthetic;
@@ -32,7 +33,7 @@ fn thread_cpu_s() -> f64 {
 }
 
 #[inline(never)]
-fn trace_rt(bvh: &CwBvhCaster, rays: &[Query]) -> (usize, f64) {
+fn trace_rt(bvh: &dyn RayCaster, rays: &[Query]) -> (usize, f64) {
     let hits: Vec<f32> = rays
         .iter()
         .filter_map(|q| bvh.closest_hit(q, HitFilter::ALL).map(|h| h.t))
@@ -116,7 +117,7 @@ fn main() {
     let n: usize = std::env::args()
         .nth(1)
         .map_or(1 << 20, |s| s.parse().expect("rays"));
-    let mode = std::env::args().nth(2).unwrap_or_else(|| "rt".into());
+    let mode = std::env::args().nth(2).unwrap_or_else(|| "wide".into());
     let clutter = std::env::args().nth(3).as_deref() == Some("clutter");
     let (scene, rays) = if clutter {
         let (s, lo, hi) = synthetic::big_room();
@@ -148,9 +149,13 @@ fn main() {
             Instant::now(),
             trace_raw(&bvh, &tris, &rays),
         )
-    } else {
+    } else if mode == "cwbvh" {
         let g = Geometry::from_scene(&scene).expect("geometry");
         let bvh = CwBvhCaster::new(&g.triangles);
+        (thread_cpu_s(), Instant::now(), trace_rt(&bvh, &rays))
+    } else {
+        let g = Geometry::from_scene(&scene).expect("geometry");
+        let bvh = WideBvhCaster::new(&g.triangles);
         (thread_cpu_s(), Instant::now(), trace_rt(&bvh, &rays))
     };
     let cpu = thread_cpu_s() - cpu0;

@@ -109,7 +109,7 @@ fn obvhs_tmax(t_max: f32) -> f32 {
 
 /// The query shifted back by [`BACKOFF_M`], with `-0.0` normalised: (ray, t_min, t_max).
 #[inline(always)]
-fn backed_off(q: &Query) -> (WatertightRay, Vec3A, f32, f32) {
+pub(crate) fn backed_off(q: &Query) -> (WatertightRay, Vec3A, f32, f32) {
     let dir = q.dir + Vec3A::ZERO;
     let origin = q.origin - dir * BACKOFF_M;
     (
@@ -121,12 +121,31 @@ fn backed_off(q: &Query) -> (WatertightRay, Vec3A, f32, f32) {
 }
 
 /// Padded primitive bounds for the BVH builder.
-struct PaddedBox(Aabb);
+pub(crate) struct PaddedBox(Aabb);
 
 impl Boundable for PaddedBox {
     fn aabb(&self) -> Aabb {
         self.0
     }
+}
+
+/// Each triangle's box, padded by [`AABB_PAD_REL`] times the scene scale (the largest
+/// coordinate magnitude, at least 1 m).
+pub(crate) fn padded_boxes(tris: &TriangleSet) -> Vec<PaddedBox> {
+    let mut scale = 1.0f32;
+    for v in tris.vertices.iter().flatten() {
+        scale = scale.max(v.abs().max_element());
+    }
+    let pad = Vec3A::splat(AABB_PAD_REL * scale);
+    tris.vertices
+        .iter()
+        .map(|v| {
+            let mut b = Aabb::from_points(v);
+            b.min -= pad;
+            b.max += pad;
+            PaddedBox(b)
+        })
+        .collect()
 }
 
 /// Deepest CWBVH the obvhs traversal handles: its stack has 32 entries and silently
@@ -176,22 +195,7 @@ impl CwBvhCaster {
                 brute: None,
             };
         }
-        let mut scale = 1.0f32;
-        for v in tris.vertices.iter().flatten() {
-            scale = scale.max(v.abs().max_element());
-        }
-        let pad = Vec3A::splat(AABB_PAD_REL * scale);
-        let boxes: Vec<PaddedBox> = tris
-            .vertices
-            .iter()
-            .map(|v| {
-                let mut b = Aabb::from_points(v);
-                b.min -= pad;
-                b.max += pad;
-                PaddedBox(b)
-            })
-            .collect();
-        let bvh = build_cwbvh(&boxes, params, &mut Duration::default());
+        let bvh = build_cwbvh(&padded_boxes(tris), params, &mut Duration::default());
         let ordered = tris.permuted(&bvh.primitive_indices);
         let brute =
             (cwbvh_depth(&bvh) > MAX_TRAVERSAL_DEPTH).then(|| BruteForceCaster::new(&ordered));

@@ -47,6 +47,7 @@ pub mod paths;
 pub mod refine;
 pub mod solver;
 pub mod watertight;
+pub mod wide_bvh;
 
 pub use bvh::{BruteForceCaster, CwBvhCaster, Hit, HitFilter, Query, RayCaster};
 pub use candidates::Chain;
@@ -60,3 +61,4 @@ pub use params::{
 };
 pub use paths::{Path, Paths};
 pub use solver::Tracer;
+pub use wide_bvh::WideBvhCaster;

@@ -7,7 +7,8 @@ use glam::{Vec3, Vec3A};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rooms::Scene;
-use rt::{BruteForceCaster, CwBvhCaster, Geometry, HitFilter, Query, RayCaster};
+use rt::geometry::TriangleSet;
+use rt::{BruteForceCaster, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, WideBvhCaster};
 
 /// Rays per check.
 const RAYS: usize = 20_000;
@@ -138,16 +139,30 @@ fn rays(rng: &mut ChaCha8Rng, s: &Scene, lo: Vec3, hi: Vec3) -> Vec<Query> {
 
 #[test]
 fn bvh_closest_hit_and_occlusion_equal_brute_force() {
+    let depth = equal_brute_force(CwBvhCaster::new, CwBvhCaster::depth);
+    assert!(
+        (2..=rt::bvh::MAX_TRAVERSAL_DEPTH).contains(&depth),
+        "depth {depth}"
+    );
+}
+
+#[test]
+fn wide_bvh_closest_hit_and_occlusion_equal_brute_force() {
+    let depth = equal_brute_force(WideBvhCaster::new, WideBvhCaster::depth);
+    assert!(
+        (2..=(rt::wide_bvh::STACK_SIZE - 1) / 3).contains(&depth),
+        "depth {depth}"
+    );
+}
+
+/// Random rays in a cluttered box: the caster `make` builds agrees with brute force on
+/// closest hits, occlusion and filters. Returns the caster's tree depth.
+fn equal_brute_force<C: RayCaster>(make: fn(&TriangleSet) -> C, depth: fn(&C) -> usize) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0001);
     let (lo, hi) = (Vec3::ZERO, Vec3::new(10.0, 8.0, 3.0));
     let scene = with_clutter(tiled_box(lo, hi, 4), &mut rng, 2000, lo, hi);
     let g = Geometry::from_scene(&scene).unwrap();
-    let bvh = CwBvhCaster::new(&g.triangles);
-    assert!(
-        (2..=rt::bvh::MAX_TRAVERSAL_DEPTH).contains(&bvh.depth()),
-        "depth {}",
-        bvh.depth()
-    );
+    let bvh = make(&g.triangles);
     let brute = BruteForceCaster::new(&g.triangles);
     for q in rays(&mut rng, &scene, lo, hi) {
         let a = bvh.closest_hit(&q, HitFilter::ALL);
@@ -174,16 +189,22 @@ fn bvh_closest_hit_and_occlusion_equal_brute_force() {
             assert!(bvh.occluded(&full, HitFilter::ALL));
         }
     }
+    depth(&bvh)
 }
 
 #[test]
 fn closed_box_does_not_leak() {
+    no_leak(CwBvhCaster::new);
+    no_leak(WideBvhCaster::new);
+}
+
+fn no_leak<C: RayCaster>(make: fn(&TriangleSet) -> C) {
     let mut rng = ChaCha8Rng::seed_from_u64(0x5eed_0002);
     let (lo, hi) = (Vec3::new(-1.0, -2.0, 0.0), Vec3::new(5.0, 4.0, 2.7));
     let scene = tiled_box(lo, hi, 3);
     let g = Geometry::from_scene(&scene).unwrap();
     assert_eq!(g.planes.len(), 6, "tiles merge into six planes");
-    let bvh = CwBvhCaster::new(&g.triangles);
+    let bvh = make(&g.triangles);
     let brute = BruteForceCaster::new(&g.triangles);
     for q in rays(&mut rng, &scene, lo, hi) {
         // Grazing rays inside the floor plane do not see the floor but must hit a wall.
@@ -200,8 +221,13 @@ fn closed_box_does_not_leak() {
 
 #[test]
 fn tiny_and_empty_triangle_sets() {
+    tiny_and_empty(CwBvhCaster::new);
+    tiny_and_empty(WideBvhCaster::new);
+}
+
+fn tiny_and_empty<C: RayCaster>(make: fn(&TriangleSet) -> C) {
     let empty = Geometry::from_scene(&Scene::default()).unwrap();
-    let bvh = CwBvhCaster::new(&empty.triangles);
+    let bvh = make(&empty.triangles);
     let q = Query {
         origin: Vec3A::ZERO,
         dir: Vec3A::X,
@@ -225,7 +251,7 @@ fn tiny_and_empty_triangle_sets() {
     let g = Geometry::from_scene(&one).unwrap();
     assert_eq!(g.triangles.len(), 1);
     assert_eq!(g.degenerate_dropped, 1);
-    let bvh = CwBvhCaster::new(&g.triangles);
+    let bvh = make(&g.triangles);
     let h = bvh.closest_hit(&q, HitFilter::ALL).expect("hit");
     assert!((h.t - 2.0).abs() < 1e-6);
     // A surface right at the origin (closer than obvhs's 1e-4 near limit) is still found.
