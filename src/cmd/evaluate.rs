@@ -502,11 +502,20 @@ fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
             "CDF of the E_angle error over all distances and α, per band.",
         );
     }
-    let worst_cell = out
+    let worst = out
         .cells
         .iter()
-        .filter_map(|c| median(&c.e_errors_deg))
-        .fold(0.0, f64::max);
+        .filter_map(|c| median(&c.e_errors_deg).map(|m| (c, m)))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let worst_cell = worst.map_or(0.0, |(_, m)| m);
+    let worst_where = worst.map_or(String::new(), |(c, _)| {
+        format!(
+            " at {}, {} m, α = {}°",
+            text(c, "band"),
+            text(c, "distance_m"),
+            text(c, "alpha_deg")
+        )
+    });
     let (m5, m2) = (
         median(&e5).unwrap_or(f64::NAN),
         median(&e2).unwrap_or(f64::NAN),
@@ -524,7 +533,7 @@ fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
     let claims = vec![
         (
             worst_cell < 6.0,
-            format!("every cell's median < 6° (worst {worst_cell:.2}°)"),
+            format!("every cell's median < 6° (worst {worst_cell:.2}°{worst_where})"),
         ),
         (
             mid5 < out5,
