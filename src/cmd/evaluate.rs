@@ -181,8 +181,9 @@ fn preamble(
     let mut s = format!(
         "Scenarios: {}. Hardware: {} NIC, {} states of {} deg, {} packets per state, SLAM \
          median {} m, shielding box {} (aperture {} m, depth {} m, leakage {} dB). Tracing: \
-         depth {}, {} rays per AP antenna (candidate chains cached per transmitter, image \
-         method per pose). Repeats: {}. Run time {:.1} s.\n\n",
+         depth {}, candidate search {:?} ({} rays when rays are used), candidate chains \
+         cached per transmitter, image method per pose at the drawn (SLAM) position. \
+         Repeats: {}. Run time {:.1} s.\n\n",
         names.join(", "),
         ctx.hw.nic.model,
         ctx.hw.scan.motor_angles_rad().len(),
@@ -198,6 +199,9 @@ fn preamble(
         ctx.hw.shielding.depth_m,
         ctx.hw.shielding.leakage_db,
         ctx.benches.first().map_or(0, |b| b.trace.max_depth),
+        ctx.benches
+            .first()
+            .map_or(rt::params::CandidateSearch::Auto, |b| b.trace.search),
         ctx.benches.first().map_or(0, |b| b.trace.num_rays),
         ctx.repeats,
         run_s

@@ -14,11 +14,17 @@
 //! 2. Every (AP antenna, local antenna) link is traced at the **drawn** pose: the SLAM error
 //!    moves the receiver, so the true LoS turns by `atan(dr_perp / d)` against the plane the
 //!    robot aims from its believed position, and the multipath phases change with it (an
-//!    exact model, not a plane-azimuth shortcut). Tracing is cheap because the shooting
-//!    stage (candidate chains) depends only on the transmitter: it runs once per AP antenna
-//!    position ([`Bench::chains`]), and each pose only runs the image method on those chains.
+//!    exact model, not a plane-azimuth shortcut). Tracing is cheap because the candidate
+//!    stage (rt's chain search: the exhaustive image tree in these small rooms, else rays)
+//!    depends only on the transmitter: it runs once per AP antenna position
+//!    ([`Bench::chains`]), and each pose only runs the image method on those chains.
 //! 3. Motor states re-weight the traced paths, the NIC model adds its impairments per packet
 //!    ([`crate::platform::synthesize_scan`]), and the pipeline runs stages 1-3 per AP antenna.
+//!
+//! Budget (2 cores, full run under 10 minutes): about 60 % of the time is CSI synthesis
+//! (re-weighting per state, NIC impairments per packet), 30 % the pipeline (mostly the PhaseU
+//! NLoS check), 10 % tracing; hence [`FULL_PACKETS_PER_STATE`] (20) instead of the hardware
+//! file's 50, one NLoS check per position, and none in the single-plane LoS experiments.
 //!
 //! NLoS: a plane flagged by the PhaseU check is replaced by the next plane of the AP's list
 //! (the paper: "the next position is used instead"); when no LoS plane is left, the flagged
