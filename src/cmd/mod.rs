@@ -1,8 +1,8 @@
 //! One module per subcommand.
 pub mod antenna;
-pub mod paths;
-pub mod scene;
-pub mod estimate;
 pub mod csi;
+pub mod estimate;
 pub mod evaluate;
+pub mod paths;
 pub mod radiomap;
+pub mod scene;
