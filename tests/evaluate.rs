@@ -6,7 +6,13 @@ use std::process::Command;
 use serde_json::Value;
 
 /// The experiments every run must report.
-const EXPERIMENT_IDS: [&str; 8] = ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R11"];
+const EXPERIMENT_IDS: [&str; 11] = [
+    "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11",
+];
+/// The conditions of the case studies R8 and R9, and the variants of R10.
+const R8_CONDITIONS: [&str; 2] = ["tilted", "corrected"];
+const R9_CONDITIONS: [&str; 3] = ["ideal", "tilted", "corrected"];
+const R10_VARIANTS: [&str; 2] = ["antenna_axis", "ap_yaw"];
 /// The strategy rows R7 must carry.
 const R7_STRATEGIES: [&str; 4] = ["traverse_3d", "traverse_2plane", "iterative_paper", "ours"];
 /// Seconds per state of the paper (time_s = states x this).
@@ -139,6 +145,57 @@ fn check_outputs(out: &Path, seed: u64) {
             "{r}"
         );
         assert!(r["median_axis_error_deg"].is_number(), "{r}");
+    }
+    // Case studies: every condition (variant) with its keys, errors finite and >= 0.
+    let rows_of = |id: &str| exps[id]["rows"].as_array().unwrap().clone();
+    let nonneg = |r: &Value, key: &str| {
+        let v = r[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("row lacks {key}: {r}"));
+        assert!(v.is_finite() && v >= 0.0, "{key}: {r}");
+    };
+    let conditions = |id: &str, key: &str| -> Vec<String> {
+        rows_of(id)
+            .iter()
+            .map(|r| {
+                r[key]
+                    .as_str()
+                    .unwrap_or_else(|| panic!("{id}: {r}"))
+                    .to_string()
+            })
+            .collect()
+    };
+    assert_eq!(conditions("R8", "condition"), R8_CONDITIONS);
+    for r in rows_of("R8") {
+        nonneg(&r, "median_separation_error_mm");
+    }
+    assert_eq!(conditions("R9", "condition"), R9_CONDITIONS);
+    for r in rows_of("R9") {
+        nonneg(&r, "median_localization_error_m");
+        nonneg(&r, "p90_localization_error_m");
+        assert!(
+            r["p90_localization_error_m"].as_f64() >= r["median_localization_error_m"].as_f64(),
+            "{r}"
+        );
+    }
+    let r10 = rows_of("R10");
+    for v in R10_VARIANTS {
+        let rows: Vec<&Value> = r10
+            .iter()
+            .filter(|r| r["variant"].as_str() == Some(v))
+            .collect();
+        assert!(rows.len() >= 2, "R10 lacks the {v} curve: {r10:?}");
+        for r in rows {
+            nonneg(r, "orientation_error_deg");
+            nonneg(r, "median_localization_error_m");
+        }
+    }
+    for name in [
+        "r8_separation_cdf.png",
+        "r9_localization_cdf.png",
+        "r10_orientation_error.png",
+    ] {
+        assert!(out.join("figures").join(name).exists(), "missing {name}");
     }
     // The two-plane traversal measures the paper's (180/2 + 1)^2 states; the 3-D traversal
     // at most its plan (repeated axes, e.g. alpha = 0 at every beta, are measured once).

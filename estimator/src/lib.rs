@@ -10,7 +10,8 @@
 //!   box) and [`people`] (knife-edge loss of walking people).
 //! - [`pipeline`]: the Anteumbler orientation pipeline (NLoS check, power ratio, projection
 //!   per plane, dual-plane intersection, search strategies).
-//! - [`experiments`]: the paper's experiments (R1-R7, R11) by id, for `anteumbler evaluate`.
+//! - [`experiments`]: the paper's experiments (R1-R11; R8-R10 run [`casestudy`]) by id, for
+//!   `anteumbler evaluate`.
 //! - [`plan`]: estimate plans (`anteumbler estimate --plan FILE.toml`).
 //! - [`casestudy`]: SpotFi and LocAP, and the case studies R8-R10 (measured orientations
 //!   correct the array geometry).

@@ -375,6 +375,9 @@ fn section(
         "R5" => r5(dir, out, &mut s)?,
         "R6" => r6(dir, out, &mut s)?,
         "R7" => r7(dir, out, &mut s)?,
+        "R8" => r8(dir, out, &mut s)?,
+        "R9" => r9(dir, out, &mut s)?,
+        "R10" => r10(dir, out, &mut s)?,
         "R11" => r11(dir, out, &mut s)?,
         _ => generic_table(out, &mut s)?,
     }
@@ -1183,8 +1186,12 @@ fn r11(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resu
     Ok(())
 }
 
-/// Raw errors of every cell, one value per line (long format).
+/// Raw errors of every cell, one value per line (long format); an experiment with raw
+/// samples (the case studies) writes those instead ([`write_samples_csv`]).
 fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> anyhow::Result<()> {
+    if !out.samples.is_empty() {
+        return write_samples_csv(dir, id, out);
+    }
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (i, c) in out.cells.iter().enumerate() {
         let params = c
@@ -1248,4 +1255,312 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>) -> anyhow::Result<String> {
         ));
     }
     Ok(md)
+}
+
+// ---------------------------------------------------------------------------------------
+// Case studies (R8-R10)
+// ---------------------------------------------------------------------------------------
+
+/// The paper's LocAP improvement: separation error reduced by 10 mm (R8).
+const PAPER_R8_REDUCTION_MM: f64 = 10.0;
+/// The paper's SpotFi improvement: localization error reduced by more than 1 m (R9).
+const PAPER_R9_REDUCTION_M: f64 = 1.0;
+/// The paper's motivation point: an 8° orientation error gives about 1 m (R10).
+const PAPER_R10_ORIENTATION_ERROR_DEG: f64 = 8.0;
+const PAPER_R10_LOCALIZATION_ERROR_M: f64 = 1.0;
+/// "About" a paper number: within this factor either way (R8's 10 mm, R10's 1 m).
+const ABOUT_FACTOR: f64 = 2.0;
+
+/// `v` is within [`ABOUT_FACTOR`] of `paper` (either way).
+fn about(v: f64, paper: f64) -> bool {
+    (paper / ABOUT_FACTOR..=paper * ABOUT_FACTOR).contains(&v)
+}
+
+/// The cell of `key` = `value` (text parameter).
+fn cell_where<'c>(out: &'c ExperimentOutput, key: &str, value: &str) -> Option<&'c Cell> {
+    out.cells.iter().find(|c| text(c, key) == value)
+}
+
+/// `num(cell, key)` of the cell with `condition` = `cond`, NaN when absent.
+fn by_condition(out: &ExperimentOutput, cond: &str, key: &str) -> f64 {
+    cell_where(out, "condition", cond)
+        .and_then(|c| num(c, key))
+        .unwrap_or(f64::NAN)
+}
+
+fn fmt_num(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// A CDF of the non-empty samples of `quantity` (conditions in order).
+fn samples_cdf(
+    dir: &OutputDir,
+    out: &ExperimentOutput,
+    quantity: &str,
+    file: &str,
+    title: &str,
+    x_label: &str,
+) -> anyhow::Result<bool> {
+    let series: Vec<(&str, &[f64])> = out
+        .samples
+        .iter()
+        .filter(|s| s.quantity == quantity && !s.values.is_empty())
+        .map(|s| (s.label.as_str(), s.values.as_slice()))
+        .collect();
+    if series.is_empty() {
+        return Ok(false);
+    }
+    reports::cdf_plot(&dir.figure(file), title, x_label, &series)?;
+    Ok(true)
+}
+
+fn r8(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
+    s.paper_result = "LocAP with 4 irregularly tilted APs (separation lambda, 20 CSI sets 5° apart, 100 repeats): the antenna-separation error is reduced by 10 mm after the orientation correction.".into();
+    s.paper_headline = "-10 mm".into();
+    let mut t = Table::new(&[
+        "condition",
+        "fits",
+        "median separation error (mm)",
+        "p90 (mm)",
+    ]);
+    for c in &out.cells {
+        t.push_row(vec![
+            text(c, "condition"),
+            text(c, "fits"),
+            fmt_num(num(c, "median_separation_error_mm").unwrap_or(f64::NAN), 2),
+            fmt_num(num(c, "p90_separation_error_mm").unwrap_or(f64::NAN), 2),
+        ])?;
+    }
+    s.table = t;
+    if samples_cdf(
+        dir,
+        out,
+        "separation_error_mm",
+        "r8_separation_cdf.png",
+        "R8: LocAP separation error",
+        "separation error (mm)",
+    )? {
+        figure(
+            s,
+            "r8_separation_cdf.png",
+            "CDF of LocAP's antenna-separation error without (tilted, vertical antennas assumed) and with the measured orientations (corrected).",
+        );
+    }
+    let tilted = by_condition(out, "tilted", "median_separation_error_mm");
+    let corrected = by_condition(out, "corrected", "median_separation_error_mm");
+    let reduction = tilted - corrected;
+    let claims = vec![
+        (
+            corrected < tilted,
+            format!("the correction lowers the median separation error ({tilted:.2} mm -> {corrected:.2} mm)"),
+        ),
+        (
+            about(reduction, PAPER_R8_REDUCTION_MM),
+            format!(
+                "the reduction {reduction:.2} mm is within a factor {ABOUT_FACTOR} of the paper's {PAPER_R8_REDUCTION_MM} mm"
+            ),
+        ),
+    ];
+    let (a, v) = agreement(&claims);
+    s.agreement = a;
+    s.verdict = v;
+    s.headline = format!(
+        "{} -> {} mm ({} mm)",
+        fmt_num(tilted, 1),
+        fmt_num(corrected, 1),
+        fmt_num(-reduction, 1)
+    );
+    Ok(())
+}
+
+fn r9(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
+    s.paper_result = "SpotFi with 4 APs (3 antennas at lambda/2), 40 user positions in the hall: the localization error is reduced by more than 1 m after the orientation correction.".into();
+    s.paper_headline = "> 1 m reduction".into();
+    let mut t = Table::new(&[
+        "condition",
+        "smoothing",
+        "users localized",
+        "median localization error (m)",
+        "p90 (m)",
+    ]);
+    for c in &out.cells {
+        t.push_row(vec![
+            text(c, "condition"),
+            text(c, "smoothing"),
+            text(c, "localized"),
+            fmt_num(num(c, "median_localization_error_m").unwrap_or(f64::NAN), 2),
+            fmt_num(num(c, "p90_localization_error_m").unwrap_or(f64::NAN), 2),
+        ])?;
+    }
+    s.table = t;
+    if samples_cdf(
+        dir,
+        out,
+        "localization_error_m",
+        "r9_localization_cdf.png",
+        "R9: SpotFi localization error",
+        "localization error (m)",
+    )? {
+        figure(
+            s,
+            "r9_localization_cdf.png",
+            "CDF of SpotFi's localization error: vertical antennas (ideal), tilted antennas with the nominal array assumed (tilted), tilted antennas with the measured orientations (corrected).",
+        );
+    }
+    let m = |cond: &str| by_condition(out, cond, "median_localization_error_m");
+    let (ideal, tilted, corrected) = (m("ideal"), m("tilted"), m("corrected"));
+    let reduction = tilted - corrected;
+    let claims = vec![
+        (
+            tilted > ideal,
+            format!("the tilt raises the median error over the ideal geometry ({ideal:.2} m -> {tilted:.2} m)"),
+        ),
+        (
+            reduction > PAPER_R9_REDUCTION_M,
+            format!(
+                "the correction lowers the median error by {reduction:.2} m (> {PAPER_R9_REDUCTION_M} m: {tilted:.2} m -> {corrected:.2} m)"
+            ),
+        ),
+    ];
+    let (a, v) = agreement(&claims);
+    s.agreement = a;
+    s.verdict = v;
+    s.headline = format!(
+        "{} -> {} m (ideal {} m)",
+        fmt_num(tilted, 2),
+        fmt_num(corrected, 2),
+        fmt_num(ideal, 2)
+    );
+    Ok(())
+}
+
+/// Linear interpolation of `pts` (sorted by x) at `x`; NaN outside or when empty.
+fn interpolate(pts: &[(f64, f64)], x: f64) -> f64 {
+    pts.windows(2)
+        .find(|w| w[0].0 <= x && x <= w[1].0)
+        .map(|w| {
+            let (x0, y0, x1, y1) = (w[0].0, w[0].1, w[1].0, w[1].1);
+            if x1 > x0 {
+                y0 + (x - x0) / (x1 - x0) * (y1 - y0)
+            } else {
+                y0
+            }
+        })
+        .or_else(|| pts.iter().find(|p| p.0 == x).map(|p| p.1))
+        .unwrap_or(f64::NAN)
+}
+
+fn r10(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
+    s.paper_result = "Motivation (3000 sq ft area): an 8° orientation error causes about 1 m of localization error.".into();
+    s.paper_headline = "~1 m at 8°".into();
+    let mut t = Table::new(&[
+        "variant",
+        "orientation error (°)",
+        "users localized",
+        "median localization error (m)",
+    ]);
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for c in &out.cells {
+        let variant = text(c, "variant");
+        let x = num(c, "orientation_error_deg").unwrap_or(f64::NAN);
+        let y = num(c, "median_localization_error_m").unwrap_or(f64::NAN);
+        t.push_row(vec![
+            variant.clone(),
+            reports::fmt_value(x),
+            text(c, "localized"),
+            fmt_num(y, 2),
+        ])?;
+        if x.is_finite() && y.is_finite() {
+            match series.iter_mut().find(|(l, _)| *l == variant) {
+                Some((_, p)) => p.push((x, y)),
+                None => series.push((variant, vec![(x, y)])),
+            }
+        }
+    }
+    s.table = t;
+    for (_, p) in &mut series {
+        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let paper_pt = [(
+        PAPER_R10_ORIENTATION_ERROR_DEG,
+        PAPER_R10_LOCALIZATION_ERROR_M,
+    )];
+    let ser: Vec<(&str, &[(f64, f64)])> = series
+        .iter()
+        .map(|(l, p)| (l.as_str(), p.as_slice()))
+        .collect();
+    if !ser.is_empty() {
+        reports::line_plot(
+            &dir.figure("r10_orientation_error.png"),
+            "R10: localization error vs orientation error",
+            "orientation error (°)",
+            "median localization error (m)",
+            &ser,
+            &LineOverlay {
+                reference: &[("paper: 8° -> about 1 m", &paper_pt)],
+                y_from_zero: true,
+                ..LineOverlay::default()
+            },
+        )?;
+        figure(
+            s,
+            "r10_orientation_error.png",
+            "SpotFi's median localization error against a known orientation error: each antenna's axis off the truth (antenna_axis) or the AP's heading off (ap_yaw); the paper's point for reference.",
+        );
+    }
+    let mut claims = Vec::new();
+    let mut at8 = Vec::new();
+    for (variant, p) in &series {
+        let e = interpolate(p, PAPER_R10_ORIENTATION_ERROR_DEG);
+        at8.push(format!("{variant} {}", fmt_num(e, 2)));
+        claims.push((
+            about(e, PAPER_R10_LOCALIZATION_ERROR_M),
+            format!(
+                "{variant}: {e:.2} m at {PAPER_R10_ORIENTATION_ERROR_DEG}° is within a factor {ABOUT_FACTOR} of the paper's {PAPER_R10_LOCALIZATION_ERROR_M} m"
+            ),
+        ));
+        if let (Some(first), Some(last)) = (p.first(), p.last()) {
+            claims.push((
+                last.1 > first.1,
+                format!(
+                    "{variant}: the error grows with the orientation error ({:.2} m at {}° -> {:.2} m at {}°)",
+                    first.1,
+                    reports::fmt_value(first.0),
+                    last.1,
+                    reports::fmt_value(last.0)
+                ),
+            ));
+        }
+    }
+    let (a, v) = agreement(&claims);
+    s.agreement = a;
+    s.verdict = v;
+    s.headline = format!("8°: {} m", at8.join(", "));
+    Ok(())
+}
+
+/// Raw samples (the case studies' localization and separation errors), one value per line.
+fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> anyhow::Result<()> {
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (i, smp) in out.samples.iter().enumerate() {
+        for (k, x) in smp.values.iter().enumerate() {
+            rows.push(vec![
+                i.to_string(),
+                smp.label.clone(),
+                smp.quantity.clone(),
+                k.to_string(),
+                format!("{x}"),
+            ]);
+        }
+    }
+    reports::write_csv(
+        &dir.csv(&format!("{}_errors.csv", id.to_lowercase())),
+        &["cell", "condition", "quantity", "trial", "value"],
+        &rows,
+    )?;
+    Ok(())
 }

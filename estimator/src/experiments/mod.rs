@@ -1,12 +1,12 @@
-//! The paper's experiments (`reference/paper-results.md` R1-R7 and R11) on the embedded
+//! The paper's experiments (`reference/paper-results.md` R1-R11) on the embedded
 //! scenarios with a hardware configuration (the paper's by default).
 //!
 //! Each experiment is a function `fn(&Context) -> Result<ExperimentOutput, EstimatorError>`
 //! listed in [`REGISTRY`] by id; it runs its cells (parameter combinations) x repeats
 //! deterministically and returns plain data: one [`Cell`] per parameter combination with the
 //! raw errors of every trial, plus figure data. `anteumbler evaluate` turns this into
-//! `report.md`, `results.json`, figures and CSV files. The case studies (R8-R10) add their
-//! entries to [`REGISTRY`].
+//! `report.md`, `results.json`, figures and CSV files. The case studies (R8-R10) are in
+//! [`casestudies`].
 //!
 //! Physical model of one plane measurement ([`Bench::measure_plane`]):
 //! 1. The robot pose is drawn (SLAM position error, heading error) from the stream
@@ -53,6 +53,7 @@ use crate::platform::{
 };
 
 mod baseline;
+pub mod casestudies;
 mod environments;
 mod orientation3d;
 pub mod radiomap;
@@ -235,6 +236,16 @@ pub struct OrientationHeatmap {
     pub estimate_deg: Option<(f64, f64)>,
 }
 
+/// A raw sample of one condition, e.g. the localization errors of `corrected` (R9).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sample {
+    /// Condition, e.g. `corrected`.
+    pub label: String,
+    /// Quantity with its unit, e.g. `localization_error_m`.
+    pub quantity: String,
+    pub values: Vec<f64>,
+}
+
 /// What an experiment returns.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ExperimentOutput {
@@ -245,6 +256,9 @@ pub struct ExperimentOutput {
     /// Power-ratio curves per plane (one example scan).
     pub curves: Vec<CurveData>,
     pub heatmaps: Vec<OrientationHeatmap>,
+    /// Raw samples that are not orientation errors (the case studies' localization and
+    /// separation errors), for CDFs and CSV.
+    pub samples: Vec<Sample>,
     /// Time spent tracing, synthesising CSI and in the pipeline, summed over threads (s).
     pub trace_s: f64,
     pub synth_s: f64,
@@ -385,6 +399,8 @@ pub struct Context<'a> {
     synth_ns: AtomicU64,
     pipeline_ns: AtomicU64,
     patterns: HashMap<String, Arc<dyn FieldPattern>>,
+    /// The SpotFi case study (R9 and R10 share it), computed on first use.
+    spotfi: std::sync::OnceLock<crate::casestudy::r8_r10::SpotFiOutcome>,
 }
 
 impl std::fmt::Debug for Context<'_> {
@@ -473,6 +489,7 @@ impl<'a> Context<'a> {
             synth_ns: AtomicU64::new(0),
             pipeline_ns: AtomicU64::new(0),
             patterns,
+            spotfi: std::sync::OnceLock::new(),
         })
     }
 
@@ -828,7 +845,7 @@ pub struct ExperimentSpec {
     pub run: ExperimentFn,
 }
 
-/// Every experiment the bench runs, in report order. Case studies (R8-R10) add theirs here.
+/// Every experiment the bench runs, in report order.
 pub const REGISTRY: &[ExperimentSpec] = &[
     ExperimentSpec {
         id: "R1",
@@ -864,6 +881,21 @@ pub const REGISTRY: &[ExperimentSpec] = &[
         id: "R7",
         title: "Time cost of the search strategies",
         run: timecost::r7,
+    },
+    ExperimentSpec {
+        id: "R8",
+        title: "Case study: LocAP separation",
+        run: casestudies::r8,
+    },
+    ExperimentSpec {
+        id: "R9",
+        title: "Case study: SpotFi localization",
+        run: casestudies::r9,
+    },
+    ExperimentSpec {
+        id: "R10",
+        title: "Localization error vs orientation error",
+        run: casestudies::r10,
     },
     ExperimentSpec {
         id: "R11",
@@ -1016,7 +1048,10 @@ mod tests {
         assert_eq!(experiment_number("R1"), 1);
         assert_eq!(experiment_number("R11"), 11);
         let ids: Vec<&str> = REGISTRY.iter().map(|s| s.id).collect();
-        assert_eq!(ids, ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R11"]);
+        assert_eq!(
+            ids,
+            ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11"]
+        );
     }
 
     #[test]
