@@ -31,7 +31,8 @@ pub fn case_study_config(ctx: &Context<'_>) -> CaseStudyConfig {
 fn sizes(cfg: &CaseStudyConfig) -> String {
     format!(
         "hall, 4 APs x 3 tilted antennas, paper hardware on 5g40, tracing depth {} with {} \
-         rays, orientation scans {} packets per state at {} m",
+         rays, orientation scans {} packets per state at {} m; wall time only, the stage \
+         times of the run table are not split for the case studies",
         cfg.trace.max_depth,
         cfg.trace.num_rays,
         cfg.orientation_packets_per_state,
