@@ -422,6 +422,37 @@ fn figure(s: &mut Section, name: &str, caption: &str) {
     });
 }
 
+/// Borrowed view of owned (label, points) series, the form `reports::line_plot` takes.
+fn as_series(series: &[(String, Vec<(f64, f64)>)]) -> Vec<(&str, &[(f64, f64)])> {
+    series
+        .iter()
+        .map(|(l, p)| (l.as_str(), p.as_slice()))
+        .collect()
+}
+
+/// Draws `figures/<name>` as a line plot (`[title, x label, y label]`) and links it from the
+/// section with its caption.
+fn line_figure(
+    dir: &OutputDir,
+    s: &mut Section,
+    name: &str,
+    labels: [&str; 3],
+    series: &[(&str, &[(f64, f64)])],
+    overlay: &LineOverlay,
+    caption: &str,
+) -> anyhow::Result<()> {
+    reports::line_plot(
+        &dir.figure(name),
+        labels[0],
+        labels[1],
+        labels[2],
+        series,
+        overlay,
+    )?;
+    figure(s, name, caption);
+    Ok(())
+}
+
 fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
     s.paper_result = "All E_angle errors < 6°; 4-5 m better than 3 m and 6 m; 5 GHz/40 MHz better \
                       than 2.4 GHz/20 MHz."
@@ -473,27 +504,24 @@ fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
         series.push((band.to_string(), pts));
     }
     s.table = t;
-    let ser: Vec<(&str, &[(f64, f64)])> = series
-        .iter()
-        .map(|(l, p)| (l.as_str(), p.as_slice()))
-        .collect();
-    reports::line_plot(
-        &dir.figure("r1_error_vs_distance.png"),
-        "R1: median E_angle error vs LoS distance",
-        "LoS distance (m)",
-        "median E_angle error (°)",
+    let ser = as_series(&series);
+    line_figure(
+        dir,
+        s,
+        "r1_error_vs_distance.png",
+        [
+            "R1: median E_angle error vs LoS distance",
+            "LoS distance (m)",
+            "median E_angle error (°)",
+        ],
         &ser,
         &LineOverlay {
             hlines: &[("paper bound 6°", 6.0)],
             y_from_zero: true,
             ..LineOverlay::default()
         },
-    )?;
-    figure(
-        s,
-        "r1_error_vs_distance.png",
         "Median E_angle error (pooled over α) per band and distance; dashed: the paper's 6° bound.",
-    );
+    )?;
     let e5 = pooled(&out.cells, |c| text(c, "band") == "5g40", e_of);
     let e2 = pooled(&out.cells, |c| text(c, "band") == "2g20", e_of);
     if !e5.is_empty() && !e2.is_empty() {
@@ -602,27 +630,24 @@ fn r2(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
         t.push_row(row)?;
     }
     s.table = t;
-    let ser: Vec<(&str, &[(f64, f64)])> = series
-        .iter()
-        .map(|(l, p)| (l.as_str(), p.as_slice()))
-        .collect();
-    reports::line_plot(
-        &dir.figure("r2_error_vs_plane.png"),
-        "R2: projection E_angle error vs plane A_angle",
-        "plane A_angle β_k (°)",
-        "median projection E_angle error (°)",
+    let ser = as_series(&series);
+    line_figure(
+        dir,
+        s,
+        "r2_error_vs_plane.png",
+        [
+            "R2: projection E_angle error vs plane A_angle",
+            "plane A_angle β_k (°)",
+            "median projection E_angle error (°)",
+        ],
         &ser,
         &LineOverlay {
             hlines: &[("paper bound 7°", 7.0)],
             y_from_zero: true,
             ..LineOverlay::default()
         },
-    )?;
-    figure(
-        s,
-        "r2_error_vs_plane.png",
         "Median projection E_angle error per plane and α_obj (β_obj = 90°).",
-    );
+    )?;
     let (a, v) = agreement(&[(
         worst < 7.0,
         format!("every cell's median < 7° (worst {worst:.2}°)"),
@@ -682,11 +707,11 @@ fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
     }
     s.table = t;
     if !e_pts.is_empty() {
-        reports::line_plot(
-            &dir.figure("r3_error_vs_spacing.png"),
-            "R3: 3-D orientation error vs plane spacing",
-            "plane spacing (°)",
-            "median error (°)",
+        line_figure(
+            dir,
+            s,
+            "r3_error_vs_spacing.png",
+            ["R3: 3-D orientation error vs plane spacing", "plane spacing (°)", "median error (°)"],
             &[("E_angle", &e_pts), ("A_angle", &a_pts), ("axis", &ax_pts)],
             &LineOverlay {
                 reference: &[
@@ -696,8 +721,8 @@ fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
                 y_from_zero: true,
                 ..LineOverlay::default()
             },
+            "Median E, A and axis errors of the dual-plane intersection by plane spacing; hollow: the paper at 90°.",
         )?;
-        figure(s, "r3_error_vs_spacing.png", "Median E, A and axis errors of the dual-plane intersection by plane spacing; hollow: the paper at 90°.");
     }
     if !out.curves.is_empty() {
         let curves: Vec<PlaneCurve> = out
@@ -1130,16 +1155,13 @@ fn r11(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resu
         ])?;
     }
     s.table = t;
-    let ser: Vec<(&str, &[(f64, f64)])> = series
-        .iter()
-        .map(|(l, p)| (l.as_str(), p.as_slice()))
-        .collect();
+    let ser = as_series(&series);
     if !ser.is_empty() {
-        reports::line_plot(
-            &dir.figure("r11_plane_azimuth_error.png"),
-            "R11: plane-azimuth error from the SLAM error",
-            "SLAM median position error (m)",
-            "median plane-azimuth error (°)",
+        line_figure(
+            dir,
+            s,
+            "r11_plane_azimuth_error.png",
+            ["R11: plane-azimuth error from the SLAM error", "SLAM median position error (m)", "median plane-azimuth error (°)"],
             &ser,
             &LineOverlay {
                 hlines: &[(
@@ -1149,8 +1171,8 @@ fn r11(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resu
                 y_from_zero: true,
                 ..LineOverlay::default()
             },
+            "Median plane-azimuth error of the drawn robot poses (SLAM + heading error) per distance.",
         )?;
-        figure(s, "r11_plane_azimuth_error.png", "Median plane-azimuth error of the drawn robot poses (SLAM + heading error) per distance.");
     }
     let at = |m: f64, d: f64| {
         out.cells
@@ -1489,28 +1511,21 @@ fn r10(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resu
         PAPER_R10_ORIENTATION_ERROR_DEG,
         PAPER_R10_LOCALIZATION_ERROR_M,
     )];
-    let ser: Vec<(&str, &[(f64, f64)])> = series
-        .iter()
-        .map(|(l, p)| (l.as_str(), p.as_slice()))
-        .collect();
+    let ser = as_series(&series);
     if !ser.is_empty() {
-        reports::line_plot(
-            &dir.figure("r10_orientation_error.png"),
-            "R10: localization error vs orientation error",
-            "orientation error (°)",
-            "median localization error (m)",
+        line_figure(
+            dir,
+            s,
+            "r10_orientation_error.png",
+            ["R10: localization error vs orientation error", "orientation error (°)", "median localization error (m)"],
             &ser,
             &LineOverlay {
                 reference: &[("paper: 8° -> about 1 m", &paper_pt)],
                 y_from_zero: true,
                 ..LineOverlay::default()
             },
-        )?;
-        figure(
-            s,
-            "r10_orientation_error.png",
             "SpotFi's median localization error against a known orientation error: each antenna's axis off the truth (antenna_axis) or the AP's heading off (ap_yaw); the paper's point for reference.",
-        );
+        )?;
     }
     let mut claims = Vec::new();
     let mut at8 = Vec::new();
