@@ -5,8 +5,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::{
-    experiment_number, item, plane_order_90, projection_errors, target_of, Cell, Context,
-    ExperimentOutput, PlaneJob, Trial, TrialErrors, DEG,
+    experiment_number, item, plane_order_90, projection_trial, target_of, Cell, Context,
+    ExperimentOutput, PlaneJob, DEG,
 };
 use crate::error::EstimatorError;
 use crate::pipeline::orientation::projection_angle;
@@ -101,24 +101,8 @@ pub fn r1(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 nlos_check: false,
             };
             let m = bench.measure_plane(ctx, &job)?;
-            let (fit, arg) = projection_errors(&m.results[0], a * DEG);
             ctx.progress.inc(1);
-            let one = |e: Option<f64>| {
-                e.map(|e_deg| TrialErrors {
-                    e_deg,
-                    a_deg: None,
-                    axis_deg: None,
-                })
-            };
-            Ok((
-                c,
-                vec![Trial {
-                    errors: one(fit),
-                    argmax: one(arg),
-                    nlos: m.results[0].is_nlos(),
-                    nlos_planes_skipped: 0,
-                }],
-            ))
+            Ok((c, vec![projection_trial(&m.results[0], a * DEG)]))
         })
         .collect::<Result<Vec<_>, EstimatorError>>()?;
     ctx.progress.finish();
@@ -199,24 +183,8 @@ pub fn r2(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             let m = bench.measure_plane(ctx, &job)?;
             let truth = antennas::axis_from_tilt(a * DEG, 90.0 * DEG);
             let true_proj = projection_angle(truth, b * DEG).unwrap_or(0.0);
-            let (fit, arg) = projection_errors(&m.results[0], true_proj);
             ctx.progress.inc(1);
-            let one = |e: Option<f64>| {
-                e.map(|e_deg| TrialErrors {
-                    e_deg,
-                    a_deg: None,
-                    axis_deg: None,
-                })
-            };
-            Ok((
-                c,
-                vec![Trial {
-                    errors: one(fit),
-                    argmax: one(arg),
-                    nlos: m.results[0].is_nlos(),
-                    nlos_planes_skipped: 0,
-                }],
-            ))
+            Ok((c, vec![projection_trial(&m.results[0], true_proj)]))
         })
         .collect::<Result<Vec<_>, EstimatorError>>()?;
     ctx.progress.finish();

@@ -801,6 +801,25 @@ pub fn projection_errors(r: &PlaneResult, true_rad: f64) -> (Option<f64>, Option
     )
 }
 
+/// A one-plane trial (R1, R2): the projection E_angle errors of the fit and of the argmax
+/// against `true_rad`, no A_angle or axis error.
+pub fn projection_trial(r: &PlaneResult, true_rad: f64) -> Trial {
+    let (fit, arg) = projection_errors(r, true_rad);
+    let one = |e: Option<f64>| {
+        e.map(|e_deg| TrialErrors {
+            e_deg,
+            a_deg: None,
+            axis_deg: None,
+        })
+    };
+    Trial {
+        errors: one(fit),
+        argmax: one(arg),
+        nlos: r.is_nlos(),
+        nlos_planes_skipped: 0,
+    }
+}
+
 /// Measures the planes of `order` in turn until `needed` LoS planes are found (NLoS planes
 /// are skipped, "the next position"); when the list runs out, the flagged planes fill up.
 /// Returns the measurements used and the number of NLoS planes skipped.
