@@ -20,6 +20,7 @@ cc -O3 -march=native -Wall -Wextra -o "$OUT/embree_bench" benches/embree/embree_
 cargo build --release -q -p rt --example dump_bench_rays --example ray_throughput
 
 echo "== machine: $(nproc) CPUs, $(lscpu | sed -n 's/^Model name: *//p'), $(date -u +%FT%TZ)"
+echo "== rt measured at $(git rev-parse --short HEAD)$(git diff --quiet -- rt || echo ", uncommitted rt changes (diff sha1 $(git diff -- rt | sha1sum | cut -c1-12)):") $(git diff --stat -- rt | tail -n1)"
 for room in furnished clutter; do
     cargo run --release -q -p rt --example dump_bench_rays -- "$room" "$RAYS" "$OUT"
 done
