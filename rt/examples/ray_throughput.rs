@@ -1,11 +1,15 @@
 //! Closest-hit throughput on the benchmark's 100k-triangle rooms, one thread, timed by the
 //! thread's CPU time (`/proc/thread-self/schedstat`, robust to a busy machine) and by wall
-//! time: `cargo run --release -p rt --example ray_throughput -- [rays] [wide|cwbvh|padded|raw] [furnished|clutter]`
-//! (`wide`: this crate's [`WideBvhCaster`]; `cwbvh`: its [`CwBvhCaster`] over obvhs's CWBVH;
+//! time: `cargo run --release -p rt --example ray_throughput -- [rays] [wide8|wide|cwbvh|padded|raw] [furnished|clutter] [passes]`
+//! (`wide8`: this crate's [`Bvh8Caster`]; `wide`: its 4-wide [`WideBvhCaster`]; `cwbvh`: its
+//! [`CwBvhCaster`] over obvhs's CWBVH;
 //! `padded`: obvhs with padded AABBs and `RtTriangle`s in BVH order, the reference note's
 //! configuration; `raw`: obvhs as is, unpadded AABBs, its Moeller-Trumbore test through `primitive_indices`;
 //! `furnished`: desks, chairs, shelves and lamps, rays from the free space; `clutter`: 8100
-//! random boxes floating anywhere, rays from anywhere).
+//! random boxes floating anywhere, rays from anywhere). The rays are traced `passes` times
+//! (default 5) over one build; the best and the median pass are printed (this machine is a
+//! shared VM whose speed drifts by +-20% from one second to the next; the best pass is the
+//! least disturbed).
 use std::time::{Duration, Instant};
 
 use glam::Vec3A;
@@ -19,7 +23,7 @@ use obvhs::{
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rt::{CwBvhCaster, Geometry, HitFilter, Query, RayCaster, WideBvhCaster};
+use rt::{Bvh8Caster, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, WideBvhCaster};
 
 #[path = "../benches/support/synthetic.rs"]
 mod synthetic;
@@ -117,8 +121,11 @@ fn main() {
     let n: usize = std::env::args()
         .nth(1)
         .map_or(1 << 20, |s| s.parse().expect("rays"));
-    let mode = std::env::args().nth(2).unwrap_or_else(|| "wide".into());
+    let mode = std::env::args().nth(2).unwrap_or_else(|| "wide8".into());
     let clutter = std::env::args().nth(3).as_deref() == Some("clutter");
+    let passes: usize = std::env::args()
+        .nth(4)
+        .map_or(5, |s| s.parse().expect("passes"));
     let (scene, rays) = if clutter {
         let (s, lo, hi) = synthetic::big_room();
         let rays = synthetic::incoherent_rays(&mut ChaCha8Rng::seed_from_u64(7), n, lo, hi);
@@ -126,47 +133,96 @@ fn main() {
     } else {
         synthetic::furnished_big_room(n)
     };
-    let (cpu0, wall0, (hits, sum_t)) = if mode == "padded" {
-        let bvh = padded_obvhs(&scene);
-        (thread_cpu_s(), Instant::now(), trace_padded(&bvh, &rays))
-    } else if mode == "raw" {
-        let tris: Vec<Triangle> = scene
-            .triangles
-            .iter()
-            .map(|t| Triangle {
-                v0: t[0].into(),
-                v1: t[1].into(),
-                v2: t[2].into(),
-            })
-            .collect();
-        let bvh = build_cwbvh_from_tris(
-            &tris,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
-        (
-            thread_cpu_s(),
-            Instant::now(),
-            trace_raw(&bvh, &tris, &rays),
-        )
-    } else if mode == "cwbvh" {
-        let g = Geometry::from_scene(&scene).expect("geometry");
-        let bvh = CwBvhCaster::new(&g.triangles);
-        (thread_cpu_s(), Instant::now(), trace_rt(&bvh, &rays))
-    } else {
-        let g = Geometry::from_scene(&scene).expect("geometry");
-        let bvh = WideBvhCaster::new(&g.triangles);
-        (thread_cpu_s(), Instant::now(), trace_rt(&bvh, &rays))
+    let rays: Vec<Query> = match std::env::var("REPEAT") {
+        Ok(k) => {
+            let k: usize = k.parse().unwrap();
+            rays[..n / k].iter().cycle().take(n).copied().collect()
+        }
+        _ => rays,
     };
-    let cpu = thread_cpu_s() - cpu0;
-    let wall = wall0.elapsed().as_secs_f64();
+    let trace: Box<dyn Fn() -> (usize, f64)> = match mode.as_str() {
+        "padded" => {
+            let bvh = padded_obvhs(&scene);
+            Box::new(move || trace_padded(&bvh, &rays))
+        }
+        "raw" => {
+            let tris: Vec<Triangle> = scene
+                .triangles
+                .iter()
+                .map(|t| Triangle {
+                    v0: t[0].into(),
+                    v1: t[1].into(),
+                    v2: t[2].into(),
+                })
+                .collect();
+            let bvh = build_cwbvh_from_tris(
+                &tris,
+                BvhBuildParams::medium_build(),
+                &mut Duration::default(),
+            );
+            Box::new(move || trace_raw(&bvh, &tris, &rays))
+        }
+        "cwbvh" => {
+            let g = Geometry::from_scene(&scene).expect("geometry");
+            let bvh = CwBvhCaster::new(&g.triangles);
+            Box::new(move || trace_rt(&bvh, &rays))
+        }
+        "wide" => {
+            let g = Geometry::from_scene(&scene).expect("geometry");
+            let bvh = WideBvhCaster::new(&g.triangles);
+            Box::new(move || trace_rt(&bvh, &rays))
+        }
+        "wide16" => {
+            let g = Geometry::from_scene(&scene).expect("geometry");
+            let bvh = rt::wide_bvh::WideBvh::<4>::new(&g.triangles);
+            Box::new(move || trace_rt(&bvh, &rays))
+        }
+        "wide8" => {
+            let g = Geometry::from_scene(&scene).expect("geometry");
+            let t0 = Instant::now();
+            let bvh = match std::env::var("PRESET").as_deref() {
+                Ok("vslow") => {
+                    let mut p = obvhs::BvhBuildParams::very_slow_build();
+                    p.max_prims_per_leaf = 4;
+                    Bvh8Caster::with_params(&g.triangles, p)
+                }
+                Ok("slow") => {
+                    let mut p = obvhs::BvhBuildParams::slow_build();
+                    p.max_prims_per_leaf = 4;
+                    Bvh8Caster::with_params(&g.triangles, p)
+                }
+                _ => Bvh8Caster::new(&g.triangles),
+            };
+            eprintln!("build {:?}", t0.elapsed());
+            Box::new(move || trace_rt(&bvh, &rays))
+        }
+        other => {
+            eprintln!("unknown caster {other:?}: wide8, wide, cwbvh, padded or raw");
+            std::process::exit(2);
+        }
+    };
+    let mut cpu = Vec::new();
+    let mut wall = Vec::new();
+    let mut result = (0, 0.0);
+    for _ in 0..passes.max(1) {
+        let (cpu0, wall0) = (thread_cpu_s(), Instant::now());
+        result = trace();
+        cpu.push(thread_cpu_s() - cpu0);
+        wall.push(wall0.elapsed().as_secs_f64());
+    }
+    let (hits, sum_t) = result;
+    cpu.sort_by(f64::total_cmp);
+    wall.sort_by(f64::total_cmp);
+    let rate = |s: f64| n as f64 / s / 1e6;
     println!(
-        "{} triangles, {n} rays, {hits} hits, mean t {:.3} m, {:.3} s CPU ({:.3} Mrays/s), {:.3} s wall ({:.3} Mrays/s)",
+        "{} triangles, {n} rays, {hits} hits, mean t {:.3} m, {:.3} s CPU ({:.3} Mrays/s), {:.3} s wall ({:.3} Mrays/s); best of {} passes, median CPU {:.3} Mrays/s",
         scene.triangles.len(),
         sum_t / hits.max(1) as f64,
-        cpu,
-        n as f64 / cpu / 1e6,
-        wall,
-        n as f64 / wall / 1e6
+        cpu[0],
+        rate(cpu[0]),
+        wall[0],
+        rate(wall[0]),
+        cpu.len(),
+        rate(cpu[cpu.len() / 2]),
     );
 }

@@ -61,4 +61,4 @@ pub use params::{
 };
 pub use paths::{Path, Paths};
 pub use solver::Tracer;
-pub use wide_bvh::WideBvhCaster;
+pub use wide_bvh::{Bvh8Caster, WideBvhCaster};

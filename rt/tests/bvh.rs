@@ -8,7 +8,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rooms::Scene;
 use rt::geometry::TriangleSet;
-use rt::{BruteForceCaster, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, WideBvhCaster};
+use rt::{
+    BruteForceCaster, Bvh8Caster, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, WideBvhCaster,
+};
 
 /// Rays per check.
 const RAYS: usize = 20_000;
@@ -148,9 +150,16 @@ fn bvh_closest_hit_and_occlusion_equal_brute_force() {
 
 #[test]
 fn wide_bvh_closest_hit_and_occlusion_equal_brute_force() {
+    // 2000 boxes (24k triangles): deep enough that the traversal stack is exercised, within
+    // the depth whose worst case fits the fixed stack.
     let depth = equal_brute_force(WideBvhCaster::new, WideBvhCaster::depth);
     assert!(
         (2..=(rt::wide_bvh::STACK_SIZE - 1) / 3).contains(&depth),
+        "depth {depth}"
+    );
+    let depth = equal_brute_force(Bvh8Caster::new, Bvh8Caster::depth);
+    assert!(
+        (2..=(rt::wide_bvh::STACK_SIZE - 1) / 7).contains(&depth),
         "depth {depth}"
     );
 }
@@ -196,6 +205,7 @@ fn equal_brute_force<C: RayCaster>(make: fn(&TriangleSet) -> C, depth: fn(&C) ->
 fn closed_box_does_not_leak() {
     no_leak(CwBvhCaster::new);
     no_leak(WideBvhCaster::new);
+    no_leak(Bvh8Caster::new);
 }
 
 fn no_leak<C: RayCaster>(make: fn(&TriangleSet) -> C) {
@@ -223,6 +233,7 @@ fn no_leak<C: RayCaster>(make: fn(&TriangleSet) -> C) {
 fn tiny_and_empty_triangle_sets() {
     tiny_and_empty(CwBvhCaster::new);
     tiny_and_empty(WideBvhCaster::new);
+    tiny_and_empty(Bvh8Caster::new);
 }
 
 fn tiny_and_empty<C: RayCaster>(make: fn(&TriangleSet) -> C) {
