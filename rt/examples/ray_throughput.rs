@@ -1,14 +1,16 @@
 //! Closest-hit throughput on the benchmark's 100k-triangle rooms, one thread, timed by the
 //! thread's CPU time (`/proc/thread-self/schedstat`, robust to a busy machine) and by wall
-//! time: `cargo run --release -p rt --example ray_throughput -- [rays] [wide8|wide|cwbvh|padded|raw] [furnished|clutter] [passes]`
-//! (`wide8`: this crate's [`Bvh8Caster`]; `wide`: its 4-wide [`WideBvhCaster`]; `cwbvh`: its
-//! [`CwBvhCaster`] over obvhs's CWBVH;
-//! `padded`: obvhs with padded AABBs and `RtTriangle`s in BVH order, the reference note's
-//! configuration; `raw`: obvhs as is, unpadded AABBs, its Moeller-Trumbore test through `primitive_indices`;
-//! `furnished`: desks, chairs, shelves and lamps, rays from the free space; `clutter`: 8100
-//! random boxes floating anywhere, rays from anywhere). The rays are traced `passes` times
-//! (default 5) over one build; the best and the median pass are printed (this machine is a
-//! shared VM whose speed drifts by +-20% from one second to the next; the best pass is the
+//! time:
+//! `cargo run --release -p rt --example ray_throughput -- [rays] [caster] [room] [passes]`.
+//!
+//! Casters: `wide8` (default) this crate's [`Bvh8Caster`]; `wide16` and `wide` the same tree
+//! 16 and 4 wide; `cwbvh` its [`CwBvhCaster`] over obvhs's CWBVH; `padded` obvhs with padded
+//! AABBs and `RtTriangle`s in BVH order, the reference note's configuration; `raw` obvhs as
+//! is (unpadded AABBs, its Moeller-Trumbore test through `primitive_indices`). Rooms:
+//! `furnished` (default) desks, chairs, shelves and lamps, rays from the free space;
+//! `clutter` 8100 random boxes floating anywhere, rays from anywhere. The rays are traced
+//! `passes` times (default 5) over one build; the best and the median pass are printed (the
+//! machine is a shared VM whose speed drifts by +-20% within seconds; the best pass is the
 //! least disturbed).
 use std::time::{Duration, Instant};
 
@@ -133,13 +135,6 @@ fn main() {
     } else {
         synthetic::furnished_big_room(n)
     };
-    let rays: Vec<Query> = match std::env::var("REPEAT") {
-        Ok(k) => {
-            let k: usize = k.parse().unwrap();
-            rays[..n / k].iter().cycle().take(n).copied().collect()
-        }
-        _ => rays,
-    };
     let trace: Box<dyn Fn() -> (usize, f64)> = match mode.as_str() {
         "padded" => {
             let bvh = padded_obvhs(&scene);
@@ -179,25 +174,11 @@ fn main() {
         }
         "wide8" => {
             let g = Geometry::from_scene(&scene).expect("geometry");
-            let t0 = Instant::now();
-            let bvh = match std::env::var("PRESET").as_deref() {
-                Ok("vslow") => {
-                    let mut p = obvhs::BvhBuildParams::very_slow_build();
-                    p.max_prims_per_leaf = 4;
-                    Bvh8Caster::with_params(&g.triangles, p)
-                }
-                Ok("slow") => {
-                    let mut p = obvhs::BvhBuildParams::slow_build();
-                    p.max_prims_per_leaf = 4;
-                    Bvh8Caster::with_params(&g.triangles, p)
-                }
-                _ => Bvh8Caster::new(&g.triangles),
-            };
-            eprintln!("build {:?}", t0.elapsed());
+            let bvh = Bvh8Caster::new(&g.triangles);
             Box::new(move || trace_rt(&bvh, &rays))
         }
         other => {
-            eprintln!("unknown caster {other:?}: wide8, wide, cwbvh, padded or raw");
+            eprintln!("unknown caster {other:?}: wide8, wide16, wide, cwbvh, padded or raw");
             std::process::exit(2);
         }
     };
