@@ -4,7 +4,7 @@
 #   RAYS=200000 REPEATS=3 benches/embree/run.sh
 # Installs libembree-dev if missing (needs root), builds the C driver, dumps the rooms and rays
 # with rt/examples/dump_bench_rays.rs, runs Embree on them, then our ray_throughput example
-# (wide and padded, twice each) on the same rooms and rays for comparison.
+# (wide8, wide and padded, best and median of REPEATS passes) on the same rooms and rays.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RAYS=${RAYS:-1000000}
@@ -27,10 +27,8 @@ done
 for room in furnished clutter; do
     echo "== $room, Embree ($(uptime | sed 's/.*load/load/'))"
     "$OUT/embree_bench" "$OUT/$room.bin" "$OUT/$room.t.bin" "$REPEATS"
-    for mode in wide padded; do
-        for pass in 1 2; do
-            echo "== $room, ours: ray_throughput $mode, pass $pass ($(uptime | sed 's/.*load/load/'))"
-            ./target/release/examples/ray_throughput "$RAYS" "$mode" "$room"
-        done
+    for mode in wide8 wide padded; do
+        echo "== $room, ours: ray_throughput $mode, $REPEATS passes ($(uptime | sed 's/.*load/load/'))"
+        ./target/release/examples/ray_throughput "$RAYS" "$mode" "$room" "$REPEATS"
     done
 done
