@@ -7,7 +7,8 @@
 //!   reference note). `synthetic_room`: 8100 random boxes floating anywhere, overlapping, rays
 //!   from anywhere, inside boxes too (a stress case: short rays, many overlapping nodes).
 //!   Casters: this crate's [`CwBvhCaster`] (obvhs CWBVH, padded AABBs, BVH-order triangles,
-//!   watertight test) and [`WideBvhCaster`] (4-wide, f32 boxes, same queries), next to obvhs
+//!   watertight test), [`WideBvhCaster`] and [`Bvh8Caster`] (4- and 8-wide, f32 boxes, leaf
+//!   triangles tested four at a time, same queries), next to obvhs
 //!   used as is (unpadded, Moeller-Trumbore via `primitive_indices`) on the same rays, plus
 //!   both threads through rayon.
 //! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
@@ -22,8 +23,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use rooms::Scene;
 use rt::{
-    CandidateSearch, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams, Tracer,
-    WideBvhCaster,
+    Bvh8Caster, CandidateSearch, CwBvhCaster, Geometry, HitFilter, Query, RayCaster, TraceParams,
+    Tracer, WideBvhCaster,
 };
 
 const RAYS: usize = 1 << 16;
@@ -36,6 +37,7 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
     let geometry = Geometry::from_scene(scene).unwrap();
     let ours = CwBvhCaster::new(&geometry.triangles);
     let wide = WideBvhCaster::new(&geometry.triangles);
+    let wide8 = Bvh8Caster::new(&geometry.triangles);
     let raw_tris: Vec<Triangle> = scene
         .triangles
         .iter()
@@ -75,6 +77,14 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
                 .sum::<f32>()
         })
     });
+    g.bench_function(BenchmarkId::new("rt_bvh8", "1 thread"), |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter_map(|q| wide8.closest_hit(q, HitFilter::ALL))
+                .map(|h| h.t)
+                .sum::<f32>()
+        })
+    });
     g.bench_function(BenchmarkId::new("obvhs_raw", "1 thread"), |b| {
         b.iter(|| {
             rays.iter()
@@ -96,6 +106,14 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
         b.iter(|| {
             rays.par_iter()
                 .filter_map(|q| ours.closest_hit(q, HitFilter::ALL))
+                .map(|h| h.t)
+                .sum::<f32>()
+        })
+    });
+    g.bench_function(BenchmarkId::new("rt_bvh8", "2 threads"), |b| {
+        b.iter(|| {
+            rays.par_iter()
+                .filter_map(|q| wide8.closest_hit(q, HitFilter::ALL))
                 .map(|h| h.t)
                 .sum::<f32>()
         })

@@ -3,8 +3,10 @@
 //! Staged, as DESIGN.md fixes it, with plain data between the stages:
 //!
 //! 1. [`geometry`]: a [`rooms::Scene`]'s triangles, coplanar ones merged into [`Plane`]s.
-//! 2. [`bvh`]: closest-hit and occlusion queries behind [`RayCaster`]; [`CwBvhCaster`]
-//!    (obvhs CWBVH, watertight triangle test, its pitfalls handled) and [`BruteForceCaster`].
+//! 2. [`bvh`]: closest-hit and occlusion queries behind [`RayCaster`]: [`Bvh8Caster`] (the
+//!    default; [`wide_bvh`]: 8-wide tree over obvhs's binary build, leaf triangles tested four
+//!    at a time), [`CwBvhCaster`] (obvhs CWBVH, watertight triangle test, its pitfalls
+//!    handled) and [`BruteForceCaster`], all with the same watertight test and semantics.
 //! 3. [`candidates`]: shooting and bouncing rays from a Fibonacci sphere; every visited
 //!    [`Chain`] of (plane, interaction) is a candidate. Or [`image_tree`]: every chain of
 //!    planes, pre-filtered by the image method (complete, no rays; for rooms of few planes).

@@ -5,7 +5,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 use rooms::{MaterialKind, RadioMaterial, Scene};
 
-use crate::bvh::{CwBvhCaster, RayCaster};
+use crate::bvh::RayCaster;
 use crate::candidates::{collect_chains, Chain, MaterialFlags};
 use crate::cmat::CMat3;
 use crate::field::{cos_incidence, interaction_matrix, Interaction};
@@ -14,6 +14,7 @@ use crate::image_tree::{chain_count, image_tree_chains, interaction_options, Pla
 use crate::params::{CandidateSearch, TraceParams, IMAGE_TREE_CHAIN_BUDGET};
 use crate::paths::{Path, Paths};
 use crate::refine::{refine_chain, INSIDE_PROBE_M};
+use crate::wide_bvh::Bvh8Caster;
 use crate::RtError;
 
 /// Geometric tolerance relative to the scene scale (vertex on plane, minimum segment length).
@@ -21,7 +22,7 @@ pub const GEOM_TOL_REL: f64 = 1e-6;
 
 /// A scene prepared for tracing: merged planes, triangles in BVH order, materials.
 #[derive(Debug, Clone)]
-pub struct Tracer<C: RayCaster = CwBvhCaster> {
+pub struct Tracer<C: RayCaster = Bvh8Caster> {
     geometry: Geometry,
     caster: C,
     materials: Vec<RadioMaterial>,
@@ -32,15 +33,17 @@ pub struct Tracer<C: RayCaster = CwBvhCaster> {
     plane_materials: Vec<Vec<u32>>,
 }
 
-impl Tracer<CwBvhCaster> {
-    /// Prepares `scene` with the obvhs CWBVH.
+impl Tracer<Bvh8Caster> {
+    /// Prepares `scene` with the 8-wide BVH (the fastest caster here; every caster answers
+    /// the same queries identically, see [`Tracer::with_caster`]).
     pub fn new(scene: &Scene) -> Result<Self, RtError> {
-        Self::with_caster(scene, CwBvhCaster::new)
+        Self::with_caster(scene, Bvh8Caster::new)
     }
 }
 
 impl<C: RayCaster> Tracer<C> {
     /// Prepares `scene` with the ray caster `make` builds over its triangles (e.g.
+    /// [`crate::bvh::CwBvhCaster::new`], obvhs's CWBVH, or
     /// [`crate::bvh::BruteForceCaster::new`]).
     pub fn with_caster(
         scene: &Scene,
