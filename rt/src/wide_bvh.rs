@@ -202,28 +202,26 @@ impl WideRay {
         let dir = q.dir + Vec3A::ZERO;
         let origin = q.origin - dir * BACKOFF_M;
         let inv = dir.recip();
-        // The same axis choice and shear as `WatertightRay::new`.
+        // The same axis choice and shear as `WatertightRay::new`, written without
+        // data-dependent branches (and with array, not `Vec3A`, indexing: glam's run-time
+        // lane index is a jump table) as every ray takes a different path through them.
+        let d = dir.to_array();
         let a = dir.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
+        let x_max = a.x >= a.y && a.x >= a.z;
+        let kz = usize::from(!x_max) * (1 + usize::from(a.y < a.z));
+        let (kx, ky) = if d[kz] < 0.0 {
+            ([2, 0, 1][kz], [1, 2, 0][kz])
         } else {
-            2
+            ([1, 2, 0][kz], [2, 0, 1][kz])
         };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if dir[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let sz = 1.0 / dir[kz];
+        let sz = 1.0 / d[kz];
         let o = origin.to_array();
         WideRay {
             o4: o.map(Vec4::splat),
             inv4: inv.to_array().map(Vec4::splat),
             neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
             k: [kx, ky, kz],
-            s4: [dir[kx] * sz, dir[ky] * sz, sz].map(Vec4::splat),
+            s4: [d[kx] * sz, d[ky] * sz, sz].map(Vec4::splat),
             t_min: q.t_min + BACKOFF_M,
             t_max: q.t_max + BACKOFF_M,
         }
