@@ -13,11 +13,9 @@
 //!   both threads through rayon.
 //! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
 //!   rooms) and with 10^5 rays (`TraceParams::fast()` forced to rays), and stage 2 alone.
-use std::time::Duration;
-
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::DVec3;
-use obvhs::{cwbvh::builder::build_cwbvh_from_tris, ray::Ray, triangle::Triangle, BvhBuildParams};
+use obvhs::ray::Ray;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -38,53 +36,25 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
     let ours = CwBvhCaster::new(&geometry.triangles);
     let wide = WideBvhCaster::new(&geometry.triangles);
     let wide8 = Bvh8Caster::new(&geometry.triangles);
-    let raw_tris: Vec<Triangle> = scene
-        .triangles
-        .iter()
-        .map(|t| Triangle {
-            v0: t[0].into(),
-            v1: t[1].into(),
-            v2: t[2].into(),
-        })
-        .collect();
-    let raw = build_cwbvh_from_tris(
-        &raw_tris,
-        BvhBuildParams::medium_build(),
-        &mut Duration::default(),
-    );
+    let (raw, raw_tris) = synthetic::raw_obvhs(scene);
 
     let mut g = c.benchmark_group(format!("closest_hit/{label}_{}tris", scene.triangles.len()));
     g.throughput(Throughput::Elements(RAYS as u64));
-    let one_thread = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    g.bench_function(BenchmarkId::new("rt_cwbvh", "1 thread"), |b| {
-        b.iter(|| {
-            one_thread.install(|| {
+    let casters: [(&str, &dyn RayCaster); 3] = [
+        ("rt_cwbvh", &ours),
+        ("rt_wide_bvh4", &wide),
+        ("rt_bvh8", &wide8),
+    ];
+    for (name, caster) in casters {
+        g.bench_function(BenchmarkId::new(name, "1 thread"), |b| {
+            b.iter(|| {
                 rays.iter()
-                    .filter_map(|q| ours.closest_hit(q, HitFilter::ALL))
+                    .filter_map(|q| caster.closest_hit(q, HitFilter::ALL))
                     .map(|h| h.t)
                     .sum::<f32>()
             })
-        })
-    });
-    g.bench_function(BenchmarkId::new("rt_wide_bvh4", "1 thread"), |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter_map(|q| wide.closest_hit(q, HitFilter::ALL))
-                .map(|h| h.t)
-                .sum::<f32>()
-        })
-    });
-    g.bench_function(BenchmarkId::new("rt_bvh8", "1 thread"), |b| {
-        b.iter(|| {
-            rays.iter()
-                .filter_map(|q| wide8.closest_hit(q, HitFilter::ALL))
-                .map(|h| h.t)
-                .sum::<f32>()
-        })
-    });
+        });
+    }
     g.bench_function(BenchmarkId::new("obvhs_raw", "1 thread"), |b| {
         b.iter(|| {
             rays.iter()
@@ -102,22 +72,16 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
                 .sum::<f32>()
         })
     });
-    g.bench_function(BenchmarkId::new("rt_cwbvh", "2 threads"), |b| {
-        b.iter(|| {
-            rays.par_iter()
-                .filter_map(|q| ours.closest_hit(q, HitFilter::ALL))
-                .map(|h| h.t)
-                .sum::<f32>()
-        })
-    });
-    g.bench_function(BenchmarkId::new("rt_bvh8", "2 threads"), |b| {
-        b.iter(|| {
-            rays.par_iter()
-                .filter_map(|q| wide8.closest_hit(q, HitFilter::ALL))
-                .map(|h| h.t)
-                .sum::<f32>()
-        })
-    });
+    for (name, caster) in [casters[0], casters[2]] {
+        g.bench_function(BenchmarkId::new(name, "2 threads"), |b| {
+            b.iter(|| {
+                rays.par_iter()
+                    .filter_map(|q| caster.closest_hit(q, HitFilter::ALL))
+                    .map(|h| h.t)
+                    .sum::<f32>()
+            })
+        });
+    }
     g.finish();
 }
 

@@ -16,11 +16,7 @@ use std::time::{Duration, Instant};
 
 use glam::Vec3A;
 use obvhs::{
-    aabb::Aabb,
-    cwbvh::builder::{build_cwbvh, build_cwbvh_from_tris},
-    ray::Ray,
-    rt_triangle::RtTriangle,
-    triangle::Triangle,
+    aabb::Aabb, cwbvh::builder::build_cwbvh, ray::Ray, rt_triangle::RtTriangle, triangle::Triangle,
     BvhBuildParams,
 };
 use rand::SeedableRng;
@@ -141,20 +137,7 @@ fn main() {
             Box::new(move || trace_padded(&bvh, &rays))
         }
         "raw" => {
-            let tris: Vec<Triangle> = scene
-                .triangles
-                .iter()
-                .map(|t| Triangle {
-                    v0: t[0].into(),
-                    v1: t[1].into(),
-                    v2: t[2].into(),
-                })
-                .collect();
-            let bvh = build_cwbvh_from_tris(
-                &tris,
-                BvhBuildParams::medium_build(),
-                &mut Duration::default(),
-            );
+            let (bvh, tris) = synthetic::raw_obvhs(&scene);
             Box::new(move || trace_raw(&bvh, &tris, &rays))
         }
         "cwbvh" => {

@@ -361,3 +361,23 @@ pub fn furnished_big_room(n: usize) -> (Scene, Vec<Query>) {
     );
     (s, rays)
 }
+
+/// obvhs used as is on `scene`: its CWBVH (medium preset, unpadded boxes) over its own
+/// `Triangle`s in scene order (queries index them through `primitive_indices`).
+pub fn raw_obvhs(scene: &Scene) -> (obvhs::cwbvh::CwBvh, Vec<obvhs::triangle::Triangle>) {
+    let tris: Vec<obvhs::triangle::Triangle> = scene
+        .triangles
+        .iter()
+        .map(|t| obvhs::triangle::Triangle {
+            v0: t[0].into(),
+            v1: t[1].into(),
+            v2: t[2].into(),
+        })
+        .collect();
+    let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+        &tris,
+        obvhs::BvhBuildParams::medium_build(),
+        &mut std::time::Duration::default(),
+    );
+    (bvh, tris)
+}
