@@ -14,7 +14,7 @@ use glam::{Mat3A, Vec3A};
 /// With `kz` the dominant axis of the direction and `(kx, ky)` the other two (swapped when
 /// `dir[kz] < 0` to keep the winding), the paper's transform of a vertex offset `a` is
 /// `(a[kx] - sx a[kz], a[ky] - sy a[kz], sz a[kz])`, `sx = dir[kx]/dir[kz]`,
-/// `sy = dir[ky]/dir[kz]`, `sz = 1/dir[kz]`. [`WatertightRay::shear`] holds it as a matrix
+/// `sy = dir[ky]/dir[kz]`, `sz = 1/dir[kz]`. `WatertightRay::shear` holds it as a matrix
 /// whose rows have one entry 1 (or `sz`), one `-sx` (or `-sy`) and zeros: each transformed
 /// component is then the same single product and subtraction as the indexed form (adding the
 /// zero terms is exact), so the result is the paper's (up to the sign of a zero), without

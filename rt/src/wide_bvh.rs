@@ -3,21 +3,24 @@
 //! (4-wide) and [`Bvh8Caster`] (8-wide).
 //!
 //! The tree is obvhs's binary PLOC build (slowest preset, reinsertion optimised, leaves
-//! collapsed by the SAH) over padded triangle boxes ([`AABB_PAD_REL`]); it is collapsed to
+//! collapsed by the SAH) over padded triangle boxes ([`crate::bvh::AABB_PAD_REL`]); it is collapsed to
 //! `W` children per node by repeatedly opening the child of largest surface area (the usual
 //! BVH2 -> BVH4/8 collapse, e.g. Wald, Benthin, Boulos, "Getting Rid of Packets", 2008).
 //! Each node stores its children's boxes as structure-of-arrays and is aligned to a cache
-//! line, so one slab test covers four boxes per SSE instruction (glam's `Vec4`); a leaf's
-//! triangles are stored the same way, four per [`TriPacket`], and tested four at a time.
-//! Incoherent rays are bound by memory latency, not arithmetic: wide nodes cut the number
-//! of dependent node fetches per ray (an 8-wide tree is about half as deep), and packing a
-//! leaf's vertices together makes a leaf one or two cache lines instead of a scattered
-//! gather. Compared with obvhs's compressed CWBVH this needs no box decompression, honours
-//! `t_min` (no fixed near limit), handles a stack as deep as the tree needs, and visits
-//! children nearest first.
+//! line, so one slab test covers four boxes per SSE instruction (glam's `Vec4`), or eight
+//! per AVX instruction in the 8-wide tree; a leaf's triangles are stored the same way, four
+//! per [`TriPacket`], and tested four at a time.
+//!
+//! Incoherent rays pay for three things about equally: instructions, mispredicted branches
+//! (every ray takes its own path) and waiting for nodes and leaves from memory. Wide nodes
+//! cut the number of dependent node fetches (an 8-wide tree is about half as deep), packets
+//! make a leaf three cache lines instead of a scattered gather, and the traversal avoids
+//! data-dependent branches where it can. Compared with obvhs's
+//! compressed CWBVH this needs no box decompression, honours `t_min` (no fixed near limit),
+//! handles a stack as deep as the tree needs, and visits children nearest first.
 //!
 //! Queries have exactly the semantics of [`crate::bvh::CwBvhCaster`] and
-//! [`BruteForceCaster`]: the same backed-off ray, the same watertight triangle test (lane by
+//! [`crate::bvh::BruteForceCaster`]: the same backed-off ray, the same watertight triangle test (lane by
 //! lane the same operations as [`crate::watertight::WatertightRay::intersect`], so the same
 //! bits), the same [`HitFilter`]s. Box tests are conservative: the far distance is widened
 //! by [`FAR_WIDEN`] (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013) on top of the box
@@ -196,7 +199,7 @@ struct WideRay {
 
 impl WideRay {
     /// The query shifted back by [`BACKOFF_M`] with `-0.0` normalised, exactly as
-    /// [`crate::bvh::CwBvhCaster`] and [`BruteForceCaster`] do.
+    /// [`crate::bvh::CwBvhCaster`] and [`crate::bvh::BruteForceCaster`] do.
     #[inline(always)]
     fn new(q: &Query) -> WideRay {
         let dir = q.dir + Vec3A::ZERO;
