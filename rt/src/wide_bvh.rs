@@ -11,8 +11,10 @@
 //! per AVX instruction in the 8-wide tree; a leaf's triangles are stored the same way, four
 //! per [`TriPacket`], and tested four at a time.
 //!
-//! Incoherent rays pay for three things about equally: instructions, mispredicted branches
-//! (every ray takes its own path) and waiting for nodes and leaves from memory. Wide nodes
+//! Incoherent rays pay for instructions (about half of the time on the benchmark room),
+//! mispredicted branches (every ray takes its own path; about 9 per ray) and waiting for
+//! nodes and leaves from memory (a warm cache is about 25% faster), estimated from callgrind
+//! counts and timings. Wide nodes
 //! cut the number of dependent node fetches (an 8-wide tree is about half as deep), packets
 //! make a leaf three cache lines instead of a scattered gather, and the traversal avoids
 //! data-dependent branches where it can. Compared with obvhs's
