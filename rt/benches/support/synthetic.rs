@@ -7,37 +7,10 @@ use rand_chacha::ChaCha8Rng;
 use rooms::{ItuMaterial, MaterialKind, RadioMaterial, Scene};
 use rt::Query;
 
-fn push_tri(s: &mut Scene, t: [Vec3; 3], m: u32) {
-    s.triangles.push(t);
-    s.triangle_material.push(m);
-    s.triangle_object.push(0);
-}
-
-fn push_quad(s: &mut Scene, q: [Vec3; 4], m: u32) {
-    push_tri(s, [q[0], q[1], q[2]], m);
-    push_tri(s, [q[0], q[2], q[3]], m);
-}
-
-fn push_box(s: &mut Scene, lo: Vec3, hi: Vec3, m: u32) {
-    let v = |x: bool, y: bool, z: bool| {
-        Vec3::new(
-            if x { hi.x } else { lo.x },
-            if y { hi.y } else { lo.y },
-            if z { hi.z } else { lo.z },
-        )
-    };
-    let (f, t) = (false, true);
-    for q in [
-        [v(f, f, f), v(f, t, f), v(f, t, t), v(f, f, t)],
-        [v(t, f, f), v(t, t, f), v(t, t, t), v(t, f, t)],
-        [v(f, f, f), v(t, f, f), v(t, f, t), v(f, f, t)],
-        [v(f, t, f), v(t, t, f), v(t, t, t), v(f, t, t)],
-        [v(f, f, f), v(t, f, f), v(t, t, f), v(f, t, f)],
-        [v(f, f, t), v(t, f, t), v(t, t, t), v(f, t, t)],
-    ] {
-        push_quad(s, q, m);
-    }
-}
+// The rt tests' box and quad builders (same triangle order, so the same rooms).
+#[path = "../../tests/common/mod.rs"]
+mod common;
+use common::{push_box, push_quad};
 
 /// The closed 40 x 30 x 5 m shell (walls, floor, ceiling tiled 1 m: 6200 triangles).
 fn room_shell(size: Vec3) -> Scene {
@@ -67,6 +40,7 @@ fn room_shell(size: Vec3) -> Scene {
                     push_quad(
                         &mut s,
                         [p(a, b), p(a + 1, b), p(a + 1, b + 1), p(a, b + 1)],
+                        0,
                         0,
                     );
                 }
