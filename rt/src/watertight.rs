@@ -19,6 +19,27 @@ use glam::{Mat3A, Vec3A};
 /// component is then the same single product and subtraction as the indexed form (adding the
 /// zero terms is exact), so the result is the paper's (up to the sign of a zero), without
 /// per-component indexing by a run-time axis.
+/// The watertight test's axes and shear for direction `dir`: `[kx, ky, kz]` with `kz` the
+/// dominant axis (x, then y, on ties) and `(kx, ky)` the next two in cyclic order, swapped
+/// when `dir[kz] < 0` to keep the winding; and `[sx, sy, sz] = [dir[kx] / dir[kz],
+/// dir[ky] / dir[kz], 1 / dir[kz]]` (as `dir[kx] * sz`, `dir[ky] * sz`). Written without
+/// data-dependent branches and with array (not `Vec3A` run-time) indexing: every ray takes
+/// its own path through them, and glam's run-time lane index is a jump table.
+#[inline(always)]
+pub(crate) fn shear_axes(dir: Vec3A) -> ([usize; 3], [f32; 3]) {
+    let d = dir.to_array();
+    let a = dir.abs();
+    let x_max = a.x >= a.y && a.x >= a.z;
+    let kz = usize::from(!x_max) * (1 + usize::from(a.y < a.z));
+    let (kx, ky) = if d[kz] < 0.0 {
+        ([2, 0, 1][kz], [1, 2, 0][kz])
+    } else {
+        ([1, 2, 0][kz], [2, 0, 1][kz])
+    };
+    let sz = 1.0 / d[kz];
+    ([kx, ky, kz], [d[kx] * sz, d[ky] * sz, sz])
+}
+
 #[derive(Debug, Clone, Copy)]
 pub struct WatertightRay {
     pub origin: Vec3A,
@@ -30,21 +51,7 @@ impl WatertightRay {
     /// measured in units of `dir`).
     #[inline]
     pub fn new(origin: Vec3A, dir: Vec3A) -> Self {
-        let a = dir.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
-        } else {
-            2
-        };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if dir[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let sz = 1.0 / dir[kz];
-        let (sx, sy) = (dir[kx] * sz, dir[ky] * sz);
+        let ([kx, ky, kz], [sx, sy, sz]) = shear_axes(dir);
         // Rows of the transform; Mat3A is column-major, so build the transpose.
         let mut rows = [[0.0f32; 3]; 3];
         rows[0][kx] = 1.0;

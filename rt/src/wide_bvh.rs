@@ -35,6 +35,7 @@ use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
 use crate::bvh::{padded_boxes, Hit, HitFilter, Query, RayCaster, BACKOFF_M};
 use crate::geometry::TriangleSet;
+use crate::watertight::shear_axes;
 
 /// `1 + 2 gamma(3)` with `gamma(n) = n eps / (1 - n eps)`, `eps = 2^-24`: the far slab
 /// distance is scaled by this so rounding never culls a box the ray touches (Ize 2013).
@@ -207,26 +208,15 @@ impl WideRay {
         let dir = q.dir + Vec3A::ZERO;
         let origin = q.origin - dir * BACKOFF_M;
         let inv = dir.recip();
-        // The same axis choice and shear as `WatertightRay::new`, written without
-        // data-dependent branches (and with array, not `Vec3A`, indexing: glam's run-time
-        // lane index is a jump table) as every ray takes a different path through them.
-        let d = dir.to_array();
-        let a = dir.abs();
-        let x_max = a.x >= a.y && a.x >= a.z;
-        let kz = usize::from(!x_max) * (1 + usize::from(a.y < a.z));
-        let (kx, ky) = if d[kz] < 0.0 {
-            ([2, 0, 1][kz], [1, 2, 0][kz])
-        } else {
-            ([1, 2, 0][kz], [2, 0, 1][kz])
-        };
-        let sz = 1.0 / d[kz];
+        // The same axes and shear as `WatertightRay::new`.
+        let (k, shear) = shear_axes(dir);
         let o = origin.to_array();
         WideRay {
             o4: o.map(Vec4::splat),
             inv4: inv.to_array().map(Vec4::splat),
             neg: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0],
-            k: [kx, ky, kz],
-            s4: [d[kx] * sz, d[ky] * sz, sz].map(Vec4::splat),
+            k,
+            s4: shear.map(Vec4::splat),
             t_min: q.t_min + BACKOFF_M,
             t_max: q.t_max + BACKOFF_M,
         }
