@@ -42,8 +42,15 @@ use crate::watertight::shear_axes;
 pub const FAR_WIDEN: f32 = 1.0 + 2.0 * (3.0 * 5.960_464_5e-8) / (1.0 - 3.0 * 5.960_464_5e-8);
 /// Traversal stack entries kept on the call stack; a `W`-wide tree needs at most
 /// `(W - 1) depth + 1` (an 8-wide tree of depth 9, as for 100k triangles). Deeper trees
-/// traverse with a heap-allocated stack of that size instead.
+/// traverse with a per-thread heap stack of that size instead (allocated once per thread,
+/// not per query; a larger fixed stack would cost every query its zeroing).
 pub const STACK_SIZE: usize = 64;
+
+thread_local! {
+    /// The traversal stack of trees too deep for [`STACK_SIZE`].
+    static DEEP_STACK: std::cell::RefCell<Vec<(u32, f32)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
 /// Largest triangle count of a leaf in the binary build (obvhs collapses leaves by SAH):
 /// one [`TriPacket`].
 pub const MAX_LEAF_TRIANGLES: u32 = 4;
@@ -391,15 +398,28 @@ impl<const G: usize> WideBvh<G> {
     /// nearest inner child hit is descended into directly (no stack round trip) and the
     /// others are pushed unsorted, selected with conditional moves.
     #[inline(always)]
-    fn traverse(&self, ray: &WideRay, leaf: impl FnMut(usize, f32) -> Option<f32>) {
+    fn traverse(&self, ray: &WideRay, mut leaf: impl FnMut(usize, f32) -> Option<f32>) {
         if self.nodes.is_empty() {
             return;
         }
         if self.stack_need <= STACK_SIZE {
-            self.traverse_with(&mut [(0, 0.0); STACK_SIZE], ray, leaf);
+            self.traverse_with(&mut [(0, 0.0); STACK_SIZE], ray, &mut leaf);
         } else {
-            self.traverse_with(&mut vec![(0, 0.0); self.stack_need], ray, leaf);
+            self.traverse_deep(ray, &mut leaf as &mut dyn FnMut(usize, f32) -> Option<f32>);
         }
+    }
+
+    /// [`WideBvh::traverse`] for trees too deep for [`STACK_SIZE`], with the thread's heap
+    /// stack, the leaf callback behind `dyn` and the whole out of line: generic and inlined,
+    /// it made the common path 25% more instructions per ray.
+    #[inline(never)]
+    fn traverse_deep(&self, ray: &WideRay, leaf: &mut dyn FnMut(usize, f32) -> Option<f32>) {
+        DEEP_STACK.with_borrow_mut(|stack| {
+            if stack.len() < self.stack_need {
+                stack.resize(self.stack_need, (0, 0.0));
+            }
+            self.traverse_with(stack, ray, leaf);
+        });
     }
 
     /// [`WideBvh::traverse`] with `stack` (at least `stack_need` entries).
