@@ -12,7 +12,7 @@
 //! `p90_localization_error_m`; R10 `variant` in {`antenna_axis`, `ap_yaw`} x
 //! `orientation_error_deg` with `median_localization_error_m`. Raw errors go to
 //! [`ExperimentOutput::samples`] (CDFs, CSV).
-use crate::casestudy::r8_r10::{quantile, SpotFiOutcome};
+use crate::casestudy::r8_r10::{quantile, ConditionErrors, SpotFiOutcome};
 use crate::casestudy::{run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext};
 use crate::error::EstimatorError;
 
@@ -53,6 +53,25 @@ fn spotfi_outcome(ctx: &Context<'_>) -> Result<(SpotFiOutcome, CaseStudyConfig),
     Ok((o, cfg))
 }
 
+/// One sample per condition of `quantity` (finite errors only), then the measured
+/// orientation errors.
+fn condition_samples(errors: &[ConditionErrors], quantity: &str, orient: &[f64]) -> Vec<Sample> {
+    let mut samples: Vec<Sample> = errors
+        .iter()
+        .map(|e| Sample {
+            label: e.condition.clone(),
+            quantity: quantity.into(),
+            values: finite(&e.errors),
+        })
+        .collect();
+    samples.push(Sample {
+        label: "measured orientation".into(),
+        quantity: "orientation_axis_error_deg".into(),
+        values: orient.to_vec(),
+    });
+    samples
+}
+
 fn finite(v: &[f64]) -> Vec<f64> {
     v.iter().copied().filter(|x| x.is_finite()).collect()
 }
@@ -80,20 +99,7 @@ pub fn r8(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             c
         })
         .collect();
-    let mut samples: Vec<Sample> = o
-        .errors_mm
-        .iter()
-        .map(|e| Sample {
-            label: e.condition.clone(),
-            quantity: "separation_error_mm".into(),
-            values: finite(&e.errors),
-        })
-        .collect();
-    samples.push(Sample {
-        label: "measured orientation".into(),
-        quantity: "orientation_axis_error_deg".into(),
-        values: orient.clone(),
-    });
+    let samples = condition_samples(&o.errors_mm, "separation_error_mm", &orient);
     Ok(ExperimentOutput {
         setup: format!(
             "LocAP ({}): separation lambda, the robot drives a line {} m in front of each AP, \
@@ -139,20 +145,7 @@ pub fn r9(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 c
             })
             .collect();
-    let mut samples: Vec<Sample> = o
-        .errors_m
-        .iter()
-        .map(|e| Sample {
-            label: e.condition.clone(),
-            quantity: "localization_error_m".into(),
-            values: finite(&e.errors),
-        })
-        .collect();
-    samples.push(Sample {
-        label: "measured orientation".into(),
-        quantity: "orientation_axis_error_deg".into(),
-        values: orient.clone(),
-    });
+    let samples = condition_samples(&o.errors_m, "localization_error_m", &orient);
     Ok(ExperimentOutput {
         setup: format!(
             "SpotFi ({}): {} user positions at 1.2 m, {} packets per (user, AP) link, joint \
