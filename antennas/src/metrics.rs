@@ -174,21 +174,13 @@ pub fn elevation_cut_dbi(
     phi_rad: f64,
     step_deg: f64,
 ) -> Vec<(f64, f64)> {
-    let n = (360.0 / step_deg.max(1e-3)).round().max(1.0) as usize;
-    (0..n)
-        .map(|k| {
-            let a = k as f64 * 360.0 / n as f64;
-            let (t, p) = if a <= 180.0 {
-                (a.to_radians(), phi_rad)
-            } else {
-                ((360.0 - a).to_radians(), phi_rad + PI)
-            };
-            (
-                a,
-                (10.0 * gain_local(pattern, t, p).log10()).max(CUT_FLOOR_DBI),
-            )
-        })
-        .collect()
+    cut_dbi(pattern, step_deg, |a| {
+        if a <= 180.0 {
+            (a.to_radians(), phi_rad)
+        } else {
+            ((360.0 - a).to_radians(), phi_rad + PI)
+        }
+    })
 }
 
 /// The azimuth (conical) cut at `theta_rad`: `(phi_deg, gain_dbi)` for `phi` in `[0, 360)`.
@@ -197,13 +189,25 @@ pub fn azimuth_cut_dbi(
     theta_rad: f64,
     step_deg: f64,
 ) -> Vec<(f64, f64)> {
+    cut_dbi(pattern, step_deg, |p| (theta_rad, p.to_radians()))
+}
+
+/// `(angle_deg, gain_dbi)` for `angle` in `[0, 360)` in steps of `step_deg`, the direction
+/// of each angle given by `dir(angle_deg) -> (theta_rad, phi_rad)`; floored at
+/// [`CUT_FLOOR_DBI`].
+fn cut_dbi(
+    pattern: &dyn FieldPattern,
+    step_deg: f64,
+    dir: impl Fn(f64) -> (f64, f64),
+) -> Vec<(f64, f64)> {
     let n = (360.0 / step_deg.max(1e-3)).round().max(1.0) as usize;
     (0..n)
         .map(|k| {
-            let p = k as f64 * 360.0 / n as f64;
+            let a = k as f64 * 360.0 / n as f64;
+            let (t, p) = dir(a);
             (
-                p,
-                (10.0 * gain_local(pattern, theta_rad, p.to_radians()).log10()).max(CUT_FLOOR_DBI),
+                a,
+                (10.0 * gain_local(pattern, t, p).log10()).max(CUT_FLOOR_DBI),
             )
         })
         .collect()
