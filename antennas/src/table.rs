@@ -70,7 +70,7 @@ impl PatternTable {
         n_phi: usize,
         nodes: Vec<(Complex64, Complex64)>,
     ) -> Result<Self, AntennaError> {
-        if n_theta < 3 || n_phi < 4 || n_phi % 2 != 0 {
+        if n_theta < 3 || n_phi < 4 || !n_phi.is_multiple_of(2) {
             return Err(grid_error(format!(
                 "need n_theta >= 3 and an even n_phi >= 4, got {n_theta} x {n_phi}"
             )));
@@ -368,7 +368,7 @@ impl PatternTable {
             )));
         }
         check_regular(&phis, 0.0, 360.0 / n_phi.max(1) as f64, "phi_deg").map_err(inconsistent)?;
-        if n_theta < 3 || n_phi < 4 || n_phi % 2 != 0 {
+        if n_theta < 3 || n_phi < 4 || !n_phi.is_multiple_of(2) {
             return Err(inconsistent(format!(
                 "grid is {n_theta} theta x {n_phi} phi values; need >= 3 theta values and an even number >= 4 of phi values"
             )));

@@ -132,8 +132,8 @@ fn finite_dipole_limits_are_the_half_wave_and_short_dipoles() {
 fn sin_power_omni_matches_wallis_directivity_and_beamwidth() {
     // integral_0^pi sin^m = (m-1)/m * integral sin^(m-2), I_0 = pi, I_1 = 2.
     let wallis = |m: usize| -> f64 {
-        let mut i = if m % 2 == 0 { PI } else { 2.0 };
-        let mut k = if m % 2 == 0 { 2 } else { 3 };
+        let mut i = if m.is_multiple_of(2) { PI } else { 2.0 };
+        let mut k = if m.is_multiple_of(2) { 2 } else { 3 };
         while k <= m {
             i *= (k - 1) as f64 / k as f64;
             k += 2;

@@ -307,7 +307,7 @@ impl SceneSpec {
             for i in &m.indices {
                 bin.extend(i.to_le_bytes());
             }
-            while bin.len() % 4 != 0 {
+            while !bin.len().is_multiple_of(4) {
                 bin.push(0);
             }
         }

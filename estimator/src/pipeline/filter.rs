@@ -63,7 +63,7 @@ pub fn state_power_ratios(
     chains: Chains,
     packets_per_state: usize,
 ) -> Result<Vec<f64>, PipelineError> {
-    if packets_per_state == 0 || packets.len() % packets_per_state != 0 {
+    if packets_per_state == 0 || !packets.len().is_multiple_of(packets_per_state) {
         return Err(PipelineError::InvalidInput(format!(
             "{} packets is not a multiple of packets_per_state = {packets_per_state}",
             packets.len()

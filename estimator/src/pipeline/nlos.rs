@@ -128,7 +128,10 @@ pub fn check_plane(
     packets_per_state: usize,
     threshold_db: f64,
 ) -> Result<NlosCheck, PipelineError> {
-    if packets_per_state == 0 || packets.is_empty() || packets.len() % packets_per_state != 0 {
+    if packets_per_state == 0
+        || packets.is_empty()
+        || !packets.len().is_multiple_of(packets_per_state)
+    {
         return Err(PipelineError::InvalidInput(format!(
             "{} packets is not a non-zero multiple of packets_per_state = {packets_per_state}",
             packets.len()
