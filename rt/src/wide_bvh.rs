@@ -30,7 +30,7 @@
 
 use std::time::Duration;
 
-use glam::{BVec4A, Vec3A, Vec4};
+use glam::{Vec3A, Vec4};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
 use crate::bvh::{padded_boxes, Hit, HitFilter, Query, RayCaster, BACKOFF_M};
@@ -105,7 +105,8 @@ impl<const G: usize> Node<G> {
 }
 
 /// Up to four triangles of one leaf, vertices as `[vertex][axis]` of four lanes; lane `k`
-/// is triangle `first + k` of the caster's order, lanes `>= len` are unused; `last` marks
+/// is triangle `first + k` of the caster's order, lanes `>= len` are unused (NaN vertices,
+/// never hit); `last` marks
 /// the leaf's final packet.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
@@ -120,7 +121,7 @@ pub struct TriPacket {
 
 impl TriPacket {
     fn new(tris: &TriangleSet, first: usize, len: usize, last: bool) -> TriPacket {
-        let mut v = [[Vec4::ZERO; 3]; 3];
+        let mut v = [[Vec4::NAN; 3]; 3];
         let mut plane = [0; PACKET];
         for lane in 0..len {
             plane[lane] = tris.plane[first + lane];
@@ -199,6 +200,8 @@ fn collapse<const G: usize>(
 /// Wald 2013), each splatted to four lanes.
 struct WideRay {
     o4: [Vec4; 3],
+    /// The origin in the watertight test's axis order `k`.
+    ok4: [Vec4; 3],
     inv4: [Vec4; 3],
     k: [usize; 3],
     s4: [Vec4; 3],
@@ -219,6 +222,7 @@ impl WideRay {
         let o = origin.to_array();
         WideRay {
             o4: o.map(Vec4::splat),
+            ok4: k.map(|a| Vec4::splat(o[a])),
             inv4: inv.to_array().map(Vec4::splat),
             k,
             s4: shear.map(Vec4::splat),
@@ -301,7 +305,7 @@ impl WideRay {
     fn intersect(&self, p: &TriPacket, t_max: f32) -> Vec4 {
         let [kx, ky, kz] = self.k;
         let [sx, sy, sz] = self.s4;
-        let (ox, oy, oz) = (self.o4[kx], self.o4[ky], self.o4[kz]);
+        let [ox, oy, oz] = self.ok4;
         let shear = |v: &[Vec4; 3]| {
             let dz = v[kz] - oz;
             ((v[kx] - ox) - sx * dz, (v[ky] - oy) - sy * dz, sz * dz)
@@ -312,6 +316,8 @@ impl WideRay {
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
+        // Unused lanes have NaN vertices: every comparison on them is false, so they are
+        // neither sent to the f64 path nor hit.
         let zero = u.cmpeq(Vec4::ZERO) | v.cmpeq(Vec4::ZERO) | w.cmpeq(Vec4::ZERO);
         if zero.any() {
             // An edge through the sheared origin: re-evaluate in f64, as the paper does.
@@ -330,9 +336,7 @@ impl WideRay {
         let pos = u.cmpgt(Vec4::ZERO) | v.cmpgt(Vec4::ZERO) | w.cmpgt(Vec4::ZERO);
         let det = u + v + w;
         let t = (u * az + v * bz + w * cz) / det;
-        let lanes = BVec4A::new(p.len > 0, p.len > 1, p.len > 2, p.len > 3);
-        let hit = lanes
-            & !(neg & pos)
+        let hit = !(neg & pos)
             & det.cmpne(Vec4::ZERO)
             & t.cmpge(Vec4::splat(self.t_min))
             & t.cmple(Vec4::splat(t_max));
@@ -614,8 +618,11 @@ mod tests {
             let ray = WideRay::new(&q);
             let dir = q.dir + Vec3A::ZERO;
             let scalar = WatertightRay::new(q.origin - dir * BACKOFF_M, dir);
-            for first in (0..tris.len()).step_by(PACKET) {
-                let len = PACKET.min(tris.len() - first);
+            // Packets of 1 to 4 triangles, so unused lanes are tested too.
+            let (mut first, mut packet) = (0, 0);
+            while first < tris.len() {
+                let len = (1 + packet % PACKET).min(tris.len() - first);
+                packet += 1;
                 let p = TriPacket::new(&tris, first, len, true);
                 let t = ray.intersect(&p, ray.t_max).to_array();
                 for l in 0..len {
@@ -623,6 +630,7 @@ mod tests {
                     assert_eq!(t[l].to_bits(), want.to_bits(), "triangle {}", first + l);
                 }
                 assert!(t[len..].iter().all(|t| *t == f32::INFINITY), "unused lanes");
+                first += len;
             }
         }
     }
