@@ -31,11 +31,11 @@ pub(crate) fn shear_axes(dir: Vec3A) -> ([usize; 3], [f32; 3]) {
     let a = dir.abs();
     let x_max = a.x >= a.y && a.x >= a.z;
     let kz = usize::from(!x_max) * (1 + usize::from(a.y < a.z));
-    let (kx, ky) = if d[kz] < 0.0 {
-        ([2, 0, 1][kz], [1, 2, 0][kz])
-    } else {
-        ([1, 2, 0][kz], [2, 0, 1][kz])
-    };
+    // The next two axes in cyclic order, swapped for a negative direction: a coin toss
+    // per ray, so a conditional move rather than a branch.
+    let (next, after) = ((kz + 1) % 3, (kz + 2) % 3);
+    let kx = std::hint::select_unpredictable(d[kz] < 0.0, after, next);
+    let ky = next ^ after ^ kx;
     let sz = 1.0 / d[kz];
     ([kx, ky, kz], [d[kx] * sz, d[ky] * sz, sz])
 }
