@@ -12,8 +12,9 @@
 //! per [`TriPacket`], and tested four at a time.
 //!
 //! Incoherent rays pay for instructions (about half of the time on the benchmark room),
-//! mispredicted branches (every ray takes its own path; about 9 per ray) and waiting for
-//! nodes and leaves from memory (a warm cache is about 25% faster), estimated from callgrind
+//! mispredicted branches (every ray takes its own path; about 8 per ray under callgrind's
+//! model) and waiting for nodes and leaves from memory (rays sorted by place, a warmer cache
+//! and more predictable branches, run about 15% faster), estimated from callgrind
 //! counts and timings. Wide nodes
 //! cut the number of dependent node fetches (an 8-wide tree is about half as deep), packets
 //! make a leaf three cache lines instead of a scattered gather, and the traversal avoids
@@ -237,7 +238,7 @@ impl WideRay {
     ///
     /// Per axis the slab is `min`/`max` of the two plane distances rather than the near
     /// and far plane picked by the direction's sign: the same values (rounding is monotone)
-    /// without a per-axis address computation, 13% fewer instructions per ray. Operand
+    /// without a per-axis address computation, 10% fewer instructions per ray. Operand
     /// order handles `0 * inf = NaN` (a ray lying in a box's face plane): `min`/`max`
     /// return their second operand when either is NaN, so a NaN plane distance becomes
     /// the other plane's (`-inf` on the near side, `+inf` on the far side) or stays NaN
