@@ -50,9 +50,8 @@ fn antenna_json_reports_closed_form_directivities() {
 
 #[test]
 fn antenna_plot_writes_a_png() {
-    let dir = std::env::temp_dir().join(format!("anteumbler-antenna-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let png = dir.join("bent.png");
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("bent.png");
     let out = anteumbler(&[
         "antenna",
         "bent_dipole_2dbi",
@@ -70,9 +69,8 @@ fn antenna_plot_writes_a_png() {
 
 #[test]
 fn antenna_reads_a_pattern_file_and_rejects_bad_input() {
-    let dir = std::env::temp_dir().join(format!("anteumbler-antenna-file-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let csv = dir.join("hw.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("hw.csv");
     antennas::PatternTable::sample(&antennas::HalfWaveDipole, 91, 72)
         .unwrap()
         .write_csv(&csv)
@@ -89,7 +87,7 @@ fn antenna_reads_a_pattern_file_and_rejects_bad_input() {
     let out = anteumbler(&["antenna", "no_such_antenna"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown antenna"));
-    let bad = dir.join("bad.csv");
+    let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "theta_deg,phi_deg,gain_db\n0,0,zero\n").unwrap();
     let out = anteumbler(&["antenna", bad.to_str().unwrap()]);
     assert!(!out.status.success());

@@ -2,7 +2,7 @@
 //! and malformed files.
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use antennas::pattern::gain_local;
 use antennas::*;
@@ -15,12 +15,6 @@ const MSI_DIRECTIVITY_TOL_DB: f64 = 0.02;
 
 fn db(x: f64) -> f64 {
     10.0 * x.log10()
-}
-
-fn tmp_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("antennas-msi-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
 }
 
 /// MSI text for a vertical half-wave dipole (omni): horizontal all zero, vertical from the
@@ -121,10 +115,11 @@ fn msi_directional_pattern_reproduces_both_cuts() {
 
 #[test]
 fn msi_read_csv_write_read_round_trip() {
-    let msi_path = tmp_path("hw.msi");
+    let dir = tempfile::tempdir().unwrap();
+    let msi_path = dir.path().join("hw.msi");
     std::fs::write(&msi_path, half_wave_msi("")).unwrap();
     let a = load_pattern_file(&msi_path).unwrap();
-    let csv_path = tmp_path("hw.csv");
+    let csv_path = dir.path().join("hw.csv");
     a.write_csv(&csv_path).unwrap();
     let b = load_pattern_file(&csv_path).unwrap();
     assert_eq!((a.n_theta(), a.n_phi()), (b.n_theta(), b.n_phi()));

@@ -2,7 +2,7 @@
 //! every shipped table against its generator, CSV round trip and malformed CSV files.
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 use antennas::pattern::{field_vector_local, gain_local};
@@ -33,12 +33,6 @@ fn random_dirs(seed: u64, n: usize) -> Vec<(f64, f64)> {
             (z.acos(), rng.gen_range(-PI..PI))
         })
         .collect()
-}
-
-fn tmp_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("antennas-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
 }
 
 fn test_patterns() -> Vec<Arc<dyn FieldPattern>> {
@@ -174,7 +168,8 @@ fn shipped_ap_tables_equal_their_generator() {
 fn csv_write_read_round_trip() {
     let table =
         PatternTable::sample(&WireDipole::bent(0.48, 0.5, 0.3, "b").unwrap(), 37, 24).unwrap();
-    let path = tmp_path("round_trip.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("round_trip.csv");
     table.write_csv(&path).unwrap();
     let back = load_pattern_file(&path).unwrap();
     assert_eq!((back.n_theta(), back.n_phi()), (37, 24));
