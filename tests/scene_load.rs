@@ -15,10 +15,23 @@ const AREA_REL_TOL: f64 = 0.03;
 /// f32 coordinates of room-size scenes after f64 transforms: below a micrometre.
 const COORD_TOL_M: f32 = 1e-5;
 
-pub fn scratch_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("anteumbler-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh directory under the system's temporary one, removed when dropped.
+pub struct Scratch(tempfile::TempDir);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+pub fn scratch_dir(name: &str) -> Scratch {
+    Scratch(
+        tempfile::Builder::new()
+            .prefix(&format!("anteumbler-test-{name}-"))
+            .tempdir()
+            .unwrap(),
+    )
 }
 
 pub fn assets_dir() -> PathBuf {
@@ -224,7 +237,6 @@ fn file_glb_and_external_buffer_forms_load_the_same_scene() {
     assert_eq!(glb.triangles, builtin.triangles);
     assert_eq!(glb.objects, builtin.objects);
     assert_eq!(glb.triangle_material, builtin.triangle_material);
-    std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
@@ -359,7 +371,6 @@ fn obj_with_mtl_loads_names_objects_and_y_up() {
     // From memory (no library file needed): the same triangles.
     let m = load_scene_from_slice(OBJ_TWO_OBJECTS.as_bytes(), SceneKind::Obj).unwrap();
     assert_eq!(m.triangles, s.triangles);
-    std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
