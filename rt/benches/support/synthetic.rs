@@ -315,15 +315,17 @@ pub fn incoherent_rays(rng: &mut ChaCha8Rng, n: usize, lo: Vec3, hi: Vec3) -> Ve
         .collect()
 }
 
-/// The 100k-triangle room of the benchmark (seeded) and its interior bounds.
+/// The clutter stress room of the benchmark (103,400 triangles: 8,100 boxes floating anywhere,
+/// seeded) and its interior bounds.
 pub fn big_room() -> (Scene, Vec3, Vec3) {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let (s, size) = synthetic_room(8_100, &mut rng);
     (s, Vec3::splat(0.01), size - 0.01)
 }
 
-/// The furnished ~100k-triangle room of the benchmark (seeded) and `n` incoherent rays from
-/// its free space.
+/// The furnished 100k-triangle room of the benchmark (100,796 triangles, seeded: the closed
+/// room with clutter of the reference note, where Embree and obvhs measure as the note says)
+/// and `n` incoherent rays from its free space.
 pub fn furnished_big_room(n: usize) -> (Scene, Vec<Query>) {
     let (s, size, free) = furnished_room(&mut ChaCha8Rng::seed_from_u64(42));
     let rays = incoherent_rays_in(
