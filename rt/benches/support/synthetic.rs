@@ -323,9 +323,10 @@ pub fn big_room() -> (Scene, Vec3, Vec3) {
     (s, Vec3::splat(0.01), size - 0.01)
 }
 
-/// The furnished 100k-triangle room of the benchmark (100,796 triangles, seeded: the closed
-/// room with clutter of the reference note, where Embree and obvhs measure as the note says)
-/// and `n` incoherent rays from its free space.
+/// The furnished 100k-triangle room of the benchmark (100,796 triangles, seeded; our analogue
+/// of the reference note's 100,800-triangle closed room with clutter: single-ray Embree does
+/// 5.4-5.7 Mrays/s on it here, 4.6-5.2 on the note's room) and `n` incoherent rays from its
+/// free space.
 pub fn furnished_big_room(n: usize) -> (Scene, Vec<Query>) {
     let (s, size, free) = furnished_room(&mut ChaCha8Rng::seed_from_u64(42));
     let rays = incoherent_rays_in(
