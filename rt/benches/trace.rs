@@ -45,14 +45,18 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
         ("rt_wide_bvh4", &wide),
         ("rt_bvh8", &wide8),
     ];
+    // Sum of the hit distances, on this thread or on both through rayon.
+    let trace = |caster: &dyn RayCaster, parallel: bool| -> f32 {
+        let t = |q: &Query| caster.closest_hit(q, HitFilter::ALL).map_or(0.0, |h| h.t);
+        if parallel {
+            rays.par_iter().map(t).sum()
+        } else {
+            rays.iter().map(t).sum()
+        }
+    };
     for (name, caster) in casters {
         g.bench_function(BenchmarkId::new(name, "1 thread"), |b| {
-            b.iter(|| {
-                rays.iter()
-                    .filter_map(|q| caster.closest_hit(q, HitFilter::ALL))
-                    .map(|h| h.t)
-                    .sum::<f32>()
-            })
+            b.iter(|| trace(caster, false))
         });
     }
     g.bench_function(BenchmarkId::new("obvhs_raw", "1 thread"), |b| {
@@ -74,12 +78,7 @@ fn bench_closest_hit(c: &mut Criterion, label: &str, scene: &Scene, rays: &[Quer
     });
     for (name, caster) in [casters[0], casters[2]] {
         g.bench_function(BenchmarkId::new(name, "2 threads"), |b| {
-            b.iter(|| {
-                rays.par_iter()
-                    .filter_map(|q| caster.closest_hit(q, HitFilter::ALL))
-                    .map(|h| h.t)
-                    .sum::<f32>()
-            })
+            b.iter(|| trace(caster, true))
         });
     }
     g.finish();

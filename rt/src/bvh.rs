@@ -107,17 +107,24 @@ fn obvhs_tmax(t_max: f32) -> f32 {
     t_max + t_max.abs() * f32::EPSILON + f32::MIN_POSITIVE
 }
 
-/// The query shifted back by [`BACKOFF_M`], with `-0.0` normalised: (ray, t_min, t_max).
+/// The query shifted back by [`BACKOFF_M`], with `-0.0` direction components normalised to
+/// `+0.0`: (origin, dir, t_min, t_max). Every caster starts from this.
 #[inline(always)]
-pub(crate) fn backed_off(q: &Query) -> (WatertightRay, Vec3A, f32, f32) {
+pub(crate) fn backoff(q: &Query) -> (Vec3A, Vec3A, f32, f32) {
     let dir = q.dir + Vec3A::ZERO;
-    let origin = q.origin - dir * BACKOFF_M;
     (
-        WatertightRay::new(origin, dir),
+        q.origin - dir * BACKOFF_M,
         dir,
         q.t_min + BACKOFF_M,
         q.t_max + BACKOFF_M,
     )
+}
+
+/// [`backoff`] with the watertight ray: (ray, dir, t_min, t_max).
+#[inline(always)]
+fn backed_off(q: &Query) -> (WatertightRay, Vec3A, f32, f32) {
+    let (origin, dir, t_min, t_max) = backoff(q);
+    (WatertightRay::new(origin, dir), dir, t_min, t_max)
 }
 
 /// Padded primitive bounds for the BVH builder.

@@ -8,17 +8,6 @@
 
 use glam::{Mat3A, Vec3A};
 
-/// Per-ray data of the watertight test: origin, and the axis permutation and shear folded
-/// into one matrix.
-///
-/// With `kz` the dominant axis of the direction and `(kx, ky)` the other two (swapped when
-/// `dir[kz] < 0` to keep the winding), the paper's transform of a vertex offset `a` is
-/// `(a[kx] - sx a[kz], a[ky] - sy a[kz], sz a[kz])`, `sx = dir[kx]/dir[kz]`,
-/// `sy = dir[ky]/dir[kz]`, `sz = 1/dir[kz]`. `WatertightRay::shear` holds it as a matrix
-/// whose rows have one entry 1 (or `sz`), one `-sx` (or `-sy`) and zeros: each transformed
-/// component is then the same single product and subtraction as the indexed form (adding the
-/// zero terms is exact), so the result is the paper's (up to the sign of a zero), without
-/// per-component indexing by a run-time axis.
 /// The watertight test's axes and shear for direction `dir`: `[kx, ky, kz]` with `kz` the
 /// dominant axis (x, then y, on ties) and `(kx, ky)` the next two in cyclic order, swapped
 /// when `dir[kz] < 0` to keep the winding; and `[sx, sy, sz] = [dir[kx] / dir[kz],
@@ -40,6 +29,17 @@ pub(crate) fn shear_axes(dir: Vec3A) -> ([usize; 3], [f32; 3]) {
     ([kx, ky, kz], [d[kx] * sz, d[ky] * sz, sz])
 }
 
+/// Per-ray data of the watertight test: origin, and the axis permutation and shear folded
+/// into one matrix.
+///
+/// With `kz` the dominant axis of the direction and `(kx, ky)` the other two (swapped when
+/// `dir[kz] < 0` to keep the winding), the paper's transform of a vertex offset `a` is
+/// `(a[kx] - sx a[kz], a[ky] - sy a[kz], sz a[kz])`, `sx = dir[kx]/dir[kz]`,
+/// `sy = dir[ky]/dir[kz]`, `sz = 1/dir[kz]`. `WatertightRay::shear` holds it as a matrix
+/// whose rows have one entry 1 (or `sz`), one `-sx` (or `-sy`) and zeros: each transformed
+/// component is then the same single product and subtraction as the indexed form (adding the
+/// zero terms is exact), so the result is the paper's (up to the sign of a zero), without
+/// per-component indexing by a run-time axis.
 #[derive(Debug, Clone, Copy)]
 pub struct WatertightRay {
     pub origin: Vec3A,

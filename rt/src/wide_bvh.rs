@@ -31,10 +31,10 @@
 
 use std::time::Duration;
 
-use glam::{Vec3A, Vec4};
+use glam::Vec4;
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
-use crate::bvh::{padded_boxes, Hit, HitFilter, Query, RayCaster, BACKOFF_M};
+use crate::bvh::{backoff, padded_boxes, Hit, HitFilter, Query, RayCaster, BACKOFF_M};
 use crate::geometry::TriangleSet;
 use crate::watertight::shear_axes;
 
@@ -106,9 +106,8 @@ impl<const G: usize> Node<G> {
 }
 
 /// Up to four triangles of one leaf, vertices as `[vertex][axis]` of four lanes; lane `k`
-/// is triangle `first + k` of the caster's order, lanes `>= len` are unused (NaN vertices,
-/// never hit); `last` marks
-/// the leaf's final packet.
+/// is triangle `first + k` of the caster's order, unused lanes have NaN vertices (never
+/// hit); `last` marks the leaf's final packet.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 pub struct TriPacket {
@@ -116,7 +115,6 @@ pub struct TriPacket {
     /// Each lane's plane (for the hit filters, without a second memory access).
     plane: [u32; PACKET],
     first: u32,
-    len: u32,
     last: bool,
 }
 
@@ -136,7 +134,6 @@ impl TriPacket {
             v,
             plane,
             first: first as u32,
-            len: len as u32,
             last,
         }
     }
@@ -211,12 +208,11 @@ struct WideRay {
 }
 
 impl WideRay {
-    /// The query shifted back by [`BACKOFF_M`] with `-0.0` normalised, exactly as
-    /// [`crate::bvh::CwBvhCaster`] and [`crate::bvh::BruteForceCaster`] do.
+    /// The query shifted back as by [`crate::bvh::CwBvhCaster`] and
+    /// [`crate::bvh::BruteForceCaster`] ([`backoff`]).
     #[inline(always)]
     fn new(q: &Query) -> WideRay {
-        let dir = q.dir + Vec3A::ZERO;
-        let origin = q.origin - dir * BACKOFF_M;
+        let (origin, dir, t_min, t_max) = backoff(q);
         let inv = dir.recip();
         // The same axes and shear as `WatertightRay::new`.
         let (k, shear) = shear_axes(dir);
@@ -227,8 +223,8 @@ impl WideRay {
             inv4: inv.to_array().map(Vec4::splat),
             k,
             s4: shear.map(Vec4::splat),
-            t_min: q.t_min + BACKOFF_M,
-            t_max: q.t_max + BACKOFF_M,
+            t_min,
+            t_max,
         }
     }
 
@@ -367,7 +363,7 @@ impl<const G: usize> WideBvh<G> {
         Self::with_params(tris, params)
     }
 
-    /// As [`WideBvh::new`] with other obvhs build parameters (`pre_split` must be false: a
+    /// As [`WideBvh::new`] with other obvhs build parameters (`pre_split` is turned off: a
     /// triangle is referenced by one leaf only).
     pub fn with_params(tris: &TriangleSet, mut params: BvhBuildParams) -> WideBvh<G> {
         assert!(
@@ -578,6 +574,7 @@ impl<const G: usize> RayCaster for WideBvh<G> {
 mod tests {
     use super::*;
     use crate::watertight::WatertightRay;
+    use glam::Vec3A;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 

@@ -1318,26 +1318,29 @@ fn fmt_num(v: f64, digits: usize) -> String {
     }
 }
 
-/// A CDF of the non-empty samples of `quantity` (conditions in order).
+/// Draws `figures/<file>`, a CDF of the non-empty samples of `quantity` (conditions in
+/// order; `[title, x label]`), and links it from the section with its caption; nothing when
+/// there are no samples.
 fn samples_cdf(
     dir: &OutputDir,
+    s: &mut Section,
     out: &ExperimentOutput,
     quantity: &str,
     file: &str,
-    title: &str,
-    x_label: &str,
-) -> anyhow::Result<bool> {
+    labels: [&str; 2],
+    caption: &str,
+) -> anyhow::Result<()> {
     let series: Vec<(&str, &[f64])> = out
         .samples
         .iter()
-        .filter(|s| s.quantity == quantity && !s.values.is_empty())
-        .map(|s| (s.label.as_str(), s.values.as_slice()))
+        .filter(|smp| smp.quantity == quantity && !smp.values.is_empty())
+        .map(|smp| (smp.label.as_str(), smp.values.as_slice()))
         .collect();
-    if series.is_empty() {
-        return Ok(false);
+    if !series.is_empty() {
+        reports::cdf_plot(&dir.figure(file), labels[0], labels[1], &series)?;
+        figure(s, file, caption);
     }
-    reports::cdf_plot(&dir.figure(file), title, x_label, &series)?;
-    Ok(true)
+    Ok(())
 }
 
 fn r8(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Result<()> {
@@ -1358,20 +1361,15 @@ fn r8(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
         ])?;
     }
     s.table = t;
-    if samples_cdf(
+    samples_cdf(
         dir,
+        s,
         out,
         "separation_error_mm",
         "r8_separation_cdf.png",
-        "R8: LocAP separation error",
-        "separation error (mm)",
-    )? {
-        figure(
-            s,
-            "r8_separation_cdf.png",
-            "CDF of LocAP's antenna-separation error without (tilted, vertical antennas assumed) and with the measured orientations (corrected).",
-        );
-    }
+        ["R8: LocAP separation error", "separation error (mm)"],
+        "CDF of LocAP's antenna-separation error without (tilted, vertical antennas assumed) and with the measured orientations (corrected).",
+    )?;
     let tilted = by_condition(out, "tilted", "median_separation_error_mm");
     let corrected = by_condition(out, "corrected", "median_separation_error_mm");
     let reduction = tilted - corrected;
@@ -1419,20 +1417,15 @@ fn r9(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> anyhow::Resul
         ])?;
     }
     s.table = t;
-    if samples_cdf(
+    samples_cdf(
         dir,
+        s,
         out,
         "localization_error_m",
         "r9_localization_cdf.png",
-        "R9: SpotFi localization error",
-        "localization error (m)",
-    )? {
-        figure(
-            s,
-            "r9_localization_cdf.png",
-            "CDF of SpotFi's localization error: vertical antennas (ideal), tilted antennas with the nominal array assumed (tilted), tilted antennas with the measured orientations (corrected).",
-        );
-    }
+        ["R9: SpotFi localization error", "localization error (m)"],
+        "CDF of SpotFi's localization error: vertical antennas (ideal), tilted antennas with the nominal array assumed (tilted), tilted antennas with the measured orientations (corrected).",
+    )?;
     let m = |cond: &str| by_condition(out, cond, "median_localization_error_m");
     let (ideal, tilted, corrected) = (m("ideal"), m("tilted"), m("corrected"));
     let reduction = tilted - corrected;
