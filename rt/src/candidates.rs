@@ -20,7 +20,8 @@ const MAX_LEN: usize = MAX_DEPTH_LIMIT as usize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Chain {
     len: u8,
-    /// `plane << 1 | 1` for a transmission, `plane << 1` for a reflection.
+    /// `id << 2 | code`: code 0 a reflection, 1 a transmission (id a plane), 2 a diffraction
+    /// (id an edge, see [`crate::edges`]). Specular chains sort as plane sequences.
     items: [u32; MAX_LEN],
 }
 
@@ -54,38 +55,59 @@ impl Chain {
             return None;
         }
         let mut c = *self;
-        c.items[c.len()] = (plane << 1) | u32::from(kind == Interaction::Transmission);
+        c.items[c.len()] = (plane << 2) | kind_code(kind);
         c.len += 1;
         Some(c)
     }
 
     /// The `i`-th `(plane, interaction)` from the transmitter (`i < len()`).
     pub fn get(&self, i: usize) -> (u32, Interaction) {
-        let v = self.items[i];
-        let kind = if v & 1 == 1 {
-            Interaction::Transmission
-        } else {
-            Interaction::Reflection
-        };
-        (v >> 1, kind)
+        decode(self.items[i])
     }
 
-    /// `(plane, interaction)` pairs from the transmitter.
+    /// `(plane or edge, interaction)` pairs from the transmitter.
     pub fn iter(&self) -> impl Iterator<Item = (u32, Interaction)> + '_ {
-        self.items[..self.len()].iter().map(|&i| {
-            let kind = if i & 1 == 1 {
-                Interaction::Transmission
-            } else {
-                Interaction::Reflection
-            };
-            (i >> 1, kind)
-        })
+        self.items[..self.len()].iter().map(|&i| decode(i))
+    }
+
+    /// The same interactions in the opposite order (a chain seen from the receiver).
+    pub fn reversed(&self) -> Chain {
+        let mut c = *self;
+        c.items[..self.len()].reverse();
+        c
+    }
+
+    /// This chain followed by `other` (`None` when the result exceeds [`MAX_DEPTH_LIMIT`]).
+    pub fn concat(&self, other: &Chain) -> Option<Chain> {
+        other.iter().try_fold(*self, |c, (p, k)| c.push(p, k))
+    }
+
+    /// Whether every interaction is a reflection or a transmission.
+    pub fn is_specular(&self) -> bool {
+        self.iter().all(|(_, k)| k != Interaction::Diffraction)
     }
 
     /// A chain from explicit pairs (tests, smarter searches).
     pub fn from_pairs(pairs: &[(u32, Interaction)]) -> Option<Chain> {
         pairs.iter().try_fold(Chain::LOS, |c, &(p, k)| c.push(p, k))
     }
+}
+
+fn kind_code(kind: Interaction) -> u32 {
+    match kind {
+        Interaction::Reflection => 0,
+        Interaction::Transmission => 1,
+        Interaction::Diffraction => 2,
+    }
+}
+
+fn decode(v: u32) -> (u32, Interaction) {
+    let kind = match v & 3 {
+        0 => Interaction::Reflection,
+        1 => Interaction::Transmission,
+        _ => Interaction::Diffraction,
+    };
+    (v >> 2, kind)
 }
 
 /// Fibonacci-sphere direction `i` of `n` (unit vector): `z = 1 - (2i + 1) / n`,

@@ -22,14 +22,17 @@ pub enum Interaction {
     Reflection,
     /// Transmission through the slab; the ray keeps its direction.
     Transmission,
+    /// Diffraction at an edge (UTD, [`crate::diffraction`]); the vertex is the point on the edge.
+    Diffraction,
 }
 
 impl Interaction {
-    /// The name used in JSON output: `reflection`, `transmission`.
+    /// The name used in JSON output: `reflection`, `transmission`, `diffraction`.
     pub fn name(&self) -> &'static str {
         match self {
             Interaction::Reflection => "reflection",
             Interaction::Transmission => "transmission",
+            Interaction::Diffraction => "diffraction",
         }
     }
 }
@@ -51,7 +54,8 @@ pub fn te_vector(k_in: DVec3, normal: DVec3) -> DVec3 {
     }
 }
 
-/// World-frame transfer matrix of one interaction (formulas in the module doc). `k_in` is the
+/// World-frame transfer matrix of one specular interaction (formulas in the module doc; a
+/// diffraction's matrix comes from [`crate::diffraction`]). `k_in` is the
 /// unit direction of the incident ray, `k_out` of the outgoing one (equal to `k_in` for a
 /// transmission), `normal` the plane's unit normal (either sign), `c` the slab coefficients
 /// at the incidence angle.
@@ -72,5 +76,6 @@ pub fn interaction_matrix(
         Interaction::Transmission => {
             CMat3::outer(c.t_te, s, s).add(&CMat3::outer(c.t_tm, p_i, p_i))
         }
+        Interaction::Diffraction => unreachable!("a diffraction is not a slab interaction"),
     }
 }

@@ -99,7 +99,7 @@ impl Tree<'_> {
             };
             images[depth] = match kind {
                 Interaction::Reflection => self.planes[p as usize].mirror(source),
-                Interaction::Transmission => source,
+                _ => source,
             };
             if self.plausible(&next, images) {
                 out.push(next);
@@ -143,7 +143,7 @@ pub fn image_tree_chains(
             let first = Chain::LOS.push(p, kind).expect("one interaction fits");
             images[0] = match kind {
                 Interaction::Reflection => planes[p as usize].mirror(tx_m),
-                Interaction::Transmission => tx_m,
+                _ => tx_m,
             };
             if tree.plausible(&first, &images) {
                 out.push(first);

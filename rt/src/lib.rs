@@ -14,6 +14,9 @@
 //! 4. [`refine`]: each chain made exact by the image method in f64, vertices checked to lie on
 //!    their faces, segments re-checked for occlusion.
 //! 5. [`field`]: per-interaction TE/TM transfer matrices from the slab coefficients.
+//!    With [`TraceParams::max_edges`] > 0, [`diffraction`] adds paths round one or two of the
+//!    mesh's [`edges`] (UTD coefficients in [`utd`]), with reflections and transmissions
+//!    before and after them.
 //! 6. [`Paths`]: the result; it owns the conversions to path coefficients `a_i`, `H(f)`
 //!    and gains with any [`antennas::Antenna`]s, cheap to re-weight for many antenna states.
 //!
@@ -40,6 +43,8 @@
 pub mod bvh;
 pub mod candidates;
 pub mod cmat;
+pub mod diffraction;
+pub mod edges;
 pub mod error;
 pub mod field;
 pub mod geometry;
@@ -48,18 +53,20 @@ pub mod params;
 pub mod paths;
 pub mod refine;
 pub mod solver;
+pub mod utd;
 pub mod watertight;
 pub mod wide_bvh;
 
 pub use bvh::{BruteForceCaster, CwBvhCaster, Hit, HitFilter, Query, RayCaster};
 pub use candidates::Chain;
 pub use cmat::{CMat3, CVec3};
+pub use edges::Edge;
 pub use error::RtError;
 pub use field::Interaction;
 pub use geometry::{Geometry, Plane};
 pub use params::{
     CandidateSearch, TraceParams, TraceParamsBuilder, DEFAULT_FREQ_HZ, IMAGE_TREE_CHAIN_BUDGET,
-    MAX_DEPTH_LIMIT,
+    MAX_DEPTH_LIMIT, MAX_EDGES_LIMIT,
 };
 pub use paths::{Path, Paths};
 pub use solver::Tracer;

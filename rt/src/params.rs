@@ -27,8 +27,11 @@ pub enum CandidateSearch {
 /// Largest number of chains [`CandidateSearch::Auto`] enumerates exhaustively.
 pub const IMAGE_TREE_CHAIN_BUDGET: f64 = 2_000_000.0;
 
+/// Most edges one path may diffract at ([`TraceParams::max_edges`]).
+pub const MAX_EDGES_LIMIT: u32 = 2;
+
 /// What the path solver does: carrier frequency, interaction depth, number of launched rays,
-/// whether walls transmit, how candidates are searched.
+/// whether walls transmit, how many edges a path may diffract at, how candidates are searched.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceParams {
     /// Carrier frequency, Hz: sets lambda in the path coefficients and the slab coefficients.
@@ -42,6 +45,9 @@ pub struct TraceParams {
     pub transmission: bool,
     /// Candidate search (stage 1).
     pub search: CandidateSearch,
+    /// Edge diffraction (UTD): most diffractions per path, 0 (off), 1 or 2; they count
+    /// towards `max_depth` with the reflections and transmissions.
+    pub max_edges: u32,
 }
 
 impl TraceParams {
@@ -54,6 +60,7 @@ impl TraceParams {
             num_rays: 1_000_000,
             transmission: true,
             search: CandidateSearch::Auto,
+            max_edges: 0,
         }
     }
 
@@ -66,6 +73,7 @@ impl TraceParams {
             num_rays: 100_000,
             transmission: true,
             search: CandidateSearch::Auto,
+            max_edges: 0,
         }
     }
 
@@ -88,6 +96,12 @@ impl TraceParams {
             return Err(RtError::InvalidParam {
                 field: "max_depth",
                 message: format!("{} exceeds the limit {MAX_DEPTH_LIMIT}", self.max_depth),
+            });
+        }
+        if self.max_edges > MAX_EDGES_LIMIT {
+            return Err(RtError::InvalidParam {
+                field: "max_edges",
+                message: format!("{} exceeds the limit {MAX_EDGES_LIMIT}", self.max_edges),
             });
         }
         if self.num_rays == 0 || self.num_rays > u32::MAX as usize {
@@ -127,6 +141,11 @@ impl TraceParamsBuilder {
     }
     pub fn transmission(mut self, on: bool) -> Self {
         self.params.transmission = on;
+        self
+    }
+    /// Edge diffraction with at most `max_edges` edges per path (0 turns it off).
+    pub fn max_edges(mut self, max_edges: u32) -> Self {
+        self.params.max_edges = max_edges;
         self
     }
     pub fn search(mut self, search: CandidateSearch) -> Self {

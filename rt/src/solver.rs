@@ -8,6 +8,8 @@ use rooms::{MaterialKind, RadioMaterial, Scene};
 use crate::bvh::RayCaster;
 use crate::candidates::{collect_chains, Chain, MaterialFlags};
 use crate::cmat::CMat3;
+use crate::diffraction::{self, Side};
+use crate::edges::{extract_edges, Edge};
 use crate::field::{cos_incidence, interaction_matrix, Interaction};
 use crate::geometry::{Geometry, TriangleSet};
 use crate::image_tree::{chain_count, image_tree_chains, interaction_options, PlaneOptions};
@@ -31,6 +33,8 @@ pub struct Tracer<C: RayCaster = Bvh8Caster> {
     /// Per plane: padded bounds of its triangles and the materials on it.
     plane_bounds_m: Vec<(DVec3, DVec3)>,
     plane_materials: Vec<Vec<u32>>,
+    /// Diffracting edges, found on first use ([`Tracer::edges`]).
+    edges: std::sync::OnceLock<Vec<Edge>>,
 }
 
 impl Tracer<Bvh8Caster> {
@@ -82,7 +86,13 @@ impl<C: RayCaster> Tracer<C> {
             used,
             plane_bounds_m,
             plane_materials,
+            edges: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The scene's diffracting edges ([`crate::edges`]), found on the first call.
+    pub fn edges(&self) -> &[Edge] {
+        self.edges.get_or_init(|| extract_edges(&self.caster))
     }
 
     pub fn geometry(&self) -> &Geometry {
@@ -226,6 +236,7 @@ impl<C: RayCaster> Tracer<C> {
             .iter()
             .filter(|c| {
                 c.len() <= params.max_depth as usize
+                    && c.is_specular()
                     && (params.transmission || c.iter().all(|(_, k)| k == Interaction::Reflection))
             })
             .collect();
@@ -238,6 +249,9 @@ impl<C: RayCaster> Tracer<C> {
             .zip(found)
             .filter_map(|(c, p)| p.map(|p| (**c, p)))
             .collect();
+        if params.max_edges > 0 && params.max_depth > 0 {
+            paths.extend(self.diffracted(chains, tx_m, rx_m, params)?);
+        }
         paths.sort_by(|(ca, a), (cb, b)| {
             a.interactions
                 .len()
@@ -251,6 +265,73 @@ impl<C: RayCaster> Tracer<C> {
             rx_m,
             paths: paths.into_iter().map(|(_, p)| p).collect(),
         })
+    }
+
+    /// The specular chains that may lead to or from an edge, as [`Side`]s of `origin`: every
+    /// chain of the image tree up to the depth an edge leaves, or, when the search uses rays,
+    /// `ray_chains` (those already shot from this end) or chains shot from `origin` now.
+    fn diffraction_sides(
+        &self,
+        origin: DVec3,
+        ray_chains: Option<&[Chain]>,
+        params: &TraceParams,
+    ) -> Result<Vec<Side>, RtError> {
+        let max_len = params.max_depth as usize - 1;
+        let chains: Vec<Chain> = match self.resolved_search(params)? {
+            CandidateSearch::ImageTree => {
+                let options = interaction_options(&self.plane_options(params)?);
+                diffraction::all_chains(&options, max_len)
+            }
+            _ => {
+                let shot;
+                let all = match ray_chains {
+                    Some(c) => c,
+                    None => {
+                        shot = self.candidates(origin, params)?;
+                        &shot
+                    }
+                };
+                all.iter()
+                    .filter(|c| {
+                        c.len() <= max_len
+                            && (params.transmission
+                                || c.iter().all(|(_, k)| k == Interaction::Reflection))
+                    })
+                    .copied()
+                    .collect()
+            }
+        };
+        Ok(diffraction::sides(&self.geometry.planes, origin, &chains))
+    }
+
+    /// Every diffracted path of the link ([`crate::diffraction`]).
+    fn diffracted(
+        &self,
+        tx_chains: &[Chain],
+        tx_m: DVec3,
+        rx_m: DVec3,
+        params: &TraceParams,
+    ) -> Result<Vec<(Chain, Path)>, RtError> {
+        let tx_sides = self.diffraction_sides(tx_m, Some(tx_chains), params)?;
+        let rx_sides = self.diffraction_sides(rx_m, None, params)?;
+        let ctx = diffraction::Context {
+            planes: &self.geometry.planes,
+            plane_bounds_m: &self.plane_bounds_m,
+            edges: self.edges(),
+            caster: &self.caster,
+            materials: &self.materials,
+            freq_hz: params.freq_hz,
+            tol_m: self.tol_m(),
+        };
+        Ok(diffraction::diffracted_paths(
+            &ctx,
+            &tx_sides,
+            &rx_sides,
+            tx_m,
+            rx_m,
+            params.max_depth as usize,
+            params.max_edges as usize,
+        ))
     }
 
     fn exact_path(&self, chain: &Chain, tx_m: DVec3, rx_m: DVec3, freq_hz: f64) -> Option<Path> {

@@ -41,6 +41,8 @@ pub struct Args {
     /// Keep the scenario's people still (by default those crossing this AP walk).
     #[arg(long)]
     pub no_people: bool,
+    #[command(flatten)]
+    pub mechanisms: super::Mechanisms,
     /// Output `.dat` file.
     #[arg(long)]
     pub out: PathBuf,
@@ -63,6 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let trace = rt::TraceParams::builder()
         .max_depth(args.max_depth)
         .num_rays(args.samples)
+        .max_edges(args.mechanisms.max_edges())
         .build()?;
     let req = PlaneScanRequest {
         scenario: &scenario,

@@ -44,6 +44,11 @@ pub struct Args {
     /// Run only these experiments (comma-separated ids, e.g. R1,R3); default: all.
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
+    /// Edge diffraction (UTD): most edges a traced path may diffract at, 1 or 2; 0 (the
+    /// default for now) is the specular and transmission model alone. Diffraction multiplies
+    /// the paths per link by about 30: a `--quick` run takes minutes instead of seconds.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=2))]
+    pub max_edges: u32,
 }
 
 /// Loads `all`, a built-in name or a scenario file.
@@ -118,6 +123,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             packets_per_state: args.packets_per_state,
             hw,
             scenarios,
+            max_edges: args.max_edges,
         },
         &bars,
     )?;
@@ -181,7 +187,7 @@ fn preamble(
     let mut s = format!(
         "Scenarios: {}. Hardware: {} NIC, {} states of {} deg, {} packets per state, SLAM \
          median {} m, shielding box {} (aperture {} m, depth {} m, leakage {} dB). Tracing: \
-         depth {}, candidate search {:?} ({} rays when rays are used), candidate chains \
+         depth {}, edge diffraction {}, candidate search {:?} ({} rays when rays are used), candidate chains \
          cached per transmitter, image method per pose at the drawn (SLAM) position. \
          Repeats: {}. Run time {:.1} s.\n\n",
         names.join(", "),
@@ -199,6 +205,10 @@ fn preamble(
         ctx.hw.shielding.depth_m,
         ctx.hw.shielding.leakage_db,
         ctx.benches.first().map_or(0, |b| b.trace.max_depth),
+        match ctx.benches.first().map_or(0, |b| b.trace.max_edges) {
+            0 => "off (--max-edges 1 or 2 turns it on)".to_string(),
+            n => format!("on, up to {n} edges per path (UTD)"),
+        },
         ctx.benches
             .first()
             .map_or(rt::params::CandidateSearch::Auto, |b| b.trace.search),

@@ -6,3 +6,27 @@ pub mod evaluate;
 pub mod paths;
 pub mod radiomap;
 pub mod scene;
+
+/// The propagation mechanisms beyond specular reflection and slab transmission, shared by
+/// `paths`, `radiomap` and `csi`.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct Mechanisms {
+    /// Add edge diffraction (UTD: wedges between non-coplanar faces, free edges of open sheets).
+    #[arg(long)]
+    pub diffraction: bool,
+    /// With --diffraction: most edges per path (1 or 2; two reach straight behind a thick
+    /// obstacle such as a pillar).
+    #[arg(long, default_value_t = 2, requires = "diffraction", value_parser = clap::value_parser!(u32).range(1..=2))]
+    pub max_edges: u32,
+}
+
+impl Mechanisms {
+    /// `rt::TraceParams::max_edges`: 0 without --diffraction.
+    pub fn max_edges(&self) -> u32 {
+        if self.diffraction {
+            self.max_edges
+        } else {
+            0
+        }
+    }
+}

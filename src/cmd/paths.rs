@@ -21,7 +21,7 @@ pub struct Args {
     /// Carrier frequency in Hz.
     #[arg(long, default_value_t = rt::DEFAULT_FREQ_HZ, allow_hyphen_values = true)]
     pub freq_hz: f64,
-    /// Most interactions (reflections + transmissions) per path.
+    /// Most interactions (reflections, transmissions and diffractions) per path.
     #[arg(long, default_value_t = 3)]
     pub max_depth: u32,
     /// Find candidates with N rays from the transmitter (shooting and bouncing). Without it
@@ -44,6 +44,8 @@ pub struct Args {
     /// Walls do not transmit (reflections only).
     #[arg(long)]
     pub no_transmission: bool,
+    #[command(flatten)]
+    pub mechanisms: super::Mechanisms,
     /// Print one JSON document on stdout and nothing else.
     #[arg(long)]
     pub json: bool,
@@ -140,7 +142,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut builder = TraceParams::builder()
         .freq_hz(args.freq_hz)
         .max_depth(args.max_depth)
-        .transmission(!args.no_transmission);
+        .transmission(!args.no_transmission)
+        .max_edges(args.mechanisms.max_edges());
     if let Some(n) = args.samples {
         builder = builder.num_rays(n).search(rt::CandidateSearch::Rays);
     }
@@ -230,8 +233,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         _ => "image tree".to_string(),
     };
     println!(
-        "max_depth         {}  candidates {}  transmission {}",
-        params.max_depth, search_text, params.transmission
+        "max_depth         {}  candidates {}  transmission {}  diffraction {}",
+        params.max_depth,
+        search_text,
+        params.transmission,
+        match params.max_edges {
+            0 => "off".to_string(),
+            n => format!("up to {n} edges"),
+        }
     );
     println!("num_paths         {}", report.num_paths);
     println!("path_gain_db      {path_gain_db:.3}");
@@ -251,6 +260,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .map(|k| match k {
                     rt::Interaction::Reflection => 'R',
                     rt::Interaction::Transmission => 'T',
+                    rt::Interaction::Diffraction => 'D',
                 })
                 .collect()
         };

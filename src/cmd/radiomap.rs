@@ -31,6 +31,8 @@ pub struct Args {
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub mechanisms: super::Mechanisms,
 }
 
 /// Traces the radio map and draws it into `out`.
@@ -138,6 +140,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let trace = rt::TraceParams::builder()
         .max_depth(estimator::experiments::EVAL_MAX_DEPTH)
         .num_rays(estimator::experiments::FULL_RAYS)
+        .max_edges(args.mechanisms.max_edges())
         .build()?;
     let bench = Bench::new(scenario, trace)?;
     let t0 = std::time::Instant::now();

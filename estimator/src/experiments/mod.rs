@@ -425,6 +425,8 @@ pub struct RunConfig {
     pub packets_per_state: Option<usize>,
     pub hw: HardwareConfig,
     pub scenarios: Vec<rooms::scenario::Scenario>,
+    /// Most edges a traced path may diffract at ([`rt::TraceParams::max_edges`]; 0: off).
+    pub max_edges: u32,
 }
 
 impl<'a> Context<'a> {
@@ -461,6 +463,7 @@ impl<'a> Context<'a> {
         let trace = rt::TraceParams::builder()
             .max_depth(EVAL_MAX_DEPTH)
             .num_rays(if config.quick { QUICK_RAYS } else { FULL_RAYS })
+            .max_edges(config.max_edges)
             .build()?;
         let benches = config
             .scenarios

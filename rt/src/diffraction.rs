@@ -1,0 +1,592 @@
+//! Diffracted paths: one or two edges ([`crate::edges`]), with reflections and transmissions
+//! before and after them, made exact and weighted by the UTD ([`crate::utd`]).
+//!
+//! **Search.** A path is `pre, E1 [, E2], post`: `pre` a specular chain from the transmitter,
+//! `post` one into the receiver. Reflections unfold: the transmitter's image `S` through
+//! `pre` and the receiver's image `R` through `post` (mirrored in reverse order) see the
+//! edges along straight lines. Seen from an edge, `S` and `R` must lie in its free space
+//! (that depends on the images only), and the diffraction point obeys Keller's law, which is
+//! Fermat's principle on the unfolded path: for one edge the point on the line
+//! `u = (u_s r_r + u_r r_s) / (r_s + r_r)` (axial positions u, distances r from the line), for
+//! two edges the minimum of the convex length `|Q1 - S| + |Q2 - Q1| + |R - Q2|` (Newton). The
+//! side chains come from the same search as the specular paths: every chain up to the depth
+//! left (the image tree: complete, no rays) or the chains the rays visit from each end. Two
+//! edges are never separated by a reflection (a transmission between them, which keeps the
+//! direction, is not searched either).
+//!
+//! **Checks.** The point lies strictly inside its edge; `pre` and `post` are made exact and
+//! checked by [`crate::refine::refine_chain`] between their ends and the diffraction points
+//! (vertices on their faces, every segment unobstructed); the segment between two edges is
+//! checked too (skipping a face it grazes, as round a pillar from corner to corner); both rays
+//! at an edge lie in its free space.
+//!
+//! **Field.** Each diffraction's world-frame matrix is
+//! `sqrt((a + b) / (a b)) (-D_s beta0 beta0'^T - D_h phi phi'^T)` (Kouyoumjian-Pathak's dyadic
+//! in the edge-fixed bases, `phi' = -(e x s')/|e x s'|`, `beta0' = phi' x s'`,
+//! `phi = (e x s)/|e x s|`, `beta0 = phi x s`), with `a` the unfolded length from the
+//! transmitter to the point and `b` to the next edge or the receiver: with the path
+//! coefficient's `lambda / (4 pi L)` this gives the spherical-source spreading
+//! `sqrt(s' / (s (s' + s)))`, and for two edges the product of DESIGN.md. The transition
+//! functions use `L = s' s sin^2 beta0 / (s' + s)` with `s'` the distance from the previous
+//! source point (the transmitter or the first edge) and `s` to the next. Luebbers' face
+//! coefficients are the faces' slab reflection coefficients (TE for soft, TM for hard) at
+//! the rays' incidence angles on them. Where the incident ray grazes a face (the second edge
+//! of a path along a pillar's side), the coefficient is halved: the field arriving along the
+//! face already holds that face's reflection.
+
+use glam::DVec3;
+use rayon::prelude::*;
+use rooms::RadioMaterial;
+
+use crate::bvh::{HitFilter, Query, RayCaster, NO_PLANE};
+use crate::candidates::Chain;
+use crate::cmat::CMat3;
+use crate::edges::Edge;
+use crate::field::{cos_incidence, interaction_matrix, Interaction};
+use crate::geometry::Plane;
+use crate::paths::Path;
+use crate::refine::refine_chain;
+use crate::utd::{coefficients, FaceReflection, WedgeGeometry};
+
+/// Angular slack (radians) of the free-space and grazing tests.
+const ANGLE_TOL: f64 = 1e-7;
+
+/// A specular chain seen from one end of a link, with the end's image through its
+/// reflections (in the chain's own order, starting at that end).
+#[derive(Debug, Clone, Copy)]
+pub struct Side {
+    pub chain: Chain,
+    pub image_m: DVec3,
+}
+
+/// The images of `origin` through every chain of `chains` (specular ones, order from origin).
+pub fn sides(planes: &[Plane], origin: DVec3, chains: &[Chain]) -> Vec<Side> {
+    chains
+        .iter()
+        .filter(|c| c.is_specular())
+        .map(|c| {
+            let image_m = c.iter().fold(origin, |s, (p, k)| match k {
+                Interaction::Reflection => planes[p as usize].mirror(s),
+                _ => s,
+            });
+            Side { chain: *c, image_m }
+        })
+        .collect()
+}
+
+/// Every specular chain up to `max_len` interactions over `options`, no plane twice in a row
+/// (the LoS included), in a deterministic order.
+pub fn all_chains(options: &[(u32, Interaction)], max_len: usize) -> Vec<Chain> {
+    let mut out = vec![Chain::LOS];
+    let mut level = vec![Chain::LOS];
+    for _ in 0..max_len {
+        let mut next = Vec::new();
+        for c in &level {
+            let last = (!c.is_empty()).then(|| c.get(c.len() - 1).0);
+            for &(p, k) in options {
+                if Some(p) == last {
+                    continue;
+                }
+                if let Some(n) = c.push(p, k) {
+                    next.push(n);
+                }
+            }
+        }
+        out.extend_from_slice(&next);
+        level = next;
+    }
+    out
+}
+
+/// An image seen from an edge: axial position, distance from the line, angle from face 0.
+#[derive(Debug, Clone, Copy)]
+struct Seen {
+    side: u32,
+    len: u8,
+    u: f64,
+    r: f64,
+}
+
+/// The sides in `edge`'s free space, shortest chains first.
+fn seen_from(edge: &Edge, sides: &[Side], tol_m: f64) -> Vec<Seen> {
+    let mut seen: Vec<Seen> = sides
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            let w = s.image_m - edge.start_m;
+            let u = w.dot(edge.dir);
+            let radial = w - u * edge.dir;
+            let r = radial.length();
+            (r > tol_m && edge.in_free_space(edge.angle_of(radial), ANGLE_TOL)).then_some(Seen {
+                side: i as u32,
+                len: s.chain.len() as u8,
+                u,
+                r,
+            })
+        })
+        .collect();
+    seen.sort_by_key(|s| (s.len, s.side));
+    seen
+}
+
+/// What the diffraction search needs from the tracer.
+pub struct Context<'a> {
+    pub planes: &'a [Plane],
+    /// Padded bounds of each plane's triangles (a cheap test before the exact checks).
+    pub plane_bounds_m: &'a [(DVec3, DVec3)],
+    pub edges: &'a [Edge],
+    pub caster: &'a dyn RayCaster,
+    pub materials: &'a [RadioMaterial],
+    pub freq_hz: f64,
+    pub tol_m: f64,
+}
+
+/// One diffracted candidate: the side chains and the edges' points (axial positions).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    pre: u32,
+    post: u32,
+    edges: [u32; 2],
+    u: [f64; 2],
+    count: u8,
+}
+
+/// All exact diffracted paths from `tx_m` to `rx_m` with 1..=`max_edges` edges and at most
+/// `max_depth` interactions, each with its full chain (for sorting).
+pub fn diffracted_paths(
+    ctx: &Context<'_>,
+    tx_sides: &[Side],
+    rx_sides: &[Side],
+    tx_m: DVec3,
+    rx_m: DVec3,
+    max_depth: usize,
+    max_edges: usize,
+) -> Vec<(Chain, Path)> {
+    if max_edges == 0 || max_depth == 0 || ctx.edges.is_empty() {
+        return Vec::new();
+    }
+    let tol = ctx.tol_m;
+    let seen: Vec<(Vec<Seen>, Vec<Seen>)> = ctx
+        .edges
+        .par_iter()
+        .map(|e| (seen_from(e, tx_sides, tol), seen_from(e, rx_sides, tol)))
+        .collect();
+    let mut candidates: Vec<Candidate> = (0..ctx.edges.len())
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let edge = &ctx.edges[i];
+            let (pre, post) = &seen[i];
+            let mut out = Vec::new();
+            for s in pre.iter().take_while(|s| (s.len as usize) < max_depth) {
+                let budget = max_depth - 1 - s.len as usize;
+                for r in post.iter().take_while(|r| r.len as usize <= budget) {
+                    let u = (s.u * r.r + r.u * s.r) / (s.r + r.r);
+                    if u > tol && u < edge.length_m - tol {
+                        out.push(Candidate {
+                            pre: s.side,
+                            post: r.side,
+                            edges: [i as u32, 0],
+                            u: [u, 0.0],
+                            count: 1,
+                        });
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    if max_edges >= 2 && max_depth >= 2 {
+        let pairs: Vec<(u32, u32)> = (0..ctx.edges.len())
+            .flat_map(|i| (0..ctx.edges.len()).map(move |j| (i as u32, j as u32)))
+            .filter(|&(i, j)| {
+                i != j && mutually_visible(&ctx.edges[i as usize], &ctx.edges[j as usize], tol)
+            })
+            .collect();
+        let doubles: Vec<Candidate> = pairs
+            .par_iter()
+            .flat_map_iter(|&(i, j)| {
+                let (e1, e2) = (&ctx.edges[i as usize], &ctx.edges[j as usize]);
+                let (pre, _) = &seen[i as usize];
+                let (_, post) = &seen[j as usize];
+                let mut out = Vec::new();
+                for s in pre.iter().take_while(|s| s.len as usize + 2 <= max_depth) {
+                    let budget = max_depth - 2 - s.len as usize;
+                    for r in post.iter().take_while(|r| r.len as usize <= budget) {
+                        let sm = tx_sides[s.side as usize].image_m;
+                        let rm = rx_sides[r.side as usize].image_m;
+                        let Some((u1, u2)) = two_edge_points(sm, e1, e2, rm, tol) else {
+                            continue;
+                        };
+                        let (q1, q2) = (e1.start_m + e1.dir * u1, e2.start_m + e2.dir * u2);
+                        let d12 = q2 - q1;
+                        // A segment along a face (round a pillar from corner to corner) is
+                        // left out: UTD's soft part vanishes there and needs slope
+                        // diffraction, and the grazing product is not yet reciprocal.
+                        if !e1.in_free_space(e1.angle_of(d12), ANGLE_TOL)
+                            || !e2.in_free_space(e2.angle_of(-d12), ANGLE_TOL)
+                            || grazed_plane(e1, d12) != NO_PLANE
+                            || grazed_plane(e2, -d12) != NO_PLANE
+                        {
+                            continue;
+                        }
+                        {
+                            out.push(Candidate {
+                                pre: s.side,
+                                post: r.side,
+                                edges: [i, j],
+                                u: [u1, u2],
+                                count: 2,
+                            });
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        candidates.extend(doubles);
+    }
+    candidates.sort_by_key(|c| (c.count, c.edges, c.pre, c.post));
+    candidates
+        .par_iter()
+        .filter_map(|c| exact(ctx, c, tx_sides, rx_sides, tx_m, rx_m))
+        .collect()
+}
+
+/// False when one edge lies wholly inside the other's solid wedge (a convex sector), or both
+/// are on one line.
+fn mutually_visible(a: &Edge, b: &Edge, tol_m: f64) -> bool {
+    let inside = |e: &Edge, p: DVec3| {
+        let w = p - e.start_m;
+        let radial = w - w.dot(e.dir) * e.dir;
+        radial.length() <= tol_m || !e.in_free_space(e.angle_of(radial), ANGLE_TOL)
+    };
+    let hidden =
+        |from: &Edge, other: &Edge| inside(from, other.start_m) && inside(from, other.end_m());
+    !hidden(a, b) && !hidden(b, a)
+}
+
+/// The stationary (shortest) path `S -> Q1 -> Q2 -> R` with `Q1` on the line of `e1` and `Q2`
+/// on that of `e2`, as axial positions, when both fall strictly inside their edges.
+pub fn two_edge_points(s: DVec3, e1: &Edge, e2: &Edge, r: DVec3, tol_m: f64) -> Option<(f64, f64)> {
+    let (a1, d1, a2, d2) = (e1.start_m, e1.dir, e2.start_m, e2.dir);
+    let keller = |a: DVec3, d: DVec3, p: DVec3, q: DVec3| {
+        let (wp, wq) = (p - a, q - a);
+        let (up, uq) = (wp.dot(d), wq.dot(d));
+        let (rp, rq) = ((wp - up * d).length(), (wq - uq * d).length());
+        if rp + rq > 0.0 {
+            (up * rq + uq * rp) / (rp + rq)
+        } else {
+            0.5 * (up + uq)
+        }
+    };
+    let inside = |u: f64, e: &Edge| u > tol_m && u < e.length_m - tol_m;
+    let c = d1.dot(d2);
+    if c.abs() >= 1.0 - 1e-12 {
+        // Parallel edges: the unfolded path is straight in the (across, along) plane, so the
+        // axial positions divide the along-edge rise in proportion to the across lengths.
+        let across = |p: DVec3| p - p.dot(d1) * d1;
+        let (p1, p2, p3) = (
+            (across(a1) - across(s)).length(),
+            (across(a2) - across(a1)).length(),
+            (across(r) - across(a2)).length(),
+        );
+        let total = p1 + p2 + p3;
+        if p1 <= tol_m || p2 <= tol_m || p3 <= tol_m {
+            return None;
+        }
+        let (zs, zr) = (s.dot(d1), r.dot(d1));
+        let z1 = zs + (zr - zs) * p1 / total;
+        let z2 = zs + (zr - zs) * (p1 + p2) / total;
+        let u1 = z1 - a1.dot(d1);
+        let u2 = (z2 - a2.dot(d1)) * c.signum();
+        return (inside(u1, e1) && inside(u2, e2)).then_some((u1, u2));
+    }
+    let mut u1 = keller(a1, d1, s, a2 + d2 * (0.5 * e2.length_m));
+    let mut u2 = keller(a2, d2, a1 + d1 * u1, r);
+    let length = |u1: f64, u2: f64| {
+        let (q1, q2) = (a1 + d1 * u1, a2 + d2 * u2);
+        (q1 - s).length() + (q2 - q1).length() + (r - q2).length()
+    };
+    let mut f = length(u1, u2);
+    for _ in 0..60 {
+        let (q1, q2) = (a1 + d1 * u1, a2 + d2 * u2);
+        let (va, vb, vc) = (q1 - s, q2 - q1, r - q2);
+        let (la, lb, lc) = (va.length(), vb.length(), vc.length());
+        if la <= tol_m || lb <= tol_m || lc <= tol_m {
+            return None;
+        }
+        let (ha, hb, hc) = (va / la, vb / lb, vc / lc);
+        let g1 = d1.dot(ha) - d1.dot(hb);
+        let g2 = d2.dot(hb) - d2.dot(hc);
+        let h11 = (1.0 - d1.dot(ha).powi(2)) / la + (1.0 - d1.dot(hb).powi(2)) / lb;
+        let h22 = (1.0 - d2.dot(hb).powi(2)) / lb + (1.0 - d2.dot(hc).powi(2)) / lc;
+        let h12 = (-d1.dot(d2) + d1.dot(hb) * d2.dot(hb)) / lb;
+        let det = h11 * h22 - h12 * h12;
+        let (mut s1, mut s2) = if det > 1e-14 * (h11 * h22).max(1e-300) {
+            (-(h22 * g1 - h12 * g2) / det, -(h11 * g2 - h12 * g1) / det)
+        } else {
+            (-g1, -g2)
+        };
+        // Backtracking keeps every step downhill (the length is convex).
+        let mut step_ok = false;
+        for _ in 0..40 {
+            let fnew = length(u1 + s1, u2 + s2);
+            if fnew <= f {
+                u1 += s1;
+                u2 += s2;
+                f = fnew;
+                step_ok = true;
+                break;
+            }
+            s1 *= 0.5;
+            s2 *= 0.5;
+        }
+        if !step_ok || (s1.abs() + s2.abs()) < 1e-13 * (1.0 + u1.abs() + u2.abs()) {
+            break;
+        }
+    }
+    (inside(u1, e1) && inside(u2, e2)).then_some((u1, u2))
+}
+
+/// The UTD matrix of one diffraction (module doc) and whether the incident ray grazed face 0
+/// or face n (for the occlusion test of the segment it arrived along).
+#[allow(clippy::too_many_arguments)]
+pub fn diffraction_matrix(
+    edge: &Edge,
+    k_in: DVec3,
+    k_out: DVec3,
+    spread_before_m: f64,
+    source_m: f64,
+    after_m: f64,
+    k: f64,
+    r0: FaceReflection,
+    rn: FaceReflection,
+) -> CMat3 {
+    let e = edge.dir;
+    let cos_b = k_in.dot(e).clamp(-1.0, 1.0);
+    let beta0 = cos_b.acos();
+    let n_pi = edge.n * std::f64::consts::PI;
+    // Angles a hair outside free space (rounding) snap to the nearer face.
+    let snap = |a: f64| {
+        if a <= n_pi {
+            a
+        } else if a - n_pi < std::f64::consts::TAU - a {
+            n_pi
+        } else {
+            0.0
+        }
+    };
+    let phi_p = snap(edge.angle_of(-k_in));
+    let phi = snap(edge.angle_of(k_out));
+    let w = WedgeGeometry {
+        n: edge.n,
+        phi,
+        phi_p,
+        beta0,
+    };
+    let sin2 = 1.0 - cos_b * cos_b;
+    let l_m = source_m * after_m * sin2 / (source_m + after_m);
+    let (mut ds, mut dh) = coefficients(&w, k, l_m, r0, rn);
+    if phi_p <= ANGLE_TOL || phi_p >= n_pi - ANGLE_TOL {
+        ds *= 0.5;
+        dh *= 0.5;
+    }
+    let phi_hat_p = -(e.cross(k_in)).normalize();
+    let beta_hat_p = phi_hat_p.cross(k_in);
+    let phi_hat = e.cross(k_out).normalize();
+    let beta_hat = phi_hat.cross(k_out);
+    let spread = ((spread_before_m + after_m) / (spread_before_m * after_m)).sqrt();
+    CMat3::outer(-ds * spread, beta_hat, beta_hat_p).add(&CMat3::outer(
+        -dh * spread,
+        phi_hat,
+        phi_hat_p,
+    ))
+}
+
+/// Luebbers' face coefficients for rays making `phi'` (incident) and `phi` (diffracted) with
+/// the faces, from the faces' slabs.
+fn face_reflections(
+    ctx: &Context<'_>,
+    edge: &Edge,
+    k_in: DVec3,
+    k_out: DVec3,
+) -> Option<(FaceReflection, FaceReflection)> {
+    let n0 = edge.dir.cross(edge.face0.dir);
+    let nn = edge.dir.cross(edge.facen.dir);
+    let at = |m: u32, cos: f64| -> Option<FaceReflection> {
+        let c = ctx.materials[m as usize].slab(ctx.freq_hz, cos).ok()?;
+        Some(FaceReflection {
+            soft: c.r_te,
+            hard: c.r_tm,
+        })
+    };
+    Some((
+        at(edge.face0.material, cos_incidence(k_in, n0))?,
+        at(edge.facen.material, cos_incidence(k_out, nn))?,
+    ))
+}
+
+/// The image-method vertices of a side chain between `a` and `b` exist and lie inside their
+/// planes' bounds (necessary for [`refine_chain`], without its ray queries).
+fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
+    if chain.is_empty() {
+        return true;
+    }
+    let Some(v) = crate::refine::image_vertices(chain, ctx.planes, a, b, ctx.tol_m) else {
+        return false;
+    };
+    chain.iter().zip(&v).all(|((p, _), x)| {
+        let (lo, hi) = ctx.plane_bounds_m[p as usize];
+        !(x.cmplt(lo).any() || x.cmpgt(hi).any())
+    })
+}
+
+fn grazed_plane(edge: &Edge, dir_from_edge: DVec3) -> u32 {
+    let a = edge.angle_of(dir_from_edge);
+    let n_pi = edge.n * std::f64::consts::PI;
+    if a <= ANGLE_TOL || a >= std::f64::consts::TAU - ANGLE_TOL {
+        edge.face0.plane
+    } else if (a - n_pi).abs() <= ANGLE_TOL {
+        edge.facen.plane
+    } else {
+        NO_PLANE
+    }
+}
+
+fn exact(
+    ctx: &Context<'_>,
+    c: &Candidate,
+    tx_sides: &[Side],
+    rx_sides: &[Side],
+    tx_m: DVec3,
+    rx_m: DVec3,
+) -> Option<(Chain, Path)> {
+    let tol = ctx.tol_m;
+    let count = c.count as usize;
+    let edges: Vec<&Edge> = c.edges[..count]
+        .iter()
+        .map(|&i| &ctx.edges[i as usize])
+        .collect();
+    let q: Vec<DVec3> = (0..count)
+        .map(|j| edges[j].start_m + edges[j].dir * c.u[j])
+        .collect();
+    let pre_chain = tx_sides[c.pre as usize].chain;
+    let post_chain = rx_sides[c.post as usize].chain.reversed();
+    if !within_bounds(ctx, &pre_chain, tx_m, q[0])
+        || !within_bounds(ctx, &post_chain, q[count - 1], rx_m)
+    {
+        return None;
+    }
+    let pre = refine_chain(&pre_chain, ctx.planes, ctx.caster, tx_m, q[0], tol)?;
+    let post = refine_chain(&post_chain, ctx.planes, ctx.caster, q[count - 1], rx_m, tol)?;
+    // Vertices and interactions in path order.
+    let mut points = vec![tx_m];
+    points.extend_from_slice(&pre.vertices_m);
+    points.extend_from_slice(&q);
+    points.extend_from_slice(&post.vertices_m);
+    points.push(rx_m);
+    let mut kinds: Vec<(u32, Interaction)> = pre_chain.iter().collect();
+    kinds.extend(
+        c.edges[..count]
+            .iter()
+            .map(|&e| (e, Interaction::Diffraction)),
+    );
+    kinds.extend(post_chain.iter());
+    let mut materials = pre.materials.clone();
+    materials.extend(edges.iter().map(|e| e.face0.material));
+    materials.extend_from_slice(&post.materials);
+    let seg: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).length()).collect();
+    if seg.iter().any(|&l| l <= tol) {
+        return None;
+    }
+    let dirs: Vec<DVec3> = points
+        .windows(2)
+        .zip(&seg)
+        .map(|(w, l)| (w[1] - w[0]) / *l)
+        .collect();
+    let first_d = pre_chain.len();
+    // Both rays in each edge's free space, and off the edge's line.
+    for j in 0..count {
+        let (k_in, k_out) = (dirs[first_d + j], dirs[first_d + j + 1]);
+        let e = edges[j];
+        let across = |v: DVec3| (v - v.dot(e.dir) * e.dir).length() > 1e-9;
+        if !across(k_in) || !across(k_out) {
+            return None;
+        }
+        if !e.in_free_space(e.angle_of(-k_in), ANGLE_TOL)
+            || !e.in_free_space(e.angle_of(k_out), ANGLE_TOL)
+        {
+            return None;
+        }
+    }
+    // The segment between two edges.
+    if count == 2 {
+        let len = seg[first_d + 1];
+        let d = dirs[first_d + 1];
+        let skip = HitFilter::skip(grazed_plane(edges[0], d), grazed_plane(edges[1], -d));
+        let qy = Query {
+            origin: q[0].as_vec3a(),
+            dir: d.as_vec3a(),
+            t_min: tol as f32,
+            t_max: (len - tol) as f32,
+        };
+        if ctx.caster.occluded(&qy, skip) {
+            return None;
+        }
+    }
+    // Field: specular matrices as in the solver, UTD at the edges.
+    let k = 2.0 * std::f64::consts::PI * ctx.freq_hz / rooms::C0;
+    let mut transfer = CMat3::IDENTITY;
+    let mut unfolded = 0.0;
+    let mut since_source = 0.0;
+    for (j, &(id, kind)) in kinds.iter().enumerate() {
+        unfolded += seg[j];
+        since_source += seg[j];
+        let (k_in, k_out) = (dirs[j], dirs[j + 1]);
+        let m = if kind == Interaction::Diffraction {
+            let e = &ctx.edges[id as usize];
+            // Unfolded length to the next edge or the receiver: segments j+1 ..= that vertex.
+            let next = (j + 1..kinds.len())
+                .find(|&m| kinds[m].1 == Interaction::Diffraction)
+                .unwrap_or(kinds.len());
+            let after: f64 = seg[j + 1..=next].iter().sum();
+            let (r0, rn) = face_reflections(ctx, e, k_in, k_out)?;
+            let m = diffraction_matrix(e, k_in, k_out, unfolded, since_source, after, k, r0, rn);
+            since_source = 0.0;
+            m
+        } else {
+            let normal = ctx.planes[id as usize].normal;
+            let material = &ctx.materials[materials[j] as usize];
+            let sc = material
+                .slab(ctx.freq_hz, cos_incidence(k_in, normal))
+                .ok()?;
+            interaction_matrix(kind, k_in, normal, k_out, &sc)
+        };
+        transfer = m.mul(&transfer);
+    }
+    if transfer.is_zero() {
+        return None;
+    }
+    let mut chain = Chain::LOS;
+    for &(id, kind) in &kinds {
+        chain = chain.push(id, kind)?;
+    }
+    let length_m: f64 = seg.iter().sum();
+    let mut planes: Vec<u32> = pre_chain.iter().map(|(p, _)| p).collect();
+    planes.extend_from_slice(&c.edges[..count]);
+    planes.extend(post_chain.iter().map(|(p, _)| p));
+    Some((
+        chain,
+        Path {
+            interactions: kinds.iter().map(|&(_, k)| k).collect(),
+            vertices_m: points[1..points.len() - 1].to_vec(),
+            planes,
+            materials,
+            length_m,
+            delay_s: length_m / rooms::C0,
+            k_dep: dirs[0],
+            k_arr: dirs[dirs.len() - 1],
+            transfer,
+        },
+    ))
+}

@@ -1,0 +1,216 @@
+//! The uniform theory of diffraction for a wedge: Kouyoumjian and Pathak's coefficients
+//! (Proc. IEEE 62(11), 1974) with Luebbers' heuristic for lossy faces (IEEE TAP 32(1), 1984).
+//!
+//! Conventions (the `exp(+j omega t)` time convention of the whole solver: a wave travels as
+//! `exp(-j k s)`). The wedge's free space is `0 <= phi <= n pi`, measured about the edge
+//! direction `e` from face 0 (the "0-face") to face n; a half-plane is `n = 2`, the outside
+//! of a right-angled corner `n = 1.5`. `phi'` is the angle of the incident ray's source side,
+//! `phi` of the diffracted ray, `beta0` the angle between the incident ray and `e` (Keller's
+//! cone: the diffracted ray makes the same angle).
+//!
+//! `D = -exp(-j pi/4) / (2 n sqrt(2 pi k) sin beta0) * [t(pi + b-) + t(pi - b-)
+//!       + R_0 t(pi - b+) + R_n t(pi + b+)]`, `b-/+ = phi -/+ phi'`,
+//! `t(x) = cot(x / 2n) F(k L a(x))`, `a(x) = 2 cos^2((2 n pi N - (x - pi)) / 2)` with the
+//! integer N nearest to `x / (2 pi n)` (this is KP's `a+-` written once for all four terms).
+//! PEC faces are `R = -1` for the soft coefficient and `R = +1` for the hard one. The term
+//! `t(pi - b+)` is singular on face 0's reflection boundary (`phi = pi - phi'`) and is the one
+//! Luebbers weights with face 0's reflection coefficient; `t(pi + b+)` belongs to face n.
+
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+const J: Complex64 = Complex64::new(0.0, 1.0);
+
+/// `integral_a^inf exp(-j t^2) dt` for `a >= 0`: the power series of the complement below
+/// 2.5, above it `(1/2) e^{-j pi/4} e^{-j a^2} K(z)` with `z = a e^{j pi/4}` and `K` the continued
+/// fraction of erfc, `erfc(z) = e^{-z^2} / sqrt(pi) * 1/(z + (1/2)/(z + 1/(z + (3/2)/(z + ...))))`
+/// (both to about 1e-13 absolute).
+pub fn tail_integral(a: f64) -> Complex64 {
+    debug_assert!(a >= 0.0);
+    if a < 2.5 {
+        // integral_0^inf = sqrt(pi)/2 exp(-j pi/4); integral_0^a = sum (-j)^m a^(2m+1) / (m! (2m+1)).
+        let half = 0.5 * PI.sqrt() * Complex64::from_polar(1.0, -PI / 4.0);
+        let a2 = a * a;
+        let mut term = Complex64::new(a, 0.0); // (-j)^m a^(2m+1) / m!
+        let mut sum = Complex64::new(0.0, 0.0);
+        for m in 0..200 {
+            let add = term / (2 * m + 1) as f64;
+            sum += add;
+            if add.norm() < 1e-17 * sum.norm().max(1e-300) {
+                break;
+            }
+            term *= -J * a2 / (m + 1) as f64;
+        }
+        half - sum
+    } else {
+        let z = Complex64::from_polar(a, PI / 4.0);
+        let mut t = z;
+        for k in (1..=400).rev() {
+            t = z + (k as f64 / 2.0) / t;
+        }
+        0.5 * Complex64::from_polar(1.0, -PI / 4.0 - a * a) / t
+    }
+}
+
+/// Kouyoumjian-Pathak's transition function
+/// `F(X) = 2 j sqrt(X) exp(j X) integral_sqrt(X)^inf exp(-j t^2) dt`, `X >= 0`
+/// (F(0) = 0, F -> 1 as X grows).
+pub fn transition_function(x: f64) -> Complex64 {
+    let x = x.max(0.0);
+    if x == 0.0 {
+        return Complex64::new(0.0, 0.0);
+    }
+    let r = x.sqrt();
+    2.0 * J * r * Complex64::from_polar(1.0, x) * tail_integral(r)
+}
+
+/// One of the four terms, `cot(x / 2n) F(k L a(x))`, with its finite limit on a shadow or
+/// reflection boundary (`eps -> 0`: `n [sqrt(2 pi kL) sgn(eps) - 2 kL eps e^{j pi/4}] e^{j pi/4}`).
+fn term(n: f64, kl: f64, x: f64) -> Complex64 {
+    let m = (x / (2.0 * PI * n)).round();
+    let eps = x - 2.0 * PI * n * m;
+    if eps.abs() < 1e-9 {
+        let q = Complex64::from_polar(1.0, PI / 4.0);
+        let sgn = if eps >= 0.0 { 1.0 } else { -1.0 };
+        return n * ((2.0 * PI * kl).sqrt() * sgn - 2.0 * kl * eps * q) * q;
+    }
+    let a = 2.0 * (0.5 * eps).sin().powi(2);
+    let cot = 1.0 / (eps / (2.0 * n)).tan();
+    cot * transition_function(kl * a)
+}
+
+/// Reflection coefficients of a wedge's two faces for the soft (`E` along the edge-fixed
+/// `beta0` direction; TE on the face) and hard (`phi`; TM) parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FaceReflection {
+    pub soft: Complex64,
+    pub hard: Complex64,
+}
+
+impl FaceReflection {
+    /// A perfect conductor: `-1` soft, `+1` hard.
+    pub const PEC: FaceReflection = FaceReflection {
+        soft: Complex64::new(-1.0, 0.0),
+        hard: Complex64::new(1.0, 0.0),
+    };
+    /// A face that reflects nothing (an absorber: the Kirchhoff-like half of the coefficient).
+    pub const NONE: FaceReflection = FaceReflection {
+        soft: Complex64::new(0.0, 0.0),
+        hard: Complex64::new(0.0, 0.0),
+    };
+}
+
+/// The wedge and the two rays at one diffraction point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WedgeGeometry {
+    /// Exterior angle over pi (`1 < n <= 2`).
+    pub n: f64,
+    /// Angle of the diffracted ray from face 0, radians, in `[0, n pi]`.
+    pub phi: f64,
+    /// Angle of the incident ray's source side from face 0, radians, in `[0, n pi]`.
+    pub phi_p: f64,
+    /// Angle between the incident ray and the edge, radians, in `(0, pi)`.
+    pub beta0: f64,
+}
+
+/// Soft and hard diffraction coefficients `(D_s, D_h)` in metres^(1/2), for the wavenumber
+/// `k` (rad/m), the distance parameter `l_m` (`s s' sin^2 beta0 / (s + s')` for a point
+/// source, `s sin^2 beta0` for a plane wave) and the faces' reflection coefficients `r0`
+/// (face 0, at the incidence angle of the incident ray) and `rn` (face n, at that of the
+/// diffracted ray). The diffracted field is `E_d = E_i(Q) D A(s) exp(-j k s)` per component.
+pub fn coefficients(
+    w: &WedgeGeometry,
+    k: f64,
+    l_m: f64,
+    r0: FaceReflection,
+    rn: FaceReflection,
+) -> (Complex64, Complex64) {
+    let n = w.n;
+    let kl = k * l_m;
+    let bm = w.phi - w.phi_p;
+    let bp = w.phi + w.phi_p;
+    let pre =
+        -Complex64::from_polar(1.0, -PI / 4.0) / (2.0 * n * (2.0 * PI * k).sqrt() * w.beta0.sin());
+    let direct = term(n, kl, PI + bm) + term(n, kl, PI - bm);
+    let face0 = term(n, kl, PI - bp);
+    let facen = term(n, kl, PI + bp);
+    let d = |r0: Complex64, rn: Complex64| pre * (direct + r0 * face0 + rn * facen);
+    (d(r0.soft, rn.soft), d(r0.hard, rn.hard))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `integral_a^inf exp(-j t^2) dt` by brute force: Simpson on [a, a + T], plus the tail.
+    fn tail_by_quadrature(a: f64) -> Complex64 {
+        let t_end = a + 40.0;
+        let m = 400_000;
+        let h = (t_end - a) / m as f64;
+        let f = |t: f64| Complex64::from_polar(1.0, -t * t);
+        let mut s = f(a) + f(t_end);
+        for i in 1..m {
+            let w = if i % 2 == 1 { 4.0 } else { 2.0 };
+            s += w * f(a + i as f64 * h);
+        }
+        // The rest, integral_T^inf, by its leading asymptotic terms (|.| < 1e-6 there).
+        let tail = Complex64::from_polar(1.0, -t_end * t_end) / (2.0 * J * t_end)
+            * (1.0 - 1.0 / (2.0 * J * t_end * t_end));
+        s * h / 3.0 + tail
+    }
+
+    #[test]
+    fn tail_integral_matches_quadrature_on_both_branches() {
+        for a in [0.0, 0.3, 1.0, 2.0, 2.499, 2.5, 3.0, 3.5, 6.0, 15.0] {
+            let got = tail_integral(a);
+            let want = tail_by_quadrature(a);
+            assert!((got - want).norm() < 2e-7, "a = {a}: {got} vs {want}");
+        }
+        // The two branches agree where they meet.
+        let (lo, hi) = (tail_integral(2.5 - 1e-12), tail_integral(2.5));
+        assert!((lo - hi).norm() < 1e-11);
+    }
+
+    #[test]
+    fn transition_function_limits() {
+        // Large X: F -> 1 + j/(2X); small X: F ~ sqrt(pi X) exp(j pi/4).
+        for x in [50.0, 200.0, 1e4] {
+            let f = transition_function(x);
+            assert!(
+                (f - (1.0 + J / (2.0 * x))).norm() < 2.0 / (x * x),
+                "X = {x}: {f}"
+            );
+        }
+        for x in [1e-6, 1e-4] {
+            let f = transition_function(x);
+            let want = (PI * x).sqrt() * Complex64::from_polar(1.0, PI / 4.0);
+            assert!((f - want).norm() < 3.0 * x, "X = {x}: {f}");
+        }
+    }
+
+    #[test]
+    fn flat_face_does_not_diffract() {
+        // n = 1 (a plane, no edge): the PEC coefficients vanish for any angles.
+        for (phi, phi_p) in [(0.3, 1.1), (2.0, 0.4), (1.5, 1.5)] {
+            let w = WedgeGeometry {
+                n: 1.0,
+                phi,
+                phi_p,
+                beta0: 1.2,
+            };
+            let (ds, dh) = coefficients(&w, 100.0, 3.0, FaceReflection::PEC, FaceReflection::PEC);
+            assert!(ds.norm() < 1e-12 && dh.norm() < 1e-12, "{ds} {dh}");
+        }
+    }
+
+    #[test]
+    fn boundary_limit_is_the_formula_next_to_it() {
+        // The finite limit used on a boundary joins the direct evaluation beside it.
+        let (n, kl) = (1.5, 40.0);
+        for x in [0.0, 3.0 * PI] {
+            let at = term(n, kl, x + 2e-10);
+            let near = term(n, kl, x + 2e-7);
+            assert!((at - near).norm() < 1e-4 * near.norm(), "{at} {near}");
+        }
+    }
+}

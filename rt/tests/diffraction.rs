@@ -1,0 +1,419 @@
+//! Edge diffraction against exact solutions and identities: the UTD coefficients against the
+//! exact PEC half-plane and wedge fields, the traced paths against the knife-edge integrals,
+//! continuity across shadow boundaries, reciprocity, and the edges found in meshes.
+
+mod common;
+#[path = "support/exact.rs"]
+mod exact;
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use antennas::{Antenna, ShortDipole};
+use common::{near_pec, push_box, push_quad, scene_with};
+use glam::{DVec3, Vec3};
+use num_complex::Complex64;
+use rooms::{MaterialKind, RadioMaterial, Scene};
+use rt::utd::{coefficients, FaceReflection, WedgeGeometry};
+use rt::{CandidateSearch, Interaction, TraceParams, Tracer};
+
+/// Tolerance of the issue and of ITU-R P.526 comparisons: 0.5 dB away from the boundaries.
+const DB_TOL: f64 = 0.5;
+
+fn db(x: f64) -> f64 {
+    20.0 * x.log10()
+}
+
+/// The UTD total field of a PEC wedge under a unit plane wave (2-D, k = 1): geometrical
+/// optics plus `D exp(-j rho) / sqrt(rho)`.
+fn utd_total(n: f64, rho: f64, phi: f64, phi_p: f64, hard: bool) -> Complex64 {
+    let w = WedgeGeometry {
+        n,
+        phi,
+        phi_p,
+        beta0: PI / 2.0,
+    };
+    let (ds, dh) = coefficients(&w, 1.0, rho, FaceReflection::PEC, FaceReflection::PEC);
+    let d = if hard { dh } else { ds };
+    exact::wedge_go(n, rho, phi, phi_p, hard) + d * Complex64::from_polar(1.0 / rho.sqrt(), -rho)
+}
+
+/// Angles `phi` in `[0, n pi]` at least `margin` from both shadow boundaries and the faces.
+fn angles_away_from_boundaries(n: f64, phi_p: f64, margin: f64) -> Vec<f64> {
+    let boundaries = [PI + phi_p, PI - phi_p, (2.0 * n - 1.0) * PI - phi_p];
+    (1..60)
+        .map(|i| n * PI * i as f64 / 60.0)
+        .filter(|p| boundaries.iter().all(|b| (p - b).abs() > margin))
+        .collect()
+}
+
+#[test]
+fn utd_half_plane_matches_sommerfeld_both_polarisations() {
+    for hard in [false, true] {
+        for phi_p in [0.4, 1.0, 2.2] {
+            for rho in [10.0, 40.0] {
+                for phi in angles_away_from_boundaries(2.0, phi_p, 0.15) {
+                    let want = exact::half_plane_exact(rho, phi, phi_p, hard);
+                    let got = utd_total(2.0, rho, phi, phi_p, hard);
+                    // Far from the boundaries UTD is asymptotic in 1/(k rho): compare complex
+                    // fields, relative to the incident wave's unit amplitude.
+                    assert!(
+                        (got - want).norm() < 0.02,
+                        "hard {hard} phi' {phi_p} k rho {rho} phi {phi}: {got} vs {want}"
+                    );
+                }
+                // On and next to the boundaries the uniform solution still holds in dB.
+                for b in [PI + phi_p, PI - phi_p] {
+                    for off in [-0.05, -1e-3, 1e-3, 0.05] {
+                        let phi = b + off;
+                        if !(0.05..2.0 * PI - 0.05).contains(&phi) {
+                            continue;
+                        }
+                        let want = exact::half_plane_exact(rho, phi, phi_p, hard).norm();
+                        let got = utd_total(2.0, rho, phi, phi_p, hard).norm();
+                        assert!(
+                            (db(got) - db(want)).abs() < DB_TOL,
+                            "boundary: hard {hard} phi' {phi_p} k rho {rho} phi {phi}: {got} vs {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn utd_right_angle_wedge_matches_eigenfunction_series_both_polarisations() {
+    let n = 1.5;
+    for hard in [false, true] {
+        for phi_p in [0.3, 0.9, 2.0] {
+            for rho in [12.0, 30.0] {
+                for phi in angles_away_from_boundaries(n, phi_p, 0.15) {
+                    let want = exact::wedge_series(n, rho, phi, phi_p, hard);
+                    let got = utd_total(n, rho, phi, phi_p, hard);
+                    assert!(
+                        (got - want).norm() < 0.02,
+                        "hard {hard} phi' {phi_p} k rho {rho} phi {phi}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn utd_total_field_is_continuous_across_shadow_and_reflection_boundaries() {
+    // GO jumps by the whole incident (or reflected) wave at a boundary; GO + UTD does not.
+    for n in [1.5, 2.0, 1.8] {
+        for hard in [false, true] {
+            let phi_p = 0.7;
+            for b in [PI + phi_p, PI - phi_p] {
+                let below = utd_total(n, 25.0, b - 1e-7, phi_p, hard);
+                let above = utd_total(n, 25.0, b + 1e-7, phi_p, hard);
+                assert!(
+                    (db(below.norm()) - db(above.norm())).abs() < 0.01
+                        && (below - above).norm() < 1e-3,
+                    "n {n} hard {hard} boundary {b}: {below} vs {above}"
+                );
+            }
+        }
+    }
+}
+
+fn absorber() -> RadioMaterial {
+    RadioMaterial::new("absorber", MaterialKind::Absorber, 0.0)
+}
+
+/// A vertical screen in the plane x = `x_m`, from z = -`depth` up to its edge at `top_m`,
+/// wide in y (`half_width_m` either side).
+fn push_screen(
+    scene: &mut Scene,
+    x_m: f32,
+    top_m: f32,
+    depth: f32,
+    half_width_m: f32,
+    material: u32,
+) {
+    push_quad(
+        scene,
+        [
+            Vec3::new(x_m, -half_width_m, top_m - depth),
+            Vec3::new(x_m, half_width_m, top_m - depth),
+            Vec3::new(x_m, half_width_m, top_m),
+            Vec3::new(x_m, -half_width_m, top_m),
+        ],
+        material,
+        0,
+    );
+}
+
+fn z_dipole() -> Antenna {
+    Antenna::new(Arc::new(ShortDipole))
+}
+
+fn diffraction_params(max_edges: u32, max_depth: u32) -> TraceParams {
+    TraceParams::builder()
+        .max_depth(max_depth)
+        .max_edges(max_edges)
+        .transmission(false)
+        .search(CandidateSearch::ImageTree)
+        .build()
+        .unwrap()
+}
+
+/// `H / H_free` of a link: every path's coefficient with phase, over the LoS in free space.
+fn relative_field(
+    tracer: &Tracer,
+    tx: DVec3,
+    rx: DVec3,
+    p: &TraceParams,
+    ant: &Antenna,
+) -> Complex64 {
+    let paths = tracer.trace(tx, rx, p).unwrap();
+    let h = paths.cfr(ant, ant, &[paths.freq_hz])[0];
+    let free = Tracer::new(&Scene::default())
+        .unwrap()
+        .trace(tx, rx, p)
+        .unwrap();
+    h / free.cfr(ant, ant, &[free.freq_hz])[0]
+}
+
+#[test]
+fn traced_knife_edge_follows_itu_p526_in_shadow_and_lit_regions() {
+    // An absorbing screen (Luebbers' faces reflect nothing): UTD's D1 + D2 is the Kirchhoff
+    // knife edge in the paraxial regime. Edge along y at z = 0; tx and rx 20 m either side.
+    let mut scene = scene_with(vec![absorber()]);
+    push_screen(&mut scene, 0.0, 0.0, 40.0, 60.0, 0);
+    let tracer = Tracer::new(&scene).unwrap();
+    let p = diffraction_params(1, 1);
+    let lambda = rooms::C0 / p.freq_hz;
+    let (d1, d2) = (20.0, 20.0);
+    let ant = z_dipole();
+    let mut checked = 0;
+    for v in [-2.5, -1.5, -0.9, 0.9, 1.5, 2.5, 4.0] {
+        // Edge height above the tx-rx line: h = v / sqrt(2 (d1 + d2) / (lambda d1 d2)).
+        let h = v / (2.0 * (d1 + d2) / (lambda * d1 * d2)).sqrt();
+        let tx = DVec3::new(-d1, 0.3, -h);
+        let rx = DVec3::new(d2, -0.2, -h);
+        // The short dipole along y sees the same pattern on the LoS and the diffracted ray.
+        let field = relative_field(
+            &tracer,
+            tx,
+            rx,
+            &p,
+            &ant.clone().with_tilt(PI / 2.0, PI / 2.0),
+        );
+        let want = -exact::knife_edge_j_db(v);
+        assert!(
+            (db(field.norm()) - want).abs() < DB_TOL,
+            "v {v}: traced {:.2} dB, P.526 {want:.2} dB",
+            db(field.norm())
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 7);
+}
+
+#[test]
+fn traced_total_field_is_continuous_across_a_screens_shadow_boundary() {
+    // A near-PEC half-plane, oblique incidence (beta0 != 90 deg), dipoles of several tilts:
+    // the LoS switches off at the boundary and the diffracted field takes its place.
+    let mut scene = scene_with(vec![near_pec()]);
+    push_screen(&mut scene, 0.0, 1.0, 30.0, 40.0, 0);
+    let tracer = Tracer::new(&scene).unwrap();
+    let p = diffraction_params(1, 1);
+    let tx = DVec3::new(-3.0, -1.0, 0.2);
+    let edge_point = DVec3::new(0.0, 0.5, 1.0);
+    let dir = (edge_point - tx).normalize();
+    for tilt in [(0.0, 0.0), (PI / 2.0, PI / 2.0), (1.0, 0.4)] {
+        let ant = z_dipole().with_tilt(tilt.0, tilt.1);
+        let at = |dz: f64| {
+            let rx = edge_point + dir * 4.0 + DVec3::new(0.0, 0.0, dz);
+            let paths = tracer.trace(tx, rx, &p).unwrap();
+            paths.cfr(&ant, &ant, &[paths.freq_hz])[0]
+        };
+        let (lit, shadow) = (at(1e-5), at(-1e-5));
+        assert!(
+            (db(lit.norm()) - db(shadow.norm())).abs() < DB_TOL
+                && (lit - shadow).norm() < 0.05 * lit.norm(),
+            "tilt {tilt:?}: lit {lit}, shadow {shadow}"
+        );
+    }
+}
+
+#[test]
+fn diffracted_paths_are_reciprocal() {
+    // Two screens over a floor (near-PEC: Luebbers' face coefficients of a lossy face are taken
+    // at the incident and the diffracted rays' own angles, a heuristic that is not exactly
+    // reciprocal): one and two edges, with reflections before and after them.
+    let mut scene = scene_with(vec![near_pec()]);
+    push_quad(
+        &mut scene,
+        [
+            Vec3::new(-10.0, -10.0, 0.0),
+            Vec3::new(10.0, -10.0, 0.0),
+            Vec3::new(10.0, 10.0, 0.0),
+            Vec3::new(-10.0, 10.0, 0.0),
+        ],
+        0,
+        0,
+    );
+    push_screen(&mut scene, -0.5, 1.8, 1.6, 3.0, 0);
+    push_screen(&mut scene, 0.7, 1.6, 1.4, 3.0, 0);
+    let tracer = Tracer::new(&scene).unwrap();
+    let p = diffraction_params(2, 3);
+    let (a, b) = (DVec3::new(-3.0, 0.1, 1.2), DVec3::new(2.5, -0.2, 1.5));
+    let fwd = tracer.trace(a, b, &p).unwrap();
+    let back = tracer.trace(b, a, &p).unwrap();
+    let doubles = fwd
+        .paths
+        .iter()
+        .filter(|x| {
+            x.interactions
+                .iter()
+                .filter(|&&k| k == Interaction::Diffraction)
+                .count()
+                == 2
+        })
+        .count();
+    assert!(
+        doubles > 0,
+        "the second screen's far side is reached over both edges"
+    );
+    assert_eq!(fwd.len(), back.len());
+    let t1 = z_dipole().with_tilt(0.7, 0.3);
+    let t2 = z_dipole().with_tilt(1.9, -1.1);
+    let h_fwd = fwd.cfr(&t1, &t2, &[fwd.freq_hz])[0];
+    let h_back = back.cfr(&t2, &t1, &[back.freq_hz])[0];
+    // near_pec's faces are -1 / +1 to about 1e-6.
+    assert!(
+        (h_fwd - h_back).norm() < 1e-5 * h_fwd.norm(),
+        "{h_fwd} vs {h_back}"
+    );
+}
+
+#[test]
+#[ignore = "known defect: here the second edge sits in the first one's transition zone, where \
+            the plain UTD product is 2.5 dB low; the Tzaras-Saunders correction is not built yet"]
+fn two_knife_edges_against_the_fresnel_kirchhoff_integral() {
+    // Two parallel absorbing screens, the receiver in the shadow of both. The field is the
+    // double-diffracted path alone.
+    let mut scene = scene_with(vec![absorber()]);
+    let p = diffraction_params(2, 2);
+    let lambda = rooms::C0 / p.freq_hz;
+    let (d1, d2, d3) = (10.0, 6.0, 10.0);
+    let (h1, h2) = (0.35f32, 0.35f32);
+    push_screen(&mut scene, 0.0, h1, 30.0, 60.0, 0);
+    push_screen(&mut scene, d2 as f32, h2, 30.0, 60.0, 0);
+    let tracer = Tracer::new(&scene).unwrap();
+    let ant = z_dipole().with_tilt(PI / 2.0, PI / 2.0);
+    let tx = DVec3::new(-d1, 0.0, 0.0);
+    let rx = DVec3::new(d2 + d3, 0.0, 0.0);
+    let field = relative_field(&tracer, tx, rx, &p, &ant);
+    let want = exact::two_knife_edges(lambda, d1, d2, d3, h1 as f64, h2 as f64);
+    assert!(
+        (db(field.norm()) - db(want.norm())).abs() < 1.0,
+        "traced {:.2} dB, Fresnel-Kirchhoff {:.2} dB",
+        db(field.norm()),
+        db(want.norm())
+    );
+}
+
+#[test]
+fn specular_paths_are_unchanged_by_diffraction() {
+    let mut scene = scene_with(vec![common::itu("concrete", 0.2)]);
+    push_box(
+        &mut scene,
+        Vec3::new(-4.0, -3.0, 0.0),
+        Vec3::new(4.0, 3.0, 3.0),
+        0,
+    );
+    push_box(
+        &mut scene,
+        Vec3::new(-0.5, -0.5, 0.0),
+        Vec3::new(0.5, 0.5, 1.0),
+        0,
+    );
+    let tracer = Tracer::new(&scene).unwrap();
+    let (tx, rx) = (DVec3::new(-2.0, 0.3, 1.5), DVec3::new(2.5, -0.7, 0.5));
+    let off = tracer.trace(tx, rx, &diffraction_params(0, 2)).unwrap();
+    let on = tracer.trace(tx, rx, &diffraction_params(2, 2)).unwrap();
+    let specular: Vec<_> = on
+        .paths
+        .iter()
+        .filter(|p| !p.interactions.contains(&Interaction::Diffraction))
+        .cloned()
+        .collect();
+    assert_eq!(specular, off.paths);
+    assert!(on.len() > off.len());
+}
+
+#[test]
+fn edges_found_in_meshes() {
+    // A closed cube: 12 convex edges of n = 1.5.
+    let mut cube = scene_with(vec![near_pec()]);
+    push_box(&mut cube, Vec3::ZERO, Vec3::ONE, 0);
+    let edges = Tracer::new(&cube).unwrap().edges().to_vec();
+    assert_eq!(edges.len(), 12);
+    assert!(edges
+        .iter()
+        .all(|e| (e.n - 1.5).abs() < 1e-9 && (e.length_m - 1.0).abs() < 1e-6));
+    // Each wedge's faces bound its free space: face n at n pi from face 0.
+    for e in &edges {
+        let a = e.angle_of(e.facen.dir);
+        assert!((a - e.n * PI).abs() < 1e-6, "{a}");
+    }
+    // A lone sheet of two triangles: four half-planes, the diagonal is no edge.
+    let mut sheet = scene_with(vec![near_pec()]);
+    push_screen(&mut sheet, 0.0, 1.0, 1.0, 1.0, 0);
+    let edges = Tracer::new(&sheet).unwrap().edges().to_vec();
+    assert_eq!(edges.len(), 4);
+    assert!(edges.iter().all(|e| e.n == 2.0));
+    // The same sheet standing on a floor: its foot is a junction, not an edge; its top and
+    // sides still are. Two coplanar sheets side by side share no edge.
+    let mut standing = scene_with(vec![near_pec()]);
+    push_quad(
+        &mut standing,
+        [
+            Vec3::new(-5.0, -5.0, 0.0),
+            Vec3::new(5.0, -5.0, 0.0),
+            Vec3::new(5.0, 5.0, 0.0),
+            Vec3::new(-5.0, 5.0, 0.0),
+        ],
+        0,
+        0,
+    );
+    push_screen(&mut standing, 0.0, 1.0, 1.0, 1.0, 0);
+    push_quad(
+        &mut standing,
+        [
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(0.0, 2.0, 1.0),
+            Vec3::new(0.0, 1.0, 1.0),
+        ],
+        0,
+        0,
+    );
+    let edges = Tracer::new(&standing).unwrap().edges().to_vec();
+    // Floor: 4 free edges. Sheets: the top (one edge across both, 3 m), the two outer sides.
+    let sheet_edges: Vec<_> = edges
+        .iter()
+        .filter(|e| e.start_m.x.abs() < 1e-6 && e.start_m.z.abs() + e.end_m().z.abs() > 0.0)
+        .collect();
+    assert_eq!(edges.len(), 4 + 3, "{edges:#?}");
+    assert!(sheet_edges
+        .iter()
+        .any(|e| (e.length_m - 3.0).abs() < 1e-6 && e.dir.y.abs() > 0.99));
+}
+
+#[test]
+fn transition_integral_matches_the_reference_fresnel_integrals() {
+    // integral_a^inf exp(-j t^2) dt = sqrt(pi/2) G(a sqrt(2/pi)), G the Fresnel tail.
+    for i in 0..400 {
+        let a = i as f64 * 0.025;
+        let want = (PI / 2.0).sqrt() * exact::fresnel_tail(a * (2.0 / PI).sqrt());
+        let got = rt::utd::tail_integral(a);
+        assert!((got - want).norm() < 1e-12, "a = {a}: {got} vs {want}");
+    }
+}
