@@ -56,6 +56,11 @@ impl CMat3 {
         CMat3(m)
     }
 
+    /// Every element times `c`.
+    pub fn scale(&self, c: Complex64) -> CMat3 {
+        CMat3(self.0.map(|row| row.map(|x| x * c)))
+    }
+
     /// Matrix-vector product `self * v`.
     pub fn mul_vec(&self, v: &CVec3) -> CVec3 {
         let mut out = [ZERO; 3];

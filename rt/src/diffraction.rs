@@ -35,6 +35,7 @@
 //! face already holds that face's reflection.
 
 use glam::DVec3;
+use num_complex::Complex64;
 use rayon::prelude::*;
 use rooms::RadioMaterial;
 
@@ -219,13 +220,8 @@ pub fn diffracted_paths(
                         };
                         let (q1, q2) = (e1.start_m + e1.dir * u1, e2.start_m + e2.dir * u2);
                         let d12 = q2 - q1;
-                        // A segment along a face (round a pillar from corner to corner) is
-                        // left out: UTD's soft part vanishes there and needs slope
-                        // diffraction, and the grazing product is not yet reciprocal.
                         if !e1.in_free_space(e1.angle_of(d12), ANGLE_TOL)
                             || !e2.in_free_space(e2.angle_of(-d12), ANGLE_TOL)
-                            || grazed_plane(e1, d12) != NO_PLANE
-                            || grazed_plane(e2, -d12) != NO_PLANE
                         {
                             continue;
                         }
@@ -348,72 +344,147 @@ pub fn two_edge_points(s: DVec3, e1: &Edge, e2: &Edge, r: DVec3, tol_m: f64) -> 
     (inside(u1, e1) && inside(u2, e2)).then_some((u1, u2))
 }
 
-/// The UTD matrix of one diffraction (module doc) and whether the incident ray grazed face 0
-/// or face n (for the occlusion test of the segment it arrived along).
-#[allow(clippy::too_many_arguments)]
-pub fn diffraction_matrix(
-    edge: &Edge,
-    k_in: DVec3,
-    k_out: DVec3,
-    spread_before_m: f64,
-    source_m: f64,
-    after_m: f64,
-    k: f64,
-    r0: FaceReflection,
-    rn: FaceReflection,
-) -> CMat3 {
-    let e = edge.dir;
-    let cos_b = k_in.dot(e).clamp(-1.0, 1.0);
-    let beta0 = cos_b.acos();
-    let n_pi = edge.n * std::f64::consts::PI;
-    // Angles a hair outside free space (rounding) snap to the nearer face.
-    let snap = |a: f64| {
-        if a <= n_pi {
-            a
-        } else if a - n_pi < std::f64::consts::TAU - a {
-            n_pi
-        } else {
-            0.0
-        }
-    };
-    let phi_p = snap(edge.angle_of(-k_in));
-    let phi = snap(edge.angle_of(k_out));
-    let w = WedgeGeometry {
-        n: edge.n,
-        phi,
-        phi_p,
-        beta0,
-    };
-    let sin2 = 1.0 - cos_b * cos_b;
-    let l_m = source_m * after_m * sin2 / (source_m + after_m);
-    let (mut ds, mut dh) = coefficients(&w, k, l_m, r0, rn);
-    if phi_p <= ANGLE_TOL || phi_p >= n_pi - ANGLE_TOL {
-        ds *= 0.5;
-        dh *= 0.5;
-    }
-    let phi_hat_p = -(e.cross(k_in)).normalize();
-    let beta_hat_p = phi_hat_p.cross(k_in);
-    let phi_hat = e.cross(k_out).normalize();
-    let beta_hat = phi_hat.cross(k_out);
-    let spread = ((spread_before_m + after_m) / (spread_before_m * after_m)).sqrt();
-    CMat3::outer(-ds * spread, beta_hat, beta_hat_p).add(&CMat3::outer(
-        -dh * spread,
-        phi_hat,
-        phi_hat_p,
-    ))
+/// Which angle a diffraction matrix is differentiated in (slope diffraction, module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slope {
+    /// The coefficient itself.
+    None,
+    /// `dD / dphi` (the first edge of a pair: how its field varies across the second); with
+    /// `far`, its distance parameter counts to the receiver instead of the second edge.
+    Phi { far: bool },
+    /// `dD / dphi'` (the second edge: how it answers a varying incident field); with `far`,
+    /// its distance parameter counts from the transmitter instead of the first edge.
+    PhiP { far: bool },
 }
 
-/// Luebbers' face coefficients for rays making `phi'` (incident) and `phi` (diffracted) with
-/// the faces, from the faces' slabs.
+/// One diffraction point: the rays, the distances and the faces' coefficients.
+#[derive(Debug, Clone, Copy)]
+pub struct DiffractionPoint<'a> {
+    pub edge: &'a Edge,
+    pub k_in: DVec3,
+    pub k_out: DVec3,
+    /// Unfolded length from the transmitter to the point (spreading).
+    pub from_tx_m: f64,
+    /// Unfolded length from the previous source point, the transmitter or an edge (`L`).
+    pub from_source_m: f64,
+    /// Unfolded length to the next edge or the receiver.
+    pub to_next_m: f64,
+    /// Unfolded length to the receiver.
+    pub to_rx_m: f64,
+    /// Wavenumber, rad/m.
+    pub k: f64,
+    pub r0: FaceReflection,
+    pub rn: FaceReflection,
+}
+
+impl DiffractionPoint<'_> {
+    /// `(phi', phi)` from face 0, in `[0, n pi]` (a hair outside snaps to the nearer face).
+    pub fn angles(&self) -> (f64, f64) {
+        let n_pi = self.edge.n * std::f64::consts::PI;
+        let snap = |a: f64| {
+            if a <= n_pi {
+                a
+            } else if a - n_pi < std::f64::consts::TAU - a {
+                n_pi
+            } else {
+                0.0
+            }
+        };
+        (
+            snap(self.edge.angle_of(-self.k_in)),
+            snap(self.edge.angle_of(self.k_out)),
+        )
+    }
+
+    /// `sin beta0`.
+    pub fn sin_beta0(&self) -> f64 {
+        self.edge.dir.cross(self.k_in).length()
+    }
+
+    /// The world-frame matrix `sqrt((a + b)/(a b)) (-D_s beta0 beta0'^T - D_h phi phi'^T)`, or
+    /// its derivative in one angle (central difference, faces' coefficients held).
+    pub fn matrix(&self, slope: Slope) -> CMat3 {
+        let e = self.edge.dir;
+        let cos_b = self.k_in.dot(e).clamp(-1.0, 1.0);
+        let (phi_p, phi) = self.angles();
+        let n_pi = self.edge.n * std::f64::consts::PI;
+        let w = WedgeGeometry {
+            n: self.edge.n,
+            phi,
+            phi_p,
+            beta0: cos_b.acos(),
+        };
+        let sin2 = 1.0 - cos_b * cos_b;
+        let (a, b) = match slope {
+            Slope::PhiP { far: true } => (self.from_tx_m, self.to_next_m),
+            Slope::Phi { far: true } => (self.from_source_m, self.to_rx_m),
+            _ => (self.from_source_m, self.to_next_m),
+        };
+        let l_m = a * b * sin2 / (a + b);
+        let at = |w: &WedgeGeometry| coefficients(w, self.k, l_m, self.r0, self.rn);
+        let (mut ds, mut dh) = match slope {
+            Slope::None => at(&w),
+            Slope::Phi { .. } | Slope::PhiP { .. } => {
+                const H: f64 = 1e-5;
+                let shift = |d: f64| {
+                    let mut v = w;
+                    if matches!(slope, Slope::Phi { .. }) {
+                        v.phi += d;
+                    } else {
+                        v.phi_p += d;
+                    }
+                    at(&v)
+                };
+                let (hi, lo) = (shift(H), shift(-H));
+                ((hi.0 - lo.0) / (2.0 * H), (hi.1 - lo.1) / (2.0 * H))
+            }
+        };
+        // Grazing incidence: the field along the face already holds the face's reflection.
+        if phi_p <= ANGLE_TOL || phi_p >= n_pi - ANGLE_TOL {
+            ds *= 0.5;
+            dh *= 0.5;
+        }
+        let phi_hat_p = -(e.cross(self.k_in)).normalize();
+        let beta_hat_p = phi_hat_p.cross(self.k_in);
+        let phi_hat = e.cross(self.k_out).normalize();
+        let beta_hat = phi_hat.cross(self.k_out);
+        let spread = ((self.from_tx_m + self.to_next_m) / (self.from_tx_m * self.to_next_m)).sqrt();
+        CMat3::outer(-ds * spread, beta_hat, beta_hat_p).add(&CMat3::outer(
+            -dh * spread,
+            phi_hat,
+            phi_hat_p,
+        ))
+    }
+}
+
+/// The slope term's factor for an edge pair joined by the unit direction `k_mid` over
+/// `s2_m`: `sigma / (j k s2 sin beta1 sin beta2)`, `sigma = -(phi2' . phi1)` the sign that
+/// turns a step in the first edge's `phi` into one in the second's `phi'`.
+pub fn slope_factor(e1: &Edge, e2: &Edge, k_mid: DVec3, s2_m: f64, k: f64) -> Complex64 {
+    let c1 = e1.dir.cross(k_mid);
+    let c2 = e2.dir.cross(k_mid);
+    let (sin1, sin2) = (c1.length(), c2.length());
+    let phi1 = c1 / sin1;
+    let phi2_p = -c2 / sin2;
+    let sigma = phi2_p.dot(phi1);
+    Complex64::new(sigma, 0.0) / (Complex64::new(0.0, k * s2_m * sin1 * sin2))
+}
+
+/// Luebbers' face coefficients from the faces' slabs, each face's taken at the grazing angle
+/// of the nearer of the two rays to it (`min(phi, phi')` from face 0, `min(n pi - phi, n pi -
+/// phi')` from face n). On a face's reflection boundary, where its term matters, both rays
+/// make the same angle with it and this is Luebbers' choice; unlike taking face 0 at the
+/// incident ray and face n at the diffracted one, it is reciprocal.
 fn face_reflections(
     ctx: &Context<'_>,
-    edge: &Edge,
-    k_in: DVec3,
-    k_out: DVec3,
+    point: &DiffractionPoint<'_>,
 ) -> Option<(FaceReflection, FaceReflection)> {
-    let n0 = edge.dir.cross(edge.face0.dir);
-    let nn = edge.dir.cross(edge.facen.dir);
-    let at = |m: u32, cos: f64| -> Option<FaceReflection> {
+    let edge = point.edge;
+    let (phi_p, phi) = point.angles();
+    let n_pi = edge.n * std::f64::consts::PI;
+    let sin_b = point.sin_beta0();
+    let at = |m: u32, grazing: f64| -> Option<FaceReflection> {
+        let cos = (sin_b * grazing.sin().abs()).min(1.0);
         let c = ctx.materials[m as usize].slab(ctx.freq_hz, cos).ok()?;
         Some(FaceReflection {
             soft: c.r_te,
@@ -421,8 +492,8 @@ fn face_reflections(
         })
     };
     Some((
-        at(edge.face0.material, cos_incidence(k_in, n0))?,
-        at(edge.facen.material, cos_incidence(k_out, nn))?,
+        at(edge.face0.material, phi.min(phi_p))?,
+        at(edge.facen.material, (n_pi - phi).min(n_pi - phi_p))?,
     ))
 }
 
@@ -534,35 +605,78 @@ fn exact(
             return None;
         }
     }
-    // Field: specular matrices as in the solver, UTD at the edges.
+    // Field: specular matrices as in the solver, UTD at the edges. With two edges the slope
+    // term rides along: the same chain with dD1/dphi and dD2/dphi' at the edges.
     let k = 2.0 * std::f64::consts::PI * ctx.freq_hz / rooms::C0;
     let mut transfer = CMat3::IDENTITY;
+    // The slope term's distance parameters (Andersen, IEEE TAP 45(7), 1997): at the second
+    // edge counted from the transmitter, so that on the first edge's shadow boundary the
+    // slope-diffracted field joins the second edge's own single diffraction. That choice
+    // depends on the direction of travel; the mean of it and its mirror (the first edge's
+    // counted to the receiver) keeps the path reciprocal.
+    let mut slopes = [CMat3::IDENTITY; 2];
     let mut unfolded = 0.0;
     let mut since_source = 0.0;
+    let mut edges_seen = 0;
     for (j, &(id, kind)) in kinds.iter().enumerate() {
         unfolded += seg[j];
         since_source += seg[j];
         let (k_in, k_out) = (dirs[j], dirs[j + 1]);
-        let m = if kind == Interaction::Diffraction {
+        let (m, m_slope) = if kind == Interaction::Diffraction {
             let e = &ctx.edges[id as usize];
             // Unfolded length to the next edge or the receiver: segments j+1 ..= that vertex.
             let next = (j + 1..kinds.len())
                 .find(|&m| kinds[m].1 == Interaction::Diffraction)
                 .unwrap_or(kinds.len());
-            let after: f64 = seg[j + 1..=next].iter().sum();
-            let (r0, rn) = face_reflections(ctx, e, k_in, k_out)?;
-            let m = diffraction_matrix(e, k_in, k_out, unfolded, since_source, after, k, r0, rn);
+            let mut point = DiffractionPoint {
+                edge: e,
+                k_in,
+                k_out,
+                from_tx_m: unfolded,
+                from_source_m: since_source,
+                to_next_m: seg[j + 1..=next].iter().sum(),
+                to_rx_m: seg[j + 1..].iter().sum(),
+                k,
+                r0: FaceReflection::NONE,
+                rn: FaceReflection::NONE,
+            };
+            (point.r0, point.rn) = face_reflections(ctx, &point)?;
             since_source = 0.0;
-            m
+            edges_seen += 1;
+            let m_slope = if count < 2 {
+                [CMat3::IDENTITY; 2]
+            } else if edges_seen == 1 {
+                [
+                    point.matrix(Slope::Phi { far: false }),
+                    point.matrix(Slope::Phi { far: true }),
+                ]
+            } else {
+                [
+                    point.matrix(Slope::PhiP { far: true }),
+                    point.matrix(Slope::PhiP { far: false }),
+                ]
+            };
+            (point.matrix(Slope::None), m_slope)
         } else {
             let normal = ctx.planes[id as usize].normal;
             let material = &ctx.materials[materials[j] as usize];
             let sc = material
                 .slab(ctx.freq_hz, cos_incidence(k_in, normal))
                 .ok()?;
-            interaction_matrix(kind, k_in, normal, k_out, &sc)
+            let m = interaction_matrix(kind, k_in, normal, k_out, &sc);
+            (m, [m; 2])
         };
         transfer = m.mul(&transfer);
+        if count == 2 {
+            for (s, m) in slopes.iter_mut().zip(&m_slope) {
+                *s = m.mul(s);
+            }
+        }
+    }
+    if count == 2 {
+        let k_mid = dirs[first_d + 1];
+        let c = slope_factor(edges[0], edges[1], k_mid, seg[first_d + 1], k) * 0.5;
+        transfer = transfer.add(&slopes[0].add(&slopes[1]).scale(c));
     }
     if transfer.is_zero() {
         return None;

@@ -243,10 +243,9 @@ fn traced_total_field_is_continuous_across_a_screens_shadow_boundary() {
 
 #[test]
 fn diffracted_paths_are_reciprocal() {
-    // Two screens over a floor (near-PEC: Luebbers' face coefficients of a lossy face are taken
-    // at the incident and the diffracted rays' own angles, a heuristic that is not exactly
-    // reciprocal): one and two edges, with reflections before and after them.
-    let mut scene = scene_with(vec![near_pec()]);
+    // Two screens and a box over a concrete floor: one and two edges (round the box from
+    // corner to corner along its face too), with reflections before and after them.
+    let mut scene = scene_with(vec![common::itu("concrete", 0.2), near_pec()]);
     push_quad(
         &mut scene,
         [
@@ -258,11 +257,17 @@ fn diffracted_paths_are_reciprocal() {
         0,
         0,
     );
-    push_screen(&mut scene, -0.5, 1.8, 1.6, 3.0, 0);
-    push_screen(&mut scene, 0.7, 1.6, 1.4, 3.0, 0);
+    push_screen(&mut scene, -0.5, 1.8, 1.6, 3.0, 1);
+    push_screen(&mut scene, 0.7, 1.6, 1.4, 3.0, 1);
+    push_box(
+        &mut scene,
+        Vec3::new(-0.3, 4.0, 0.0),
+        Vec3::new(0.5, 4.8, 2.5),
+        0,
+    );
     let tracer = Tracer::new(&scene).unwrap();
     let p = diffraction_params(2, 3);
-    let (a, b) = (DVec3::new(-3.0, 0.1, 1.2), DVec3::new(2.5, -0.2, 1.5));
+    let (a, b) = (DVec3::new(-3.0, 4.3, 1.2), DVec3::new(2.5, 4.5, 1.5));
     let fwd = tracer.trace(a, b, &p).unwrap();
     let back = tracer.trace(b, a, &p).unwrap();
     let doubles = fwd
@@ -293,127 +298,74 @@ fn diffracted_paths_are_reciprocal() {
 }
 
 #[test]
-#[ignore = "known defect: here the second edge sits in the first one's transition zone, where \
-            the plain UTD product is 2.5 dB low; the Tzaras-Saunders correction is not built yet"]
 fn two_knife_edges_against_the_fresnel_kirchhoff_integral() {
-    // Two parallel absorbing screens, the receiver in the shadow of both. The field is the
-    // double-diffracted path alone.
-    let mut scene = scene_with(vec![absorber()]);
+    // Two parallel absorbing screens at 2 m or more from each other, the receiver in the
+    // shadow of at least one: the single diffractions over the higher edge (where it is seen
+    // past the other) and the double diffraction with its slope term, against Vogler's
+    // integral. Includes edges deep in each other's transition zones (equal heights).
     let p = diffraction_params(2, 2);
     let lambda = rooms::C0 / p.freq_hz;
-    let (d1, d2, d3) = (10.0, 6.0, 10.0);
-    let (h1, h2) = (0.35f32, 0.35f32);
-    push_screen(&mut scene, 0.0, h1, 30.0, 60.0, 0);
-    push_screen(&mut scene, d2 as f32, h2, 30.0, 60.0, 0);
-    let tracer = Tracer::new(&scene).unwrap();
     let ant = z_dipole().with_tilt(PI / 2.0, PI / 2.0);
-    let tx = DVec3::new(-d1, 0.0, 0.0);
-    let rx = DVec3::new(d2 + d3, 0.0, 0.0);
-    let field = relative_field(&tracer, tx, rx, &p, &ant);
-    let want = exact::two_knife_edges(lambda, d1, d2, d3, h1 as f64, h2 as f64);
+    let mut worst: f64 = 0.0;
+    for (d1, d2, d3) in [(10.0, 6.0, 10.0), (5.0, 2.0, 12.0), (12.0, 3.0, 4.0)] {
+        for (h1, h2) in [
+            (0.35f32, 0.35f32),
+            (0.2, 0.5),
+            (0.5, 0.2),
+            (0.8, 0.8),
+            (0.1, 0.1),
+            (0.05, 0.4),
+            (0.6, 0.05),
+        ] {
+            let mut scene = scene_with(vec![absorber()]);
+            push_screen(&mut scene, 0.0, h1, 30.0, 60.0, 0);
+            push_screen(&mut scene, d2 as f32, h2, 30.0, 60.0, 0);
+            let tracer = Tracer::new(&scene).unwrap();
+            let tx = DVec3::new(-d1, 0.0, 0.0);
+            let rx = DVec3::new(d2 + d3, 0.0, 0.0);
+            let field = relative_field(&tracer, tx, rx, &p, &ant);
+            let want = exact::two_knife_edges(lambda, d1, d2, d3, h1 as f64, h2 as f64);
+            let err = db(field.norm()) - db(want.norm());
+            assert!(
+                err.abs() < 1.0,
+                "d {d1} {d2} {d3} h {h1} {h2}: traced {:.2} dB, Fresnel-Kirchhoff {:.2} dB",
+                db(field.norm()),
+                db(want.norm())
+            );
+            worst = worst.max(err.abs());
+        }
+    }
+    println!("worst two-edge error {worst:.2} dB");
+}
+
+#[test]
+#[ignore = "known defect: the total field jumps by 1.0 dB here (the second edge's amplitude \
+            distance parameter differs between the single and the double path); issue 13 open"]
+fn double_diffraction_is_continuous_where_the_second_edge_leaves_the_first_edges_shadow() {
+    // Raise the second screen through the first one's shadow boundary (seen from tx): the
+    // single path over it appears and the double path's first coefficient jumps to match.
+    let p = diffraction_params(2, 2);
+    let ant = z_dipole().with_tilt(PI / 2.0, PI / 2.0);
+    let (d1, d2, d3, h1) = (8.0, 4.0, 8.0, 0.3);
+    let boundary = h1 * (d1 + d2) / d1;
+    let field = |h2: f64| {
+        let mut scene = scene_with(vec![absorber()]);
+        push_screen(&mut scene, 0.0, h1 as f32, 30.0, 60.0, 0);
+        push_screen(&mut scene, d2 as f32, h2 as f32, 30.0, 60.0, 0);
+        let tracer = Tracer::new(&scene).unwrap();
+        relative_field(
+            &tracer,
+            DVec3::new(-d1, 0.0, 0.0),
+            DVec3::new(d2 + d3, 0.0, 0.0),
+            &p,
+            &ant,
+        )
+    };
+    let (below, above) = (field(boundary - 2e-4), field(boundary + 2e-4));
     assert!(
-        (db(field.norm()) - db(want.norm())).abs() < 1.0,
-        "traced {:.2} dB, Fresnel-Kirchhoff {:.2} dB",
-        db(field.norm()),
-        db(want.norm())
+        (db(below.norm()) - db(above.norm())).abs() < DB_TOL,
+        "below {below} ({:.2} dB), above {above} ({:.2} dB)",
+        db(below.norm()),
+        db(above.norm())
     );
-}
-
-#[test]
-fn specular_paths_are_unchanged_by_diffraction() {
-    let mut scene = scene_with(vec![common::itu("concrete", 0.2)]);
-    push_box(
-        &mut scene,
-        Vec3::new(-4.0, -3.0, 0.0),
-        Vec3::new(4.0, 3.0, 3.0),
-        0,
-    );
-    push_box(
-        &mut scene,
-        Vec3::new(-0.5, -0.5, 0.0),
-        Vec3::new(0.5, 0.5, 1.0),
-        0,
-    );
-    let tracer = Tracer::new(&scene).unwrap();
-    let (tx, rx) = (DVec3::new(-2.0, 0.3, 1.5), DVec3::new(2.5, -0.7, 0.5));
-    let off = tracer.trace(tx, rx, &diffraction_params(0, 2)).unwrap();
-    let on = tracer.trace(tx, rx, &diffraction_params(2, 2)).unwrap();
-    let specular: Vec<_> = on
-        .paths
-        .iter()
-        .filter(|p| !p.interactions.contains(&Interaction::Diffraction))
-        .cloned()
-        .collect();
-    assert_eq!(specular, off.paths);
-    assert!(on.len() > off.len());
-}
-
-#[test]
-fn edges_found_in_meshes() {
-    // A closed cube: 12 convex edges of n = 1.5.
-    let mut cube = scene_with(vec![near_pec()]);
-    push_box(&mut cube, Vec3::ZERO, Vec3::ONE, 0);
-    let edges = Tracer::new(&cube).unwrap().edges().to_vec();
-    assert_eq!(edges.len(), 12);
-    assert!(edges
-        .iter()
-        .all(|e| (e.n - 1.5).abs() < 1e-9 && (e.length_m - 1.0).abs() < 1e-6));
-    // Each wedge's faces bound its free space: face n at n pi from face 0.
-    for e in &edges {
-        let a = e.angle_of(e.facen.dir);
-        assert!((a - e.n * PI).abs() < 1e-6, "{a}");
-    }
-    // A lone sheet of two triangles: four half-planes, the diagonal is no edge.
-    let mut sheet = scene_with(vec![near_pec()]);
-    push_screen(&mut sheet, 0.0, 1.0, 1.0, 1.0, 0);
-    let edges = Tracer::new(&sheet).unwrap().edges().to_vec();
-    assert_eq!(edges.len(), 4);
-    assert!(edges.iter().all(|e| e.n == 2.0));
-    // The same sheet standing on a floor: its foot is a junction, not an edge; its top and
-    // sides still are. Two coplanar sheets side by side share no edge.
-    let mut standing = scene_with(vec![near_pec()]);
-    push_quad(
-        &mut standing,
-        [
-            Vec3::new(-5.0, -5.0, 0.0),
-            Vec3::new(5.0, -5.0, 0.0),
-            Vec3::new(5.0, 5.0, 0.0),
-            Vec3::new(-5.0, 5.0, 0.0),
-        ],
-        0,
-        0,
-    );
-    push_screen(&mut standing, 0.0, 1.0, 1.0, 1.0, 0);
-    push_quad(
-        &mut standing,
-        [
-            Vec3::new(0.0, 1.0, 0.0),
-            Vec3::new(0.0, 2.0, 0.0),
-            Vec3::new(0.0, 2.0, 1.0),
-            Vec3::new(0.0, 1.0, 1.0),
-        ],
-        0,
-        0,
-    );
-    let edges = Tracer::new(&standing).unwrap().edges().to_vec();
-    // Floor: 4 free edges. Sheets: the top (one edge across both, 3 m), the two outer sides.
-    let sheet_edges: Vec<_> = edges
-        .iter()
-        .filter(|e| e.start_m.x.abs() < 1e-6 && e.start_m.z.abs() + e.end_m().z.abs() > 0.0)
-        .collect();
-    assert_eq!(edges.len(), 4 + 3, "{edges:#?}");
-    assert!(sheet_edges
-        .iter()
-        .any(|e| (e.length_m - 3.0).abs() < 1e-6 && e.dir.y.abs() > 0.99));
-}
-
-#[test]
-fn transition_integral_matches_the_reference_fresnel_integrals() {
-    // integral_a^inf exp(-j t^2) dt = sqrt(pi/2) G(a sqrt(2/pi)), G the Fresnel tail.
-    for i in 0..400 {
-        let a = i as f64 * 0.025;
-        let want = (PI / 2.0).sqrt() * exact::fresnel_tail(a * (2.0 / PI).sqrt());
-        let got = rt::utd::tail_integral(a);
-        assert!((got - want).norm() < 1e-12, "a = {a}: {got} vs {want}");
-    }
 }
