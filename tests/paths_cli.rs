@@ -244,3 +244,82 @@ fn default_search_matches_the_library_default() {
         assert!((a - b).abs() <= 1e-14 * b, "{a} vs {b}");
     }
 }
+
+#[test]
+fn diffraction_flag_adds_edge_paths_with_their_vertex_on_the_edge() {
+    // Behind hall pillar 2 (x 15.1..15.9, y 6.1..6.9): round its vertical corners.
+    let link = [
+        "--scene",
+        "hall",
+        "--tx",
+        "13.5,6.5,1.5",
+        "--rx",
+        "17.5,6.5,1.2",
+    ];
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let out = run(&[&link[..], extra, &["--json"]].concat());
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let plain = json(&[]);
+    let with = json(&["--diffraction"]);
+    let one = json(&["--diffraction", "--max-edges", "1"]);
+    let count = |doc: &serde_json::Value, edges: usize| {
+        doc["paths"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| {
+                p["interactions"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .filter(|i| *i == "diffraction")
+                    .count()
+                    == edges
+            })
+            .count()
+    };
+    assert_eq!(count(&plain, 1) + count(&plain, 2), 0);
+    assert!(count(&one, 1) > 0 && count(&one, 2) == 0);
+    assert!(count(&with, 2) > 0);
+    // The specular paths are the same with and without diffraction.
+    assert_eq!(
+        count(&with, 0),
+        plain["num_paths"].as_u64().unwrap() as usize
+    );
+    // A corner-to-corner path round the pillar: both vertices on vertical corner lines.
+    let corners = [(15.1, 6.1), (15.9, 6.1), (15.1, 6.9), (15.9, 6.9)];
+    let on_corner = |v: &serde_json::Value| {
+        let (x, y) = (v[0].as_f64().unwrap(), v[1].as_f64().unwrap());
+        corners
+            .iter()
+            .any(|&(cx, cy)| (x - cx).abs() < 1e-5 && (y - cy).abs() < 1e-5)
+    };
+    assert!(with["paths"].as_array().unwrap().iter().any(|p| {
+        let v = p["vertices"].as_array().unwrap();
+        p["interactions"].as_array().unwrap().len() == 2
+            && count(&serde_json::json!({ "paths": [p] }), 2) == 1
+            && v.iter().all(on_corner)
+    }));
+}
+
+#[test]
+fn max_edges_needs_diffraction_and_is_one_or_two() {
+    for bad in [
+        &["--max-edges", "2"][..],
+        &["--diffraction", "--max-edges", "3"],
+    ] {
+        let out = run(&[&LINK[..], bad].concat());
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("--max-edges") || err.contains("max-edges"),
+            "{err}"
+        );
+    }
+}

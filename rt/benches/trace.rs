@@ -12,7 +12,8 @@
 //!   used as is (unpadded, Moeller-Trumbore via `primitive_indices`) on the same rays, plus
 //!   both threads through rayon.
 //! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
-//!   rooms) and with 10^5 rays (`TraceParams::fast()` forced to rays), and stage 2 alone.
+//!   rooms) and with 10^5 rays (`TraceParams::fast()` forced to rays), and stage 2 alone;
+//!   with edge diffraction (one or two edges, diffracted paths up to depth 3 or 2).
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::DVec3;
 use obvhs::ray::Ray;
@@ -130,6 +131,20 @@ fn paths(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new(name, "depth3_1e5_rays_2threads"), |b| {
             b.iter(|| tracer.trace(tx, rx, &params).unwrap().len())
         });
+        for (label, edges, depth) in [
+            ("depth3_diffraction_1edge", 1, 3),
+            ("depth3_diffraction_2edges", 2, 3),
+            ("depth3_diffraction_2edges_diffracted_depth2", 2, 2),
+        ] {
+            let p = TraceParams::builder()
+                .max_edges(edges)
+                .diffraction_depth(depth)
+                .build()
+                .unwrap();
+            g.bench_function(BenchmarkId::new(name, format!("{label}_2threads")), |b| {
+                b.iter(|| tracer.trace(tx, rx, &p).unwrap().len())
+            });
+        }
         let chains = tracer.candidates(tx, &params).unwrap();
         g.bench_function(
             BenchmarkId::new(name, "refine_only_1e5_ray_candidates"),

@@ -426,17 +426,45 @@ impl DiffractionPoint<'_> {
             Slope::None => at(&w),
             Slope::Phi { .. } | Slope::PhiP { .. } => {
                 const H: f64 = 1e-5;
-                let shift = |d: f64| {
+                let along_phi = matches!(slope, Slope::Phi { .. });
+                let shifted = |d: f64| {
                     let mut v = w;
-                    if matches!(slope, Slope::Phi { .. }) {
+                    if along_phi {
                         v.phi += d;
                     } else {
                         v.phi_p += d;
                     }
-                    at(&v)
+                    v
                 };
-                let (hi, lo) = (shift(H), shift(-H));
-                ((hi.0 - lo.0) / (2.0 * H), (hi.1 - lo.1) / (2.0 * H))
+                let crosses = |d: f64| {
+                    let (dp, dpp) = if along_phi { (d, 0.0) } else { (0.0, d) };
+                    crate::utd::crosses_boundary(&w, dp, dpp)
+                };
+                let f = |d: f64| at(&shifted(d));
+                let diff = |a: (Complex64, Complex64), b: (Complex64, Complex64), c: f64| {
+                    ((a.0 - b.0) * c, (a.1 - b.1) * c)
+                };
+                // The coefficient jumps on a shadow or reflection boundary (its smooth part
+                // is what the slope term needs): difference on the side away from it.
+                match (crosses(2.0 * H), crosses(-2.0 * H)) {
+                    (true, false) => {
+                        let (f0, f1, f2) = (f(0.0), f(-H), f(-2.0 * H));
+                        let s = 1.0 / (2.0 * H);
+                        (
+                            (3.0 * f0.0 - 4.0 * f1.0 + f2.0) * s,
+                            (3.0 * f0.1 - 4.0 * f1.1 + f2.1) * s,
+                        )
+                    }
+                    (false, true) => {
+                        let (f0, f1, f2) = (f(0.0), f(H), f(2.0 * H));
+                        let s = 1.0 / (2.0 * H);
+                        (
+                            (-3.0 * f0.0 + 4.0 * f1.0 - f2.0) * s,
+                            (-3.0 * f0.1 + 4.0 * f1.1 - f2.1) * s,
+                        )
+                    }
+                    _ => diff(f(H), f(-H), 1.0 / (2.0 * H)),
+                }
             }
         };
         // Grazing incidence: the field along the face already holds the face's reflection.

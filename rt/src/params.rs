@@ -48,6 +48,10 @@ pub struct TraceParams {
     /// Edge diffraction (UTD): most diffractions per path, 0 (off), 1 or 2; they count
     /// towards `max_depth` with the reflections and transmissions.
     pub max_edges: u32,
+    /// Most interactions (diffractions included) of a diffracted path; `None`: `max_depth`.
+    /// A diffraction followed by several reflections is weak and there are many of them:
+    /// a smaller depth for diffracted paths keeps the specular depth at a fraction of the cost.
+    pub diffraction_depth: Option<u32>,
 }
 
 impl TraceParams {
@@ -61,6 +65,7 @@ impl TraceParams {
             transmission: true,
             search: CandidateSearch::Auto,
             max_edges: 0,
+            diffraction_depth: None,
         }
     }
 
@@ -74,6 +79,7 @@ impl TraceParams {
             transmission: true,
             search: CandidateSearch::Auto,
             max_edges: 0,
+            diffraction_depth: None,
         }
     }
 
@@ -114,6 +120,14 @@ impl TraceParams {
     }
 }
 
+impl TraceParams {
+    /// The interaction budget of a diffracted path: `diffraction_depth` capped by `max_depth`.
+    pub fn diffracted_depth(&self) -> u32 {
+        self.diffraction_depth
+            .map_or(self.max_depth, |d| d.min(self.max_depth))
+    }
+}
+
 impl Default for TraceParams {
     fn default() -> Self {
         TraceParams::fast()
@@ -141,6 +155,11 @@ impl TraceParamsBuilder {
     }
     pub fn transmission(mut self, on: bool) -> Self {
         self.params.transmission = on;
+        self
+    }
+    /// At most `depth` interactions on a diffracted path (capped by `max_depth`).
+    pub fn diffraction_depth(mut self, depth: u32) -> Self {
+        self.params.diffraction_depth = Some(depth);
         self
     }
     /// Edge diffraction with at most `max_edges` edges per path (0 turns it off).

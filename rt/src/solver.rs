@@ -249,7 +249,7 @@ impl<C: RayCaster> Tracer<C> {
             .zip(found)
             .filter_map(|(c, p)| p.map(|p| (**c, p)))
             .collect();
-        if params.max_edges > 0 && params.max_depth > 0 {
+        if params.max_edges > 0 && params.diffracted_depth() > 0 {
             paths.extend(self.diffracted(chains, tx_m, rx_m, params)?);
         }
         paths.sort_by(|(ca, a), (cb, b)| {
@@ -276,7 +276,7 @@ impl<C: RayCaster> Tracer<C> {
         ray_chains: Option<&[Chain]>,
         params: &TraceParams,
     ) -> Result<Vec<Side>, RtError> {
-        let max_len = params.max_depth as usize - 1;
+        let max_len = params.diffracted_depth().max(1) as usize - 1;
         let chains: Vec<Chain> = match self.resolved_search(params)? {
             CandidateSearch::ImageTree => {
                 let options = interaction_options(&self.plane_options(params)?);
@@ -329,7 +329,7 @@ impl<C: RayCaster> Tracer<C> {
             &rx_sides,
             tx_m,
             rx_m,
-            params.max_depth as usize,
+            params.diffracted_depth() as usize,
             params.max_edges as usize,
         ))
     }

@@ -22,9 +22,9 @@ use std::f64::consts::PI;
 const J: Complex64 = Complex64::new(0.0, 1.0);
 
 /// `integral_a^inf exp(-j t^2) dt` for `a >= 0`: the power series of the complement below
-/// 2.5, above it `(1/2) e^{-j pi/4} e^{-j a^2} K(z)` with `z = a e^{j pi/4}` and `K` the continued
-/// fraction of erfc, `erfc(z) = e^{-z^2} / sqrt(pi) * 1/(z + (1/2)/(z + 1/(z + (3/2)/(z + ...))))`
-/// (both to about 1e-13 absolute).
+/// 2.5, then `(1/2) e^{-j pi/4} e^{-j a^2} K(z)` with `z = a e^{j pi/4}` and `K` the continued
+/// fraction of erfc, `erfc(z) = e^{-z^2} / sqrt(pi) * 1/(z + (1/2)/(z + 1/(z + (3/2)/(z + ...))))`,
+/// and the asymptotic series from 6 on (all to about 1e-13 absolute).
 pub fn tail_integral(a: f64) -> Complex64 {
     debug_assert!(a >= 0.0);
     if a < 2.5 {
@@ -36,19 +36,36 @@ pub fn tail_integral(a: f64) -> Complex64 {
         for m in 0..200 {
             let add = term / (2 * m + 1) as f64;
             sum += add;
-            if add.norm() < 1e-17 * sum.norm().max(1e-300) {
+            if add.norm_sqr() < 1e-34 * sum.norm_sqr().max(1e-300) {
                 break;
             }
             term *= -J * a2 / (m + 1) as f64;
         }
         half - sum
-    } else {
+    } else if a < 6.0 {
+        // The continued fraction converges faster as |z| grows: fewer terms further out.
         let z = Complex64::from_polar(a, PI / 4.0);
+        let terms = (20.0 + 1100.0 / (a * a)) as usize;
         let mut t = z;
-        for k in (1..=400).rev() {
+        for k in (1..=terms).rev() {
             t = z + (k as f64 / 2.0) / t;
         }
         0.5 * Complex64::from_polar(1.0, -PI / 4.0 - a * a) / t
+    } else {
+        // Asymptotic series exp(-j a^2) / (2 j a) * sum_m (2m-1)!! / (-2 j a^2)^m, stopped at
+        // its smallest term (below 1e-15 for a >= 6).
+        let z = Complex64::new(0.0, 2.0 * a * a);
+        let mut term = Complex64::new(1.0, 0.0);
+        let mut sum = term;
+        for m in 1..80 {
+            let next = term * (-((2 * m - 1) as f64)) / z;
+            if next.norm_sqr() > term.norm_sqr() || next.norm_sqr() < 1e-34 {
+                break;
+            }
+            term = next;
+            sum += term;
+        }
+        Complex64::from_polar(1.0, -a * a) / (2.0 * J * a) * sum
     }
 }
 
@@ -138,6 +155,27 @@ pub fn coefficients(
     (d(r0.soft, rn.soft), d(r0.hard, rn.hard))
 }
 
+/// Whether moving `phi` by `d_phi` and `phi'` by `d_phi_p` carries any of the four terms
+/// across its shadow or reflection boundary (where the coefficient jumps to cancel the
+/// geometrical-optics jump): a finite difference must not straddle one.
+pub fn crosses_boundary(w: &WedgeGeometry, d_phi: f64, d_phi_p: f64) -> bool {
+    let n2 = 2.0 * PI * w.n;
+    let side = |x: f64| {
+        let m = (x / n2).round();
+        (m, x - n2 * m >= 0.0)
+    };
+    let xs = |phi: f64, phi_p: f64| {
+        let (bm, bp) = (phi - phi_p, phi + phi_p);
+        [PI + bm, PI - bm, PI - bp, PI + bp]
+    };
+    let before = xs(w.phi, w.phi_p);
+    let after = xs(w.phi + d_phi, w.phi_p + d_phi_p);
+    before.iter().zip(&after).any(|(&a, &b)| {
+        let (sa, sb) = (side(a), side(b));
+        sa != sb || (a - b).abs() >= PI
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,14 +199,16 @@ mod tests {
 
     #[test]
     fn tail_integral_matches_quadrature_on_both_branches() {
-        for a in [0.0, 0.3, 1.0, 2.0, 2.499, 2.5, 3.0, 3.5, 6.0, 15.0] {
+        for a in [0.0, 0.3, 1.0, 2.0, 2.499, 2.5, 3.0, 3.5, 5.999, 6.0, 15.0] {
             let got = tail_integral(a);
             let want = tail_by_quadrature(a);
             assert!((got - want).norm() < 2e-7, "a = {a}: {got} vs {want}");
         }
         // The two branches agree where they meet.
-        let (lo, hi) = (tail_integral(2.5 - 1e-12), tail_integral(2.5));
-        assert!((lo - hi).norm() < 1e-11);
+        for at in [2.5, 6.0] {
+            let (lo, hi) = (tail_integral(at - 1e-12), tail_integral(at));
+            assert!((lo - hi).norm() < 1e-11, "{at}: {lo} {hi}");
+        }
     }
 
     #[test]

@@ -62,10 +62,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(p) => HardwareConfig::load(p)?,
         None => HardwareConfig::paper(),
     };
-    let trace = rt::TraceParams::builder()
-        .max_depth(args.max_depth)
-        .num_rays(args.samples)
-        .max_edges(args.mechanisms.max_edges())
+    let trace = args
+        .mechanisms
+        .apply(
+            rt::TraceParams::builder()
+                .max_depth(args.max_depth)
+                .num_rays(args.samples),
+        )
         .build()?;
     let req = PlaneScanRequest {
         scenario: &scenario,

@@ -18,9 +18,22 @@ pub struct Mechanisms {
     /// obstacle such as a pillar).
     #[arg(long, default_value_t = 2, requires = "diffraction", value_parser = clap::value_parser!(u32).range(1..=2))]
     pub max_edges: u32,
+    /// With --diffraction: most interactions of a diffracted path, diffractions included
+    /// (default: --max-depth).
+    #[arg(long, requires = "diffraction")]
+    pub diffraction_depth: Option<u32>,
 }
 
 impl Mechanisms {
+    /// These mechanisms set on `builder`.
+    pub fn apply(&self, builder: rt::TraceParamsBuilder) -> rt::TraceParamsBuilder {
+        let b = builder.max_edges(self.max_edges());
+        match self.diffraction_depth {
+            Some(d) => b.diffraction_depth(d),
+            None => b,
+        }
+    }
+
     /// `rt::TraceParams::max_edges`: 0 without --diffraction.
     pub fn max_edges(&self) -> u32 {
         if self.diffraction {

@@ -139,11 +139,12 @@ fn warn_outside(what: &str, p: DVec3, bounds: (DVec3, DVec3)) {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let tx_m = DVec3::from_array(parse_numbers::<3>("--tx", &args.tx)?);
     let rx_m = DVec3::from_array(parse_numbers::<3>("--rx", &args.rx)?);
-    let mut builder = TraceParams::builder()
-        .freq_hz(args.freq_hz)
-        .max_depth(args.max_depth)
-        .transmission(!args.no_transmission)
-        .max_edges(args.mechanisms.max_edges());
+    let mut builder = args.mechanisms.apply(
+        TraceParams::builder()
+            .freq_hz(args.freq_hz)
+            .max_depth(args.max_depth)
+            .transmission(!args.no_transmission),
+    );
     if let Some(n) = args.samples {
         builder = builder.num_rays(n).search(rt::CandidateSearch::Rays);
     }

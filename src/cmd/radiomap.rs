@@ -137,10 +137,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 )
             })?,
     };
-    let trace = rt::TraceParams::builder()
-        .max_depth(estimator::experiments::EVAL_MAX_DEPTH)
-        .num_rays(estimator::experiments::FULL_RAYS)
-        .max_edges(args.mechanisms.max_edges())
+    let trace = args
+        .mechanisms
+        .apply(
+            rt::TraceParams::builder()
+                .max_depth(estimator::experiments::EVAL_MAX_DEPTH)
+                .num_rays(estimator::experiments::FULL_RAYS),
+        )
         .build()?;
     let bench = Bench::new(scenario, trace)?;
     let t0 = std::time::Instant::now();

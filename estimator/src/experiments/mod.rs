@@ -81,6 +81,9 @@ pub const FULL_RAYS: usize = 100_000;
 pub const QUICK_RAYS: usize = 30_000;
 /// Interaction depth of the evaluation's tracing (see the crate docs of `rt`).
 pub const EVAL_MAX_DEPTH: u32 = 3;
+/// Interactions of a diffracted path in evaluations: the diffractions and at most one
+/// reflection or transmission beside them (weaker chains cost the most and add the least).
+pub const EVAL_DIFFRACTION_DEPTH: u32 = 2;
 
 /// A parameter value of a cell (plain data for `results.json`).
 #[derive(Debug, Clone, PartialEq)]
@@ -464,6 +467,7 @@ impl<'a> Context<'a> {
             .max_depth(EVAL_MAX_DEPTH)
             .num_rays(if config.quick { QUICK_RAYS } else { FULL_RAYS })
             .max_edges(config.max_edges)
+            .diffraction_depth(EVAL_DIFFRACTION_DEPTH)
             .build()?;
         let benches = config
             .scenarios
