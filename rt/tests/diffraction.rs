@@ -369,3 +369,102 @@ fn double_diffraction_is_continuous_where_the_second_edge_leaves_the_first_edges
         db(above.norm())
     );
 }
+
+#[test]
+fn specular_paths_are_unchanged_by_diffraction() {
+    let mut scene = scene_with(vec![common::itu("concrete", 0.2)]);
+    push_box(
+        &mut scene,
+        Vec3::new(-4.0, -3.0, 0.0),
+        Vec3::new(4.0, 3.0, 3.0),
+        0,
+    );
+    push_box(
+        &mut scene,
+        Vec3::new(-0.5, -0.5, 0.0),
+        Vec3::new(0.5, 0.5, 1.0),
+        0,
+    );
+    let tracer = Tracer::new(&scene).unwrap();
+    let (tx, rx) = (DVec3::new(-2.0, 0.3, 1.5), DVec3::new(2.5, -0.7, 0.5));
+    let off = tracer.trace(tx, rx, &diffraction_params(0, 2)).unwrap();
+    let on = tracer.trace(tx, rx, &diffraction_params(2, 2)).unwrap();
+    let specular: Vec<_> = on
+        .paths
+        .iter()
+        .filter(|p| !p.interactions.contains(&Interaction::Diffraction))
+        .cloned()
+        .collect();
+    assert_eq!(specular, off.paths);
+    assert!(on.len() > off.len());
+}
+
+#[test]
+fn edges_found_in_meshes() {
+    // A closed cube: 12 convex edges of n = 1.5.
+    let mut cube = scene_with(vec![near_pec()]);
+    push_box(&mut cube, Vec3::ZERO, Vec3::ONE, 0);
+    let edges = Tracer::new(&cube).unwrap().edges().to_vec();
+    assert_eq!(edges.len(), 12);
+    assert!(edges
+        .iter()
+        .all(|e| (e.n - 1.5).abs() < 1e-9 && (e.length_m - 1.0).abs() < 1e-6));
+    // Each wedge's faces bound its free space: face n at n pi from face 0.
+    for e in &edges {
+        let a = e.angle_of(e.facen.dir);
+        assert!((a - e.n * PI).abs() < 1e-6, "{a}");
+    }
+    // A lone sheet of two triangles: four half-planes, the diagonal is no edge.
+    let mut sheet = scene_with(vec![near_pec()]);
+    push_screen(&mut sheet, 0.0, 1.0, 1.0, 1.0, 0);
+    let edges = Tracer::new(&sheet).unwrap().edges().to_vec();
+    assert_eq!(edges.len(), 4);
+    assert!(edges.iter().all(|e| e.n == 2.0));
+    // The same sheet standing on a floor: its foot is a junction, not an edge; its top and
+    // sides still are. Two coplanar sheets side by side share no edge.
+    let mut standing = scene_with(vec![near_pec()]);
+    push_quad(
+        &mut standing,
+        [
+            Vec3::new(-5.0, -5.0, 0.0),
+            Vec3::new(5.0, -5.0, 0.0),
+            Vec3::new(5.0, 5.0, 0.0),
+            Vec3::new(-5.0, 5.0, 0.0),
+        ],
+        0,
+        0,
+    );
+    push_screen(&mut standing, 0.0, 1.0, 1.0, 1.0, 0);
+    push_quad(
+        &mut standing,
+        [
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(0.0, 2.0, 1.0),
+            Vec3::new(0.0, 1.0, 1.0),
+        ],
+        0,
+        0,
+    );
+    let edges = Tracer::new(&standing).unwrap().edges().to_vec();
+    // Floor: 4 free edges. Sheets: the top (one edge across both, 3 m), the two outer sides.
+    let sheet_edges: Vec<_> = edges
+        .iter()
+        .filter(|e| e.start_m.x.abs() < 1e-6 && e.start_m.z.abs() + e.end_m().z.abs() > 0.0)
+        .collect();
+    assert_eq!(edges.len(), 4 + 3, "{edges:#?}");
+    assert!(sheet_edges
+        .iter()
+        .any(|e| (e.length_m - 3.0).abs() < 1e-6 && e.dir.y.abs() > 0.99));
+}
+
+#[test]
+fn transition_integral_matches_the_reference_fresnel_integrals() {
+    // integral_a^inf exp(-j t^2) dt = sqrt(pi/2) G(a sqrt(2/pi)), G the Fresnel tail.
+    for i in 0..800 {
+        let a = i as f64 * 0.0125;
+        let want = (PI / 2.0).sqrt() * exact::fresnel_tail(a * (2.0 / PI).sqrt());
+        let got = rt::utd::tail_integral(a);
+        assert!((got - want).norm() < 1e-12, "a = {a}: {got} vs {want}");
+    }
+}
