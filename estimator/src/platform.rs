@@ -156,8 +156,43 @@ pub struct LinkPaths {
     /// `exp(-j 2 pi f_k tau_i)`, `[i * 30 + k]`.
     delay_phase: Vec<Complex64>,
     freqs_hz: Vec<f64>,
+    /// The subcarriers on a grid `f_k = f_0 + n_k df`: `(df, n_k - n_{k-1})`, so a phase
+    /// ramp over them costs two `sin`/`cos` and a few products per path (`None`: off grid).
+    grid: Option<(f64, Vec<u32>)>,
     /// Polyline of each path (tx, vertices, rx) for the people.
     polylines: Vec<Vec<DVec3>>,
+}
+
+/// Most grid steps between neighbouring subcarriers the phase ramp handles.
+const MAX_GRID_STEP: u32 = 8;
+
+/// `(df, steps)` when every `f_k - f_0` is a multiple of the smallest spacing `df` (the
+/// IWL5300's 30 reported subcarriers sit on the 312.5 kHz OFDM grid) and no neighbouring
+/// pair is more than [`MAX_GRID_STEP`] apart.
+fn subcarrier_grid(freqs_hz: &[f64]) -> Option<(f64, Vec<u32>)> {
+    let df = freqs_hz
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    if !(df.is_finite() && df > 0.0) {
+        return None;
+    }
+    let mut steps = Vec::with_capacity(freqs_hz.len());
+    let mut last = 0i64;
+    for (k, f) in freqs_hz.iter().enumerate() {
+        let n = (f - freqs_hz[0]) / df;
+        let r = n.round();
+        if (n - r).abs() > 1e-6 {
+            return None;
+        }
+        let step = r as i64 - last;
+        if k > 0 && !(1..=MAX_GRID_STEP as i64).contains(&step) {
+            return None;
+        }
+        steps.push(step as u32);
+        last = r as i64;
+    }
+    Some((df, steps))
 }
 
 impl LinkPaths {
@@ -190,6 +225,7 @@ impl LinkPaths {
             v,
             delay_phase,
             freqs_hz: freqs_hz.to_vec(),
+            grid: subcarrier_grid(freqs_hz),
             polylines,
         }
     }
@@ -212,11 +248,32 @@ impl LinkPaths {
             let v = &self.v[i];
             let a = c_r[0] * v[0] + c_r[1] * v[1] + c_r[2] * v[2];
             let shift_s = p.k_arr.dot(dr_rx_m) / C0;
-            for (k, &f) in self.freqs_hz.iter().enumerate() {
-                out.push(
-                    a * self.delay_phase[i * nk + k]
-                        * Complex64::from_polar(1.0, -std::f64::consts::TAU * f * shift_s),
-                );
+            let phases = &self.delay_phase[i * nk..(i + 1) * nk];
+            match &self.grid {
+                Some((df, steps)) if shift_s != 0.0 => {
+                    // exp(-j 2 pi f_k shift) by its ramp over the grid (rounding ~1e-15 per step).
+                    let mut ramp = Complex64::from_polar(
+                        1.0,
+                        -std::f64::consts::TAU * self.freqs_hz[0] * shift_s,
+                    );
+                    let unit = Complex64::from_polar(1.0, -std::f64::consts::TAU * df * shift_s);
+                    let mut powers = [Complex64::new(1.0, 0.0); MAX_GRID_STEP as usize + 1];
+                    for n in 1..powers.len() {
+                        powers[n] = powers[n - 1] * unit;
+                    }
+                    for (&step, d) in steps.iter().zip(phases) {
+                        ramp *= powers[step as usize];
+                        out.push(a * d * ramp);
+                    }
+                }
+                _ => {
+                    for (&f, d) in self.freqs_hz.iter().zip(phases) {
+                        out.push(
+                            a * d
+                                * Complex64::from_polar(1.0, -std::f64::consts::TAU * f * shift_s),
+                        );
+                    }
+                }
             }
         }
         out
