@@ -67,6 +67,9 @@ pub enum ReportsError {
         #[source]
         source: serde_json::Error,
     },
+    /// The estimator failed while computing what a figure shows (e.g. a radio map's grid).
+    #[error(transparent)]
+    Estimator(#[from] estimator::EstimatorError),
     /// The embedded font could not be registered with plotters.
     #[error("the embedded DejaVu Sans font could not be registered with plotters")]
     Font,

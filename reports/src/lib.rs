@@ -1,8 +1,8 @@
 //! # reports: figures, heatmaps, radio maps and the evaluation report
 //!
 //! The output side of `anteumbler evaluate` and `anteumbler radiomap`. Inputs are plain
-//! data (slices and small structs), so this crate knows nothing of the estimator's or the
-//! ray tracer's types.
+//! data (slices and small structs); only [`evaluation`] reads the estimator's experiment
+//! outputs.
 //!
 //! - [`stats`]: [`median`], [`percentile`] (linear interpolation between order statistics,
 //!   "type 7") and the empirical CDF [`Ecdf`].
@@ -16,6 +16,11 @@
 //!   [`ErrorSummary`] (the stable row keys), [`write_csv`], [`text_table`] and
 //!   [`OutputDir`], which stages a whole output folder and renames it into place only after
 //!   success.
+//!
+//! - [`evaluation`]: the report of `anteumbler evaluate`: one section per experiment
+//!   (tables, figures, the paper's claims as [`evaluation::Claim`]s and how our numbers are
+//!   judged), the radio maps and the raw-error CSV files, from the estimator's
+//!   `ExperimentOutput`s.
 //!
 //! Every file is written atomically (temporary sibling + rename): [`write_atomic`].
 //! `cargo run --release -p reports --example gallery -- DIR` writes an example output folder
@@ -45,6 +50,7 @@
 #![forbid(unsafe_code)]
 
 mod error;
+pub mod evaluation;
 pub mod figures;
 pub mod floorplan;
 mod fsutil;

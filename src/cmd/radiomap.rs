@@ -1,12 +1,11 @@
 //! `anteumbler radiomap --scenario NAME --ap ID [--antenna K] [--height-m H] [--cell-m C]
 //! [--band B] --out FILE.png`: received power over a horizontal grid from one AP antenna,
 //! with the floor plan (walls, obstacles), the APs and the robot positions drawn.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context as _;
-use estimator::experiments::{floor_plan_segments, radio_map_grid, Bench};
+use estimator::experiments::Bench;
 use estimator::hardware::HardwareConfig;
-use reports::{Grid, Marker, MarkerKind, RadioMapSpec, Segment, SegmentKind};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -31,86 +30,6 @@ pub struct Args {
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// Traces the radio map and draws it into `out`.
-pub fn draw(
-    bench: &Bench,
-    hw: &HardwareConfig,
-    band: &str,
-    ap_id: &str,
-    antenna: usize,
-    height_m: f64,
-    cell_m: f64,
-    out: &Path,
-) -> anyhow::Result<()> {
-    let grid = radio_map_grid(bench, hw, band, ap_id, antenna, height_m, cell_m)?;
-    let segments: Vec<Segment> = floor_plan_segments(&bench.scene)
-        .into_iter()
-        .map(|s| Segment {
-            a_m: s.a_m,
-            b_m: s.b_m,
-            kind: if s.wall {
-                SegmentKind::Wall
-            } else {
-                SegmentKind::Obstacle
-            },
-        })
-        .collect();
-    let mut markers = Vec::new();
-    for ap in &bench.scenario.ap {
-        markers.push(Marker {
-            x: ap.position_m[0],
-            y: ap.position_m[1],
-            label: &ap.id,
-            kind: MarkerKind::AccessPoint,
-        });
-    }
-    if let Some(ap) = bench.scenario.ap_by_id(ap_id) {
-        for p in ap.robot_positions() {
-            markers.push(Marker {
-                x: p.position_m.x,
-                y: p.position_m.y,
-                label: "",
-                kind: MarkerKind::Robot,
-            });
-        }
-    }
-    let title = format!(
-        "{}, {} antenna {}, {} m, {:.2} GHz: received power (dBm)",
-        bench.scenario.name,
-        ap_id,
-        antenna + 1,
-        reports::fmt_value(height_m),
-        grid.freq_hz / 1e9
-    );
-    // The colour range spans the finite values, at most 60 dB below the maximum so the
-    // room's structure stays visible next to the AP.
-    let finite: Vec<f64> = grid
-        .power_dbm
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite())
-        .collect();
-    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-    let range = (hi.is_finite() && lo < hi).then_some((lo.max(hi - 60.0), hi));
-    reports::radio_map(
-        out,
-        &RadioMapSpec {
-            title: &title,
-            grid: Grid {
-                x: &grid.x_m,
-                y: &grid.y_m,
-                values: &grid.power_dbm,
-            },
-            value_range: range,
-            segments: &segments,
-            markers: &markers,
-        },
-    )
-    .with_context(|| format!("writing {}", out.display()))?;
-    Ok(())
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -141,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .build()?;
     let bench = Bench::new(scenario, trace)?;
     let t0 = std::time::Instant::now();
-    draw(
+    reports::evaluation::draw_radio_map(
         &bench,
         &hw,
         &args.band,

@@ -1,0 +1,421 @@
+//! The evaluation report of `anteumbler evaluate`: what each experiment's
+//! [`ExperimentOutput`] becomes in `report.md`, `results.json`, `figures/` and `csv/`.
+//!
+//! [`write_report`] is the whole step: the preamble (setup, run times, radio maps), one
+//! [`Section`] per experiment and the raw-error CSV files, staged in an [`OutputDir`]. Each
+//! experiment's section lives in the module named as its experiment in
+//! `estimator::experiments` ([`baseline`]: R1, R2; [`orientation3d`]: R3-R5;
+//! [`environments`]: R6; [`timecost`]: R7; [`casestudies`]: R8-R10; [`sensitivity`]: R11),
+//! with the paper's numbers as constants and its claims as [`Claim`]s judged by
+//! [`judge_all`] ([`claims`]).
+use estimator::experiments::{Cell, Context, ExperimentOutput, ExperimentSpec, Param};
+use serde_json::{Map, Value};
+
+use crate::{ErrorSummary, FigureRef, LineOverlay, OutputDir, Report, ReportsError, Section};
+
+pub mod baseline;
+pub mod casestudies;
+pub mod claims;
+pub mod environments;
+pub mod orientation3d;
+pub mod radiomap;
+pub mod sensitivity;
+pub mod timecost;
+
+pub use claims::{judge_all, Claim, MissingNumber, Num, Test};
+pub use radiomap::draw_radio_map;
+
+type Result<T> = std::result::Result<T, ReportsError>;
+
+/// Builds the report of `outputs` (in run order) into `dir`: `report.md`, `results.json`,
+/// figures and CSV files. `run_s` is the experiments' wall time for the preamble.
+pub fn write_report(
+    dir: &OutputDir,
+    ctx: &Context<'_>,
+    outputs: &[(&ExperimentSpec, ExperimentOutput)],
+    run_s: f64,
+) -> Result<Report> {
+    let mut report = Report::new("Anteumbler bench: evaluation", ctx.seed, ctx.quick);
+    report.preamble = preamble(ctx, outputs, run_s);
+    report.preamble.push_str(&radio_maps(dir, ctx)?);
+    for (spec, out) in outputs {
+        let section = section(dir, spec.id, spec.title, out)?;
+        write_raw_csv(dir, spec.id, out)?;
+        report.push(section)?;
+    }
+    report.write(dir.path())?;
+    Ok(report)
+}
+
+fn preamble(
+    ctx: &Context<'_>,
+    outputs: &[(&ExperimentSpec, ExperimentOutput)],
+    run_s: f64,
+) -> String {
+    let names: Vec<String> = ctx
+        .benches
+        .iter()
+        .map(|b| format!("{} ({} APs)", b.scenario.name, b.scenario.ap.len()))
+        .collect();
+    let mut s = format!(
+        "Scenarios: {}. Hardware: {} NIC, {} states of {} deg, {} packets per state, SLAM \
+         median {} m, shielding box {} (aperture {} m, depth {} m, leakage {} dB). Tracing: \
+         depth {}, candidate search {:?} ({} rays when rays are used), candidate chains \
+         cached per transmitter, image method per pose at the drawn (SLAM) position. \
+         Repeats: {}. Run time {:.1} s.\n\n",
+        names.join(", "),
+        ctx.hw.nic.model,
+        ctx.hw.scan.motor_angles_rad().len(),
+        ctx.hw.scan.motor_step_deg,
+        ctx.hw.scan.packets_per_state(),
+        ctx.hw.robot.slam_position_error_median_m,
+        if ctx.hw.shielding.enabled {
+            "on"
+        } else {
+            "off"
+        },
+        ctx.hw.shielding.aperture_m,
+        ctx.hw.shielding.depth_m,
+        ctx.hw.shielding.leakage_db,
+        ctx.benches.first().map_or(0, |b| b.trace.max_depth),
+        ctx.benches
+            .first()
+            .map_or(rt::params::CandidateSearch::Auto, |b| b.trace.search),
+        ctx.benches.first().map_or(0, |b| b.trace.num_rays),
+        ctx.repeats,
+        run_s
+    );
+    s.push_str("| experiment | wall (s) | tracing (thread-s) | CSI synthesis (thread-s) | pipeline (thread-s) |\n|---|---|---|---|---|\n");
+    for (spec, o) in outputs {
+        s.push_str(&format!(
+            "| {} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
+            spec.id, o.wall_s, o.trace_s, o.synth_s, o.pipeline_s
+        ));
+    }
+    s.push_str(
+        "\nErrors: E_angle `|alpha_hat - alpha|`, A_angle wrapped to [0, 180] (left out for \
+         antennas within 5° of vertical, whose azimuth is undefined), axis error the angle \
+         between the lines. Our estimate fits `c0 + c1 cos 2a + c2 sin 2a` per plane and \
+         intersects (weighted least squares); the paper's argmax estimate is in the rows as \
+         `median_*_argmax_deg` and in the CSV files.\n",
+    );
+    s
+}
+
+/// The section of one experiment: rows for `results.json`, then the experiment's table,
+/// figures, claims and verdict.
+pub fn section(dir: &OutputDir, id: &str, title: &str, out: &ExperimentOutput) -> Result<Section> {
+    let mut s = Section {
+        id: id.into(),
+        title: title.into(),
+        setup: out.setup.clone(),
+        rows: out.cells.iter().map(row).collect::<Result<Vec<_>>>()?,
+        ..Section::default()
+    };
+    match id {
+        "R1" => baseline::r1(dir, out, &mut s)?,
+        "R2" => baseline::r2(dir, out, &mut s)?,
+        "R3" => orientation3d::r3(dir, out, &mut s)?,
+        "R4" => orientation3d::r4(dir, out, &mut s)?,
+        "R5" => orientation3d::r5(dir, out, &mut s)?,
+        "R6" => environments::r6(dir, out, &mut s)?,
+        "R7" => timecost::r7(dir, out, &mut s)?,
+        "R8" => casestudies::r8(dir, out, &mut s)?,
+        "R9" => casestudies::r9(dir, out, &mut s)?,
+        "R10" => casestudies::r10(dir, out, &mut s)?,
+        "R11" => sensitivity::r11(dir, out, &mut s)?,
+        _ => generic_table(out, &mut s)?,
+    }
+    Ok(s)
+}
+
+// ---------------------------------------------------------------------------------------
+// Rows and statistics
+// ---------------------------------------------------------------------------------------
+
+fn param_value(p: &Param) -> Value {
+    match p {
+        Param::Text(s) => Value::from(s.clone()),
+        Param::Number(v) => Value::from(*v),
+        Param::Integer(v) => Value::from(*v),
+        Param::Null => Value::Null,
+    }
+}
+
+pub(crate) fn param_text(p: &Param) -> String {
+    match p {
+        Param::Text(s) => s.clone(),
+        Param::Number(v) => crate::fmt_value(*v),
+        Param::Integer(v) => v.to_string(),
+        Param::Null => "all".into(),
+    }
+}
+
+fn param<'c>(c: &'c Cell, key: &str) -> Option<&'c Param> {
+    c.params.iter().find(|(k, _)| k == key).map(|(_, v)| v)
+}
+
+/// A numeric parameter or extra number of a cell.
+pub(crate) fn num(c: &Cell, key: &str) -> Option<f64> {
+    match param(c, key) {
+        Some(Param::Number(v)) => Some(*v),
+        Some(Param::Integer(v)) => Some(*v as f64),
+        _ => c.extra.iter().find(|(k, _)| k == key).map(|(_, v)| *v),
+    }
+}
+
+/// A parameter of a cell as text (empty when absent).
+pub(crate) fn text(c: &Cell, key: &str) -> String {
+    param(c, key).map(param_text).unwrap_or_default()
+}
+
+/// The median of `v`; `None` when empty (or not finite).
+pub(crate) fn median(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| crate::median(v).ok()).flatten()
+}
+
+pub(crate) fn summary(c: &Cell) -> Result<ErrorSummary> {
+    ErrorSummary::from_errors(&c.e_errors_deg, &c.a_errors_deg, &c.axis_errors_deg)
+}
+
+/// The `results.json` row of a cell.
+pub fn row(c: &Cell) -> Result<Map<String, Value>> {
+    let mut r = Map::new();
+    for (k, v) in &c.params {
+        r.insert(k.clone(), param_value(v));
+    }
+    summary(c)?.insert_into(&mut r);
+    if let Some(m) = median(&c.argmax_e_errors_deg) {
+        r.insert("median_e_error_argmax_deg".into(), m.into());
+    }
+    if let Some(m) = median(&c.argmax_axis_errors_deg) {
+        r.insert("median_axis_error_argmax_deg".into(), m.into());
+    }
+    let trials = c.e_errors_deg.len();
+    if trials > 0 || c.failures > 0 {
+        r.insert("trials".into(), trials.into());
+        r.insert("failures".into(), c.failures.into());
+        r.insert("nlos_trials".into(), c.nlos_trials.into());
+        r.insert("nlos_planes_skipped".into(), c.nlos_planes_skipped.into());
+    }
+    for (k, v) in &c.extra {
+        r.insert(
+            k.clone(),
+            if v.is_finite() {
+                (*v).into()
+            } else {
+                Value::Null
+            },
+        );
+    }
+    Ok(r)
+}
+
+/// Degrees with two decimals, `-` when absent.
+pub(crate) fn fmt_deg(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| format!("{v:.2}"))
+}
+
+/// `v` with `digits` decimals, `-` when absent or not finite.
+pub(crate) fn fmt_num(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(v) if v.is_finite() => format!("{v:.digits$}"),
+        _ => "-".into(),
+    }
+}
+
+/// Pooled errors of the cells that satisfy `keep`.
+pub(crate) fn pooled(
+    cells: &[Cell],
+    keep: impl Fn(&Cell) -> bool,
+    pick: fn(&Cell) -> &Vec<f64>,
+) -> Vec<f64> {
+    cells
+        .iter()
+        .filter(|c| keep(c))
+        .flat_map(|c| pick(c).iter().copied())
+        .collect()
+}
+
+pub(crate) fn e_of(c: &Cell) -> &Vec<f64> {
+    &c.e_errors_deg
+}
+
+pub(crate) fn axis_of(c: &Cell) -> &Vec<f64> {
+    &c.axis_errors_deg
+}
+
+/// Sets the section's agreement and verdict from its claims, plus a note after the verdict.
+pub(crate) fn set_verdict(s: &mut Section, claims: &[Claim], note: &str) {
+    let (a, v) = judge_all(claims);
+    s.agreement = a;
+    s.verdict = v + note;
+}
+
+// ---------------------------------------------------------------------------------------
+// Tables and figures shared by the sections
+// ---------------------------------------------------------------------------------------
+
+fn generic_table(out: &ExperimentOutput, s: &mut Section) -> Result<()> {
+    let keys: Vec<String> = out
+        .cells
+        .first()
+        .map(|c| c.params.iter().map(|(k, _)| k.clone()).collect())
+        .unwrap_or_default();
+    let mut header: Vec<&str> = keys.iter().map(String::as_str).collect();
+    header.extend([
+        "median E (°)",
+        "median A (°)",
+        "median axis (°)",
+        "p90 axis (°)",
+        "trials",
+    ]);
+    let mut t = crate::Table::new(&header);
+    for c in &out.cells {
+        let sm = summary(c)?;
+        let mut cells: Vec<String> = keys.iter().map(|k| text(c, k)).collect();
+        cells.extend([
+            fmt_deg(sm.median_e_error_deg),
+            fmt_deg(sm.median_a_error_deg),
+            fmt_deg(sm.median_axis_error_deg),
+            fmt_deg(sm.p90_axis_error_deg),
+            c.e_errors_deg.len().to_string(),
+        ]);
+        t.push_row(cells)?;
+    }
+    s.table = t;
+    Ok(())
+}
+
+pub(crate) fn figure(s: &mut Section, name: &str, caption: &str) {
+    s.figures.push(FigureRef {
+        file: format!("figures/{name}"),
+        caption: caption.into(),
+    });
+}
+
+/// Borrowed view of owned (label, points) series, the form [`crate::line_plot`] takes.
+pub(crate) fn as_series(series: &[(String, Vec<(f64, f64)>)]) -> Vec<(&str, &[(f64, f64)])> {
+    series
+        .iter()
+        .map(|(l, p)| (l.as_str(), p.as_slice()))
+        .collect()
+}
+
+/// Draws `figures/<name>` as a line plot (`[title, x label, y label]`) and links it from the
+/// section with its caption.
+pub(crate) fn line_figure(
+    dir: &OutputDir,
+    s: &mut Section,
+    name: &str,
+    labels: [&str; 3],
+    series: &[(&str, &[(f64, f64)])],
+    overlay: &LineOverlay,
+    caption: &str,
+) -> Result<()> {
+    crate::line_plot(
+        &dir.figure(name),
+        labels[0],
+        labels[1],
+        labels[2],
+        series,
+        overlay,
+    )?;
+    figure(s, name, caption);
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// CSV files and radio maps
+// ---------------------------------------------------------------------------------------
+
+/// Raw errors of every cell, one value per line (long format); an experiment with raw
+/// samples (the case studies) writes those instead ([`write_samples_csv`]).
+fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()> {
+    if !out.samples.is_empty() {
+        return write_samples_csv(dir, id, out);
+    }
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (i, c) in out.cells.iter().enumerate() {
+        let params = c
+            .params
+            .iter()
+            .map(|(k, v)| format!("{k}={}", param_text(v)))
+            .collect::<Vec<_>>()
+            .join(";");
+        for (estimate, kind, v) in [
+            ("fit", "e", &c.e_errors_deg),
+            ("fit", "a", &c.a_errors_deg),
+            ("fit", "axis", &c.axis_errors_deg),
+            ("argmax", "e", &c.argmax_e_errors_deg),
+            ("argmax", "axis", &c.argmax_axis_errors_deg),
+        ] {
+            for (k, x) in v.iter().enumerate() {
+                rows.push(vec![
+                    i.to_string(),
+                    params.clone(),
+                    estimate.into(),
+                    kind.into(),
+                    k.to_string(),
+                    format!("{x}"),
+                ]);
+            }
+        }
+    }
+    crate::write_csv(
+        &dir.csv(&format!("{}_errors.csv", id.to_lowercase())),
+        &["cell", "params", "estimate", "error", "trial", "value_deg"],
+        &rows,
+    )
+}
+
+/// Raw samples (the case studies' localization and separation errors), one value per line.
+fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()> {
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (i, smp) in out.samples.iter().enumerate() {
+        for (k, x) in smp.values.iter().enumerate() {
+            rows.push(vec![
+                i.to_string(),
+                smp.label.clone(),
+                smp.quantity.clone(),
+                k.to_string(),
+                format!("{x}"),
+            ]);
+        }
+    }
+    crate::write_csv(
+        &dir.csv(&format!("{}_errors.csv", id.to_lowercase())),
+        &["cell", "condition", "quantity", "trial", "value"],
+        &rows,
+    )
+}
+
+/// Radio maps of every scenario from its first AP's first antenna; returns the Markdown
+/// that links them (radio maps are figures of the report, not rows of `results.json`).
+fn radio_maps(dir: &OutputDir, ctx: &Context<'_>) -> Result<String> {
+    let mut md = String::from("\n### Radio maps\n\n");
+    for bench in &ctx.benches {
+        let Some(ap) = bench.scenario.ap.first() else {
+            continue;
+        };
+        let cell = if ctx.quick { 1.0 } else { 0.25 };
+        let name = format!("radiomap_{}.png", bench.scenario.name);
+        draw_radio_map(
+            bench,
+            &ctx.hw,
+            "5g40",
+            &ap.id,
+            0,
+            ap.position_m[2],
+            cell,
+            &dir.figure(&name),
+        )?;
+        md.push_str(&format!(
+            "![{0} radio map](figures/{1})\n\n*{0}: received power at {2} m from {3} antenna 1 \
+             (5g40, vertical local dipole, {4} m cells), walls, obstacles, APs and robot \
+             positions.*\n\n",
+            bench.scenario.name, name, ap.position_m[2], ap.id, cell
+        ));
+    }
+    Ok(md)
+}
