@@ -62,11 +62,11 @@ pub fn r1(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     for band in R1_BANDS {
         for &d in &distances {
             for &a in &R1_ALPHAS_DEG {
-                cells.push(Cell::new(vec![
-                    ("band", band.into()),
-                    ("distance_m", d.into()),
-                    ("alpha_deg", a.into()),
-                ]));
+                cells.push(Cell::new(super::BaselineCell {
+                    band: band.to_string(),
+                    distance_m: d,
+                    alpha_deg: a,
+                }));
                 specs.push((band, d, a));
             }
         }
@@ -151,11 +151,11 @@ pub fn r2(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         bench.prepare(&[ant[0].position_m])?;
         ants.push(ant);
         for &b in &R2_PLANES_DEG {
-            cells.push(Cell::new(vec![
-                ("alpha_deg", a.into()),
-                ("beta_obj_deg", 90.0.into()),
-                ("plane_azimuth_deg", b.into()),
-            ]));
+            cells.push(Cell::new(super::ProjectionCell {
+                alpha_deg: a,
+                beta_obj_deg: 90.0,
+                plane_azimuth_deg: b,
+            }));
             specs.push((ia, a, b));
         }
     }

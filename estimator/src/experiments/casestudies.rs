@@ -86,17 +86,12 @@ pub fn r8(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         .rows
         .iter()
         .map(|r| {
-            let mut c = Cell::new(vec![
-                ("condition", r.condition.as_str().into()),
-                ("fits", r.fits.into()),
-            ]);
-            c.extra.push((
-                "median_separation_error_mm".into(),
-                r.median_separation_error_mm,
-            ));
-            c.extra
-                .push(("p90_separation_error_mm".into(), r.p90_separation_error_mm));
-            c
+            Cell::new(super::LocApCell {
+                condition: r.condition.clone(),
+                fits: r.fits,
+                median_separation_error_mm: r.median_separation_error_mm,
+                p90_separation_error_mm: r.p90_separation_error_mm,
+            })
         })
         .collect();
     let samples = condition_samples(&o.errors_mm, "separation_error_mm", &orient);
@@ -129,20 +124,13 @@ pub fn r9(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     let cells =
         o.r9.iter()
             .map(|r| {
-                let mut c = Cell::new(vec![
-                    ("condition", r.condition.as_str().into()),
-                    ("smoothing", r.smoothing.as_str().into()),
-                    ("localized", r.localized.into()),
-                ]);
-                c.extra.push((
-                    "median_localization_error_m".into(),
-                    r.median_localization_error_m,
-                ));
-                c.extra.push((
-                    "p90_localization_error_m".into(),
-                    r.p90_localization_error_m,
-                ));
-                c
+                Cell::new(super::SpotFiCell {
+                    condition: r.condition.clone(),
+                    smoothing: r.smoothing.clone(),
+                    localized: r.localized,
+                    median_localization_error_m: r.median_localization_error_m,
+                    p90_localization_error_m: r.p90_localization_error_m,
+                })
             })
             .collect();
     let samples = condition_samples(&o.errors_m, "localization_error_m", &orient);
@@ -172,16 +160,12 @@ pub fn r10(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         .r10
         .iter()
         .map(|r| {
-            let mut c = Cell::new(vec![
-                ("variant", r.error_kind.as_str().into()),
-                ("orientation_error_deg", r.orientation_error_deg.into()),
-                ("localized", r.localized.into()),
-            ]);
-            c.extra.push((
-                "median_localization_error_m".into(),
-                r.median_localization_error_m,
-            ));
-            c
+            Cell::new(super::OrientationErrorCell {
+                variant: r.error_kind.clone(),
+                orientation_error_deg: r.orientation_error_deg,
+                localized: r.localized,
+                median_localization_error_m: r.median_localization_error_m,
+            })
         })
         .collect();
     Ok(ExperimentOutput {

@@ -85,10 +85,8 @@ pub fn r6(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             .iter()
             .map(|(b, a)| format!("{}:{}", b.scenario.name, a.id))
             .collect();
-        let mut cell = Cell::new(vec![
-            ("environment", env.name.into()),
-            ("aps", ids.join(" ").into()),
-        ]);
+        // Filled with the trials first; its parameters and measures are set at the end.
+        let mut cell = Cell::default();
         let mut trials = 0usize;
         for (bench, ap) in aps {
             let people: Vec<Person> = if env.people_walk {
@@ -108,14 +106,16 @@ pub fn r6(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             }
             c += 1;
         }
-        cell.extra.push((
-            "nlos_trial_fraction".into(),
-            if trials == 0 {
+        cell.params = super::EnvironmentCell {
+            environment: env.name.to_string(),
+            aps: ids.join(" "),
+            nlos_trial_fraction: if trials == 0 {
                 0.0
             } else {
                 cell.nlos_trials as f64 / trials as f64
             },
-        ));
+        }
+        .into();
         cells.push(cell);
     }
     ctx.progress.finish();

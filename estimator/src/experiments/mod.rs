@@ -54,12 +54,17 @@ use crate::platform::{
 
 mod baseline;
 pub mod casestudies;
+pub mod cells;
 mod environments;
 mod orientation3d;
 pub mod radiomap;
 mod sensitivity;
 mod timecost;
 
+pub use cells::{
+    AntennaTypeCell, BaselineCell, CellParams, EnvironmentCell, LayoutCell, LocApCell,
+    OrientationErrorCell, ProjectionCell, SlamCell, SpacingCell, SpotFiCell, StrategyCell,
+};
 pub use radiomap::{floor_plan_segments, radio_map_grid, FloorSegment, RadioMapGrid};
 
 /// Degrees to radians.
@@ -82,7 +87,8 @@ pub const QUICK_RAYS: usize = 30_000;
 /// Interaction depth of the evaluation's tracing (see the crate docs of `rt`).
 pub const EVAL_MAX_DEPTH: u32 = 3;
 
-/// A parameter value of a cell (plain data for `results.json`).
+/// A parameter value of a cell as displayed (tables, bar labels, the CSV `params` column);
+/// [`CellParams::params`] lists a cell's parameters in this form.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Param {
     Text(String),
@@ -111,13 +117,19 @@ impl From<usize> for Param {
         Param::Integer(v as i64)
     }
 }
+impl From<Option<f64>> for Param {
+    fn from(v: Option<f64>) -> Self {
+        v.map_or(Param::Null, Param::Number)
+    }
+}
 
-/// One cell of an experiment: its parameters, the raw errors of its trials (degrees), and
-/// extra numbers (counts, rates, times).
+/// One cell of an experiment: its typed parameters and measures ([`CellParams`]) and the
+/// raw errors of its trials (degrees).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Cell {
-    /// Parameter name -> value, in display order (e.g. `band`, `distance_m`, `alpha_deg`).
-    pub params: Vec<(String, Param)>,
+    /// What the cell is (e.g. band, distance, alpha for R1) and what it measured besides
+    /// the raw errors.
+    pub params: CellParams,
     /// E_angle errors (or projection E_angle errors for single-plane cells), degrees.
     pub e_errors_deg: Vec<f64>,
     /// A_angle errors, degrees (empty where not defined).
@@ -133,17 +145,13 @@ pub struct Cell {
     pub nlos_trials: usize,
     /// Planes flagged NLoS and replaced by the next position.
     pub nlos_planes_skipped: usize,
-    /// Further numbers for the row (name, value).
-    pub extra: Vec<(String, f64)>,
 }
 
 impl Cell {
-    pub fn new(params: Vec<(&str, Param)>) -> Self {
+    /// An empty cell with these parameters.
+    pub fn new(params: impl Into<CellParams>) -> Self {
         Self {
-            params: params
-                .into_iter()
-                .map(|(k, v)| (k.to_string(), v))
-                .collect(),
+            params: params.into(),
             ..Self::default()
         }
     }

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::{
     ap_antennas, estimate_errors, experiment_number, item, measure_los_planes, plane_order_90,
     spacing_deg, target_of, true_axes, Bench, Cell, Context, ExperimentOutput, OrientationHeatmap,
-    Param, PlaneJob, PlaneMeasurement, Trial, DEG,
+    PlaneJob, PlaneMeasurement, Trial, DEG,
 };
 use crate::error::EstimatorError;
 use crate::pipeline::PlaneResult;
@@ -169,10 +169,10 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
 
     // Cells: one per spacing present among the plane pairs, then the least squares.
     let mut by_spacing: BTreeMap<u64, Cell> = BTreeMap::new();
-    let mut ls = Cell::new(vec![
-        ("spacing_deg", Param::Null),
-        ("method", "least_squares".into()),
-    ]);
+    let mut ls = Cell::new(super::SpacingCell {
+        spacing_deg: None,
+        method: "least_squares".into(),
+    });
     let mut curves = Vec::new();
     let mut heatmaps = Vec::new();
     let mut offset = 0;
@@ -194,10 +194,10 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                             continue;
                         }
                         let cell = by_spacing.entry(s.round() as u64).or_insert_with(|| {
-                            Cell::new(vec![
-                                ("spacing_deg", s.round().into()),
-                                ("method", "pair".into()),
-                            ])
+                            Cell::new(super::SpacingCell {
+                                spacing_deg: Some(s.round()),
+                                method: "pair".into(),
+                            })
                         });
                         if !(los[i] && los[j]) {
                             cell.nlos_planes_skipped += 1;
@@ -377,7 +377,9 @@ pub fn r4(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     for (c, &t) in types.iter().enumerate() {
         let mut a = ap.clone();
         a.antenna_type = t.to_string();
-        let mut cell = Cell::new(vec![("antenna_type", t.into())]);
+        let mut cell = Cell::new(super::AntennaTypeCell {
+            antenna_type: t.to_string(),
+        });
         for tr in two_plane_trials(ctx, bench, &a, exp, c, &[], None)? {
             cell.absorb(&tr);
         }
@@ -441,7 +443,10 @@ pub fn r5(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         let mut a = ap.clone();
         a.layout = layout;
         a.separation = sep;
-        let mut cell = Cell::new(vec![("layout", ln.into()), ("separation", sn.into())]);
+        let mut cell = Cell::new(super::LayoutCell {
+            layout: ln.to_string(),
+            separation: sn.to_string(),
+        });
         for tr in two_plane_trials(ctx, bench, &a, exp, c, &[], None)? {
             cell.absorb(&tr);
         }

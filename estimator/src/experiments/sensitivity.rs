@@ -56,11 +56,6 @@ pub fn r11(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         let mut hw = ctx.hw.clone();
         hw.robot.slam_position_error_median_m = m;
         for (j, &d) in R11_DISTANCES_M.iter().enumerate() {
-            let mut cell = Cell::new(vec![
-                ("kind", "geometry".into()),
-                ("slam_median_m", m.into()),
-                ("distance_m", d.into()),
-            ]);
             let errs: Vec<f64> = (0..draws)
                 .map(|k| {
                     let mut rng =
@@ -70,16 +65,15 @@ pub fn r11(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                     plane_azimuth_error_rad(&pose, target).to_degrees()
                 })
                 .collect();
-            cell.extra.push((
-                "median_plane_azimuth_error_deg".into(),
-                quantile(&errs, 0.5),
-            ));
-            cell.extra
-                .push(("p90_plane_azimuth_error_deg".into(), quantile(&errs, 0.9)));
-            cell.extra
-                .push(("bound_deg".into(), (m / d).atan().to_degrees()));
-            cell.extra.push(("draws".into(), errs.len() as f64));
-            cells.push(cell);
+            cells.push(Cell::new(super::SlamCell {
+                kind: "geometry".into(),
+                slam_median_m: m,
+                distance_m: d,
+                median_plane_azimuth_error_deg: Some(quantile(&errs, 0.5)),
+                p90_plane_azimuth_error_deg: Some(quantile(&errs, 0.9)),
+                bound_deg: Some((m / d).atan().to_degrees()),
+                draws: Some(errs.len()),
+            }));
         }
     }
     // Orientation: the whole measurement at each SLAM error.
@@ -103,15 +97,18 @@ pub fn r11(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         .collect::<Result<Vec<_>, _>>()?;
     ctx.progress.finish();
     for (&m, ts) in R11_SLAM_MEDIANS_M.iter().zip(trials) {
-        let mut cell = Cell::new(vec![
-            ("kind", "orientation".into()),
-            ("slam_median_m", m.into()),
-            (
-                "distance_m",
-                super::orientation3d::distance_near(ap, super::orientation3d::PREFERRED_DISTANCE_M)
-                    .into(),
+        let mut cell = Cell::new(super::SlamCell {
+            kind: "orientation".into(),
+            slam_median_m: m,
+            distance_m: super::orientation3d::distance_near(
+                ap,
+                super::orientation3d::PREFERRED_DISTANCE_M,
             ),
-        ]);
+            median_plane_azimuth_error_deg: None,
+            p90_plane_azimuth_error_deg: None,
+            bound_deg: None,
+            draws: None,
+        });
         for t in &ts {
             cell.absorb(t);
         }

@@ -346,10 +346,8 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     ctx.progress.finish();
     let mut cells = Vec::new();
     for (s, (name, method, strategy)) in strats.iter().enumerate() {
-        let mut cell = Cell::new(vec![
-            ("strategy", (*name).into()),
-            ("method", method.as_str().into()),
-        ]);
+        // Filled with the runs first; its parameters and measures are set at the end.
+        let mut cell = Cell::default();
         let mut states = Vec::new();
         for (_, a, out) in outcomes.iter().filter(|(k, _, _)| *k == s) {
             match out {
@@ -368,16 +366,15 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         } else {
             states.iter().sum::<f64>() / states.len() as f64
         };
-        cell.extra.push(("states".into(), mean));
-        cell.extra.push((
-            "time_s".into(),
-            mean * crate::pipeline::search::SECONDS_PER_STATE,
-        ));
-        if let Some(p) = strategy.planned_states() {
-            cell.extra.push(("planned_states".into(), p as f64));
+        cell.params = super::StrategyCell {
+            strategy: name.to_string(),
+            method: method.clone(),
+            states: mean,
+            time_s: mean * crate::pipeline::search::SECONDS_PER_STATE,
+            planned_states: strategy.planned_states(),
+            runs: states.len() + cell.failures,
         }
-        cell.extra
-            .push(("runs".into(), (states.len() + cell.failures) as f64));
+        .into();
         cells.push(cell);
     }
     Ok(ExperimentOutput {

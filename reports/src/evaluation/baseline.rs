@@ -1,9 +1,9 @@
 //! R1 (baseline E_angle accuracy by band and distance) and R2 (projection error per plane).
-use estimator::experiments::{Cell, ExperimentOutput};
+use estimator::experiments::{Cell, CellParams, ExperimentOutput};
 
 use super::{
-    as_series, e_of, figure, fmt_deg, line_figure, median, num, pooled, set_verdict, text, Claim,
-    Num, Result, Test,
+    as_series, e_of, figure, fmt_deg, line_figure, median, pooled, set_verdict, typed, Claim, Num,
+    Result, Test,
 };
 use crate::{LineOverlay, OutputDir, Section, Table};
 
@@ -95,15 +95,18 @@ pub(crate) fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     let mut by_band_dist: Vec<(String, f64, f64)> = Vec::new();
     for band in bands {
         let mut pts = Vec::new();
-        let mut dists: Vec<f64> = out
-            .cells
-            .iter()
-            .filter(|c| text(c, "band") == band)
-            .filter_map(|c| num(c, "distance_m"))
+        let mut dists: Vec<f64> = typed(out, CellParams::baseline)
+            .into_iter()
+            .filter(|(_, p)| p.band == band)
+            .map(|(_, p)| p.distance_m)
             .collect();
         dists.dedup();
         for d in dists {
-            let sel = |c: &Cell| text(c, "band") == band && num(c, "distance_m") == Some(d);
+            let sel = |c: &Cell| {
+                c.params
+                    .baseline()
+                    .is_some_and(|p| p.band == band && p.distance_m == d)
+            };
             let e = pooled(&out.cells, sel, e_of);
             let arg = pooled(&out.cells, sel, |c| &c.argmax_e_errors_deg);
             let worst = out
@@ -146,8 +149,10 @@ pub(crate) fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         },
         "Median E_angle error (pooled over α) per band and distance; dashed: the paper's 6° bound.",
     )?;
-    let e5 = pooled(&out.cells, |c| text(c, "band") == "5g40", e_of);
-    let e2 = pooled(&out.cells, |c| text(c, "band") == "2g20", e_of);
+    let band_is =
+        |band: &'static str| move |c: &Cell| c.params.baseline().is_some_and(|p| p.band == band);
+    let e5 = pooled(&out.cells, band_is("5g40"), e_of);
+    let e2 = pooled(&out.cells, band_is("2g20"), e_of);
     if !e5.is_empty() && !e2.is_empty() {
         crate::cdf_plot(
             &dir.figure("r1_cdf.png"),
@@ -161,17 +166,16 @@ pub(crate) fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
             "CDF of the E_angle error over all distances and α, per band.",
         );
     }
-    let worst = out
-        .cells
-        .iter()
-        .filter_map(|c| median(&c.e_errors_deg).map(|m| (c, m)))
+    let worst = typed(out, CellParams::baseline)
+        .into_iter()
+        .filter_map(|(c, p)| median(&c.e_errors_deg).map(|m| (p, m)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
-    let worst_where = worst.map_or(String::new(), |(c, _)| {
+    let worst_where = worst.map_or(String::new(), |(p, _)| {
         format!(
             " at {}, {} m, α = {}°",
-            text(c, "band"),
-            text(c, "distance_m"),
-            text(c, "alpha_deg")
+            p.band,
+            crate::fmt_value(p.distance_m),
+            crate::fmt_value(p.alpha_deg)
         )
     });
     let (m5, m2) = (median(&e5), median(&e2));
@@ -189,17 +193,10 @@ pub(crate) fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
 pub(crate) fn r2(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Result<()> {
     s.paper_result = R2_PAPER.into();
     s.paper_headline = format!("< {R2_BOUND_DEG}°");
-    let mut alphas: Vec<f64> = out
-        .cells
-        .iter()
-        .filter_map(|c| num(c, "alpha_deg"))
-        .collect();
+    let cells = typed(out, CellParams::projection);
+    let mut alphas: Vec<f64> = cells.iter().map(|(_, p)| p.alpha_deg).collect();
     alphas.dedup();
-    let mut planes: Vec<f64> = out
-        .cells
-        .iter()
-        .filter_map(|c| num(c, "plane_azimuth_deg"))
-        .collect();
+    let mut planes: Vec<f64> = cells.iter().map(|(_, p)| p.plane_azimuth_deg).collect();
     planes.sort_by(f64::total_cmp);
     planes.dedup();
     let mut header = vec!["plane β_k (°)".to_string()];
@@ -214,11 +211,10 @@ pub(crate) fn r2(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     for &b in &planes {
         let mut row = vec![crate::fmt_value(b)];
         for (i, &a) in alphas.iter().enumerate() {
-            let m = out
-                .cells
+            let m = cells
                 .iter()
-                .find(|c| num(c, "alpha_deg") == Some(a) && num(c, "plane_azimuth_deg") == Some(b))
-                .and_then(|c| median(&c.e_errors_deg));
+                .find(|(_, p)| p.alpha_deg == a && p.plane_azimuth_deg == b)
+                .and_then(|(c, _)| median(&c.e_errors_deg));
             if let Some(m) = m {
                 series[i].1.push((b, m));
                 worst = Some(worst.map_or(m, |w: f64| w.max(m)));

@@ -1,8 +1,8 @@
 //! R8-R10, the case studies: LocAP's separation error (R8), SpotFi's localization error
 //! (R9) and the localization error against a known orientation error (R10).
-use estimator::experiments::{Cell, ExperimentOutput};
+use estimator::experiments::{CellParams, ExperimentOutput};
 
-use super::{as_series, figure, fmt_num, line_figure, num, set_verdict, text};
+use super::{as_series, figure, fmt_num, line_figure, set_verdict, typed};
 use super::{Claim, Num, Result, Test};
 use crate::{LineOverlay, OutputDir, Section, Table};
 
@@ -16,16 +16,6 @@ pub const PAPER_R10_ORIENTATION_ERROR_DEG: f64 = 8.0;
 pub const PAPER_R10_LOCALIZATION_ERROR_M: f64 = 1.0;
 /// "About" a paper number: within this factor either way (R8's 10 mm, R10's 1 m).
 pub const ABOUT_FACTOR: f64 = 2.0;
-
-/// The cell of `key` = `value` (text parameter).
-fn cell_where<'c>(out: &'c ExperimentOutput, key: &str, value: &str) -> Option<&'c Cell> {
-    out.cells.iter().find(|c| text(c, key) == value)
-}
-
-/// `num(cell, key)` of the cell with `condition` = `cond`.
-fn by_condition(out: &ExperimentOutput, cond: &str, key: &str) -> Option<f64> {
-    cell_where(out, "condition", cond).and_then(|c| num(c, key))
-}
 
 /// `a - b` when both are present.
 fn diff(a: Option<f64>, b: Option<f64>) -> Option<f64> {
@@ -92,12 +82,13 @@ pub(crate) fn r8(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         "median separation error (mm)",
         "p90 (mm)",
     ]);
-    for c in &out.cells {
+    let cells = typed(out, CellParams::locap);
+    for (_, p) in &cells {
         t.push_row(vec![
-            text(c, "condition"),
-            text(c, "fits"),
-            fmt_num(num(c, "median_separation_error_mm"), 2),
-            fmt_num(num(c, "p90_separation_error_mm"), 2),
+            p.condition.clone(),
+            p.fits.to_string(),
+            fmt_num(Some(p.median_separation_error_mm), 2),
+            fmt_num(Some(p.p90_separation_error_mm), 2),
         ])?;
     }
     s.table = t;
@@ -110,8 +101,13 @@ pub(crate) fn r8(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         ["R8: LocAP separation error", "separation error (mm)"],
         "CDF of LocAP's antenna-separation error without (tilted, vertical antennas assumed) and with the measured orientations (corrected).",
     )?;
-    let tilted = by_condition(out, "tilted", "median_separation_error_mm");
-    let corrected = by_condition(out, "corrected", "median_separation_error_mm");
+    let m = |cond: &str| {
+        cells
+            .iter()
+            .find(|(_, p)| p.condition == cond)
+            .map(|(_, p)| p.median_separation_error_mm)
+    };
+    let (tilted, corrected) = (m("tilted"), m("corrected"));
     set_verdict(s, &r8_claims(tilted, corrected), "");
     s.headline = format!(
         "{} -> {} mm ({} mm)",
@@ -166,13 +162,14 @@ pub(crate) fn r9(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         "median localization error (m)",
         "p90 (m)",
     ]);
-    for c in &out.cells {
+    let cells = typed(out, CellParams::spotfi);
+    for (_, p) in &cells {
         t.push_row(vec![
-            text(c, "condition"),
-            text(c, "smoothing"),
-            text(c, "localized"),
-            fmt_num(num(c, "median_localization_error_m"), 2),
-            fmt_num(num(c, "p90_localization_error_m"), 2),
+            p.condition.clone(),
+            p.smoothing.clone(),
+            p.localized.to_string(),
+            fmt_num(Some(p.median_localization_error_m), 2),
+            fmt_num(Some(p.p90_localization_error_m), 2),
         ])?;
     }
     s.table = t;
@@ -185,7 +182,12 @@ pub(crate) fn r9(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         ["R9: SpotFi localization error", "localization error (m)"],
         "CDF of SpotFi's localization error: vertical antennas (ideal), tilted antennas with the nominal array assumed (tilted), tilted antennas with the measured orientations (corrected).",
     )?;
-    let m = |cond: &str| by_condition(out, cond, "median_localization_error_m");
+    let m = |cond: &str| {
+        cells
+            .iter()
+            .find(|(_, p)| p.condition == cond)
+            .map(|(_, p)| p.median_localization_error_m)
+    };
     let (ideal, tilted, corrected) = (m("ideal"), m("tilted"), m("corrected"));
     set_verdict(s, &r9_claims(ideal, tilted, corrected), "");
     s.headline = format!(
@@ -258,14 +260,14 @@ pub(crate) fn r10(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> R
         "median localization error (m)",
     ]);
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for c in &out.cells {
-        let variant = text(c, "variant");
-        let x = num(c, "orientation_error_deg").unwrap_or(f64::NAN);
-        let y = num(c, "median_localization_error_m");
+    for (_, p) in typed(out, CellParams::orientation_error) {
+        let variant = p.variant.clone();
+        let x = p.orientation_error_deg;
+        let y = Some(p.median_localization_error_m);
         t.push_row(vec![
             variant.clone(),
             crate::fmt_value(x),
-            text(c, "localized"),
+            p.localized.to_string(),
             fmt_num(y, 2),
         ])?;
         if let Some(y) = y.filter(|y| x.is_finite() && y.is_finite()) {

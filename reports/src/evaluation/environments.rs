@@ -1,7 +1,7 @@
 //! R6: static and dynamic NLoS environments.
-use estimator::experiments::ExperimentOutput;
+use estimator::experiments::{Cell, CellParams, ExperimentOutput};
 
-use super::{axis_of, fmt_deg, median, num, orientation3d, pooled, set_verdict, text};
+use super::{axis_of, fmt_deg, median, orientation3d, pooled, set_verdict, typed};
 use super::{Claim, Num, Result, Test};
 use crate::{OutputDir, Section};
 
@@ -60,29 +60,27 @@ pub(crate) fn r6(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         1,
     )?;
     s.paper_result = R6_PAPER.into();
-    let stat = median(&pooled(
-        &out.cells,
-        |c| matches!(text(c, "environment").as_str(), "pillar" | "board"),
-        axis_of,
-    ));
-    let dynm = median(&pooled(
-        &out.cells,
-        |c| text(c, "environment") == R6_DYNAMIC,
-        axis_of,
-    ));
-    let worst_env = out
-        .cells
+    let env_in = |envs: &'static [&'static str]| {
+        move |c: &Cell| {
+            c.params
+                .environment()
+                .is_some_and(|p| envs.contains(&p.environment.as_str()))
+        }
+    };
+    let stat = median(&pooled(&out.cells, env_in(&["pillar", "board"]), axis_of));
+    let dynm = median(&pooled(&out.cells, env_in(&[R6_DYNAMIC]), axis_of));
+    let cells = typed(out, CellParams::environment);
+    let worst_env = cells
         .iter()
-        .filter_map(|c| median(&c.axis_errors_deg).map(|m| (text(c, "environment"), m)))
+        .filter_map(|(c, p)| median(&c.axis_errors_deg).map(|m| (p.environment.clone(), m)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
     let mut claims = vec![bound];
     claims.extend(r6_claims(stat, dynm, worst_env.clone()));
     let frac = |env: &str| {
-        out.cells
+        cells
             .iter()
-            .find(|c| text(c, "environment") == env)
-            .and_then(|c| num(c, "nlos_trial_fraction"))
-            .unwrap_or(f64::NAN)
+            .find(|(_, p)| p.environment == env)
+            .map_or(f64::NAN, |(_, p)| p.nlos_trial_fraction)
             * 100.0
     };
     let mut why = String::new();

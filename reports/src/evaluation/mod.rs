@@ -8,7 +8,7 @@
 //! [`environments`]: R6; [`timecost`]: R7; [`casestudies`]: R8-R10; [`sensitivity`]: R11),
 //! with the paper's numbers as constants and its claims as [`Claim`]s judged by
 //! [`judge_all`] ([`claims`]).
-use estimator::experiments::{Cell, Context, ExperimentOutput, ExperimentSpec, Param};
+use estimator::experiments::{Cell, CellParams, Context, ExperimentOutput, ExperimentSpec, Param};
 use serde_json::{Map, Value};
 
 use crate::{ErrorSummary, FigureRef, LineOverlay, OutputDir, Report, ReportsError, Section};
@@ -133,15 +133,6 @@ pub fn section(dir: &OutputDir, id: &str, title: &str, out: &ExperimentOutput) -
 // Rows and statistics
 // ---------------------------------------------------------------------------------------
 
-fn param_value(p: &Param) -> Value {
-    match p {
-        Param::Text(s) => Value::from(s.clone()),
-        Param::Number(v) => Value::from(*v),
-        Param::Integer(v) => Value::from(*v),
-        Param::Null => Value::Null,
-    }
-}
-
 pub(crate) fn param_text(p: &Param) -> String {
     match p {
         Param::Text(s) => s.clone(),
@@ -151,22 +142,16 @@ pub(crate) fn param_text(p: &Param) -> String {
     }
 }
 
-fn param<'c>(c: &'c Cell, key: &str) -> Option<&'c Param> {
-    c.params.iter().find(|(k, _)| k == key).map(|(_, v)| v)
-}
-
-/// A numeric parameter or extra number of a cell.
-pub(crate) fn num(c: &Cell, key: &str) -> Option<f64> {
-    match param(c, key) {
-        Some(Param::Number(v)) => Some(*v),
-        Some(Param::Integer(v)) => Some(*v as f64),
-        _ => c.extra.iter().find(|(k, _)| k == key).map(|(_, v)| *v),
-    }
-}
-
-/// A parameter of a cell as text (empty when absent).
-pub(crate) fn text(c: &Cell, key: &str) -> String {
-    param(c, key).map(param_text).unwrap_or_default()
+/// The cells of `out` whose parameters are `P` (`get`: the [`CellParams`] getter, e.g.
+/// [`CellParams::baseline`]), each with its parameters.
+pub(crate) fn typed<P>(
+    out: &ExperimentOutput,
+    get: fn(&CellParams) -> Option<&P>,
+) -> Vec<(&Cell, &P)> {
+    out.cells
+        .iter()
+        .filter_map(|c| get(&c.params).map(|p| (c, p)))
+        .collect()
 }
 
 /// The median of `v`; `None` when empty (or not finite).
@@ -178,12 +163,14 @@ pub(crate) fn summary(c: &Cell) -> Result<ErrorSummary> {
     ErrorSummary::from_errors(&c.e_errors_deg, &c.a_errors_deg, &c.axis_errors_deg)
 }
 
-/// The `results.json` row of a cell.
+/// The `results.json` row of a cell: its typed parameters and measures, the error
+/// statistics and the trial counts.
 pub fn row(c: &Cell) -> Result<Map<String, Value>> {
-    let mut r = Map::new();
-    for (k, v) in &c.params {
-        r.insert(k.clone(), param_value(v));
-    }
+    let mut r = match serde_json::to_value(&c.params) {
+        Ok(Value::Object(m)) => m,
+        Ok(_) => Map::new(),
+        Err(e) => return Err(ReportsError::invalid("results row", e.to_string())),
+    };
     summary(c)?.insert_into(&mut r);
     if let Some(m) = median(&c.argmax_e_errors_deg) {
         r.insert("median_e_error_argmax_deg".into(), m.into());
@@ -197,16 +184,6 @@ pub fn row(c: &Cell) -> Result<Map<String, Value>> {
         r.insert("failures".into(), c.failures.into());
         r.insert("nlos_trials".into(), c.nlos_trials.into());
         r.insert("nlos_planes_skipped".into(), c.nlos_planes_skipped.into());
-    }
-    for (k, v) in &c.extra {
-        r.insert(
-            k.clone(),
-            if v.is_finite() {
-                (*v).into()
-            } else {
-                Value::Null
-            },
-        );
     }
     Ok(r)
 }
@@ -260,7 +237,13 @@ fn generic_table(out: &ExperimentOutput, s: &mut Section) -> Result<()> {
     let keys: Vec<String> = out
         .cells
         .first()
-        .map(|c| c.params.iter().map(|(k, _)| k.clone()).collect())
+        .map(|c| {
+            c.params
+                .params()
+                .iter()
+                .map(|(k, _)| k.to_string())
+                .collect()
+        })
         .unwrap_or_default();
     let mut header: Vec<&str> = keys.iter().map(String::as_str).collect();
     header.extend([
@@ -273,7 +256,12 @@ fn generic_table(out: &ExperimentOutput, s: &mut Section) -> Result<()> {
     let mut t = crate::Table::new(&header);
     for c in &out.cells {
         let sm = summary(c)?;
-        let mut cells: Vec<String> = keys.iter().map(|k| text(c, k)).collect();
+        let mut cells: Vec<String> = c
+            .params
+            .params()
+            .iter()
+            .map(|(_, v)| param_text(v))
+            .collect();
         cells.extend([
             fmt_deg(sm.median_e_error_deg),
             fmt_deg(sm.median_a_error_deg),
@@ -339,6 +327,7 @@ fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()
     for (i, c) in out.cells.iter().enumerate() {
         let params = c
             .params
+            .params()
             .iter()
             .map(|(k, v)| format!("{k}={}", param_text(v)))
             .collect::<Vec<_>>()

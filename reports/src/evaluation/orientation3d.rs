@@ -1,9 +1,9 @@
 //! R3 (dual-plane intersection by plane spacing), R4 (AP antenna types) and R5 (AP layouts).
-use estimator::experiments::ExperimentOutput;
+use estimator::experiments::{Cell, CellParams, ExperimentOutput};
 
 use super::{
-    axis_of, figure, fmt_deg, line_figure, median, num, param_text, pooled, set_verdict, summary,
-    text, Claim, Num, Result, Test,
+    axis_of, figure, fmt_deg, line_figure, median, param_text, pooled, set_verdict, summary, typed,
+    Claim, Num, Result, Test,
 };
 use crate::{BarOptions, LineOverlay, OutputDir, PlaneCurve, Section, Table};
 
@@ -97,9 +97,10 @@ pub(crate) fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     let mut e_pts = Vec::new();
     let mut a_pts = Vec::new();
     let mut ax_pts = Vec::new();
-    for c in &out.cells {
+    let cells = typed(out, CellParams::spacing);
+    for &(c, p) in &cells {
         let sm = summary(c)?;
-        let sp = num(c, "spacing_deg");
+        let sp = p.spacing_deg;
         if let (Some(sp), Some(e), Some(a), Some(x)) = (
             sp,
             sm.median_e_error_deg,
@@ -112,7 +113,7 @@ pub(crate) fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         }
         t.push_row(vec![
             sp.map_or("all planes".into(), crate::fmt_value),
-            text(c, "method"),
+            p.method.clone(),
             fmt_deg(sm.median_e_error_deg),
             fmt_deg(sm.median_a_error_deg),
             fmt_deg(sm.median_axis_error_deg),
@@ -181,19 +182,19 @@ pub(crate) fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         )?;
         figure(s, &name, "Received power (dB re max, noiseless channel) over the local antenna's axis e(α, β) at one robot position; cross: the true orientation, circle: the two-plane estimate.");
     }
-    let pair = |sp: f64| out.cells.iter().find(|c| num(c, "spacing_deg") == Some(sp));
-    let smallest = out
-        .cells
+    let pair = |sp: f64| {
+        cells
+            .iter()
+            .find(|(_, p)| p.spacing_deg == Some(sp))
+            .map(|(c, _)| *c)
+    };
+    let smallest = cells
         .iter()
-        .filter(|c| num(c, "spacing_deg").is_some())
-        .min_by(|a, b| {
-            num(a, "spacing_deg")
-                .partial_cmp(&num(b, "spacing_deg"))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        .filter_map(|(c, p)| p.spacing_deg.map(|sp| (*c, sp)))
+        .min_by(|a, b| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal));
     let mut claims = Vec::new();
     let mut head = String::new();
-    if let (Some(c90), Some(cmin)) = (pair(90.0), smallest) {
+    if let (Some(c90), Some((cmin, sp_min))) = (pair(90.0), smallest) {
         let (s90, smin) = (summary(c90)?, summary(cmin)?);
         let best = ax_pts
             .iter()
@@ -202,10 +203,7 @@ pub(crate) fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         let trials_at = |sp: f64| pair(sp).map_or(0, |c| c.e_errors_deg.len());
         claims = r3_claims(
             s90.median_axis_error_deg,
-            (
-                num(cmin, "spacing_deg").unwrap_or(0.0),
-                smin.median_axis_error_deg,
-            ),
+            (sp_min, smin.median_axis_error_deg),
             (best, best.map_or(0, trials_at)),
             trials_at(90.0),
             (s90.median_e_error_deg, s90.median_a_error_deg),
@@ -262,6 +260,7 @@ pub(crate) fn bars_section(
         let sm = summary(c)?;
         let label = c
             .params
+            .params()
             .iter()
             .map(|(_, v)| param_text(v))
             .filter(|s| !s.is_empty())
@@ -357,11 +356,17 @@ pub fn r5_claims(
 pub(crate) fn r5(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Result<()> {
     let bound = bars_section(dir, out, s, "layout", R5_BOUND_DEG, "r5_layouts", 2)?;
     s.paper_result = R5_PAPER.into();
-    let axis = |l: &str| median(&pooled(&out.cells, |c| text(c, "layout") == l, axis_of));
+    let axis = |l: &str| {
+        median(&pooled(
+            &out.cells,
+            |c: &Cell| c.params.layout().is_some_and(|p| p.layout == l),
+            axis_of,
+        ))
+    };
     let sep = |sp: &str| {
         median(&pooled(
             &out.cells,
-            |c| text(c, "separation") == sp,
+            |c: &Cell| c.params.layout().is_some_and(|p| p.separation == sp),
             axis_of,
         ))
     };

@@ -1,8 +1,8 @@
 //! R11: the plane-azimuth error the SLAM position error causes, and its effect on the axis
 //! error.
-use estimator::experiments::ExperimentOutput;
+use estimator::experiments::{CellParams, ExperimentOutput};
 
-use super::{as_series, fmt_deg, line_figure, median, num, set_verdict, text};
+use super::{as_series, fmt_deg, line_figure, median, set_verdict, typed};
 use super::{Claim, Num, Result, Test};
 use crate::{LineOverlay, OutputDir, Section, Table};
 
@@ -69,11 +69,11 @@ pub(crate) fn r11(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> R
         "median axis error (°)",
     ]);
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for c in &out.cells {
-        let kind = text(c, "kind");
-        let m = num(c, "slam_median_m").unwrap_or(f64::NAN);
-        let d = num(c, "distance_m").unwrap_or(f64::NAN);
-        let pm = num(c, "median_plane_azimuth_error_deg");
+    let cells = typed(out, CellParams::slam);
+    for &(c, p) in &cells {
+        let kind = p.kind.clone();
+        let (m, d) = (p.slam_median_m, p.distance_m);
+        let pm = p.median_plane_azimuth_error_deg;
         if kind == "geometry" {
             let label = format!("d = {} m", crate::fmt_value(d));
             match series.iter_mut().find(|(l, _)| *l == label) {
@@ -86,8 +86,8 @@ pub(crate) fn r11(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> R
             crate::fmt_value(m),
             crate::fmt_value(d),
             fmt_deg(pm),
-            fmt_deg(num(c, "p90_plane_azimuth_error_deg")),
-            fmt_deg(num(c, "bound_deg")),
+            fmt_deg(p.p90_plane_azimuth_error_deg),
+            fmt_deg(p.bound_deg),
             fmt_deg(median(&c.axis_errors_deg)),
         ])?;
     }
@@ -112,21 +112,17 @@ pub(crate) fn r11(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> R
         )?;
     }
     let at = |m: f64, d: f64| {
-        out.cells
+        cells
             .iter()
-            .find(|c| {
-                text(c, "kind") == "geometry"
-                    && num(c, "slam_median_m") == Some(m)
-                    && num(c, "distance_m") == Some(d)
-            })
-            .and_then(|c| num(c, "median_plane_azimuth_error_deg"))
+            .find(|(_, p)| p.kind == "geometry" && p.slam_median_m == m && p.distance_m == d)
+            .and_then(|(_, p)| p.median_plane_azimuth_error_deg)
     };
     let e3 = at(R11_AT.0, R11_AT.1);
     let orient = |m: f64| {
-        out.cells
+        cells
             .iter()
-            .find(|c| text(c, "kind") == "orientation" && num(c, "slam_median_m") == Some(m))
-            .and_then(|c| median(&c.axis_errors_deg))
+            .find(|(_, p)| p.kind == "orientation" && p.slam_median_m == m)
+            .and_then(|(c, _)| median(&c.axis_errors_deg))
     };
     let (o0, o1) = (orient(0.0), orient(R11_AT.0));
     set_verdict(s, &r11_claims(e3, o0, o1), "");

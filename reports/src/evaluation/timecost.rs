@@ -1,7 +1,7 @@
 //! R7: the time cost of the search strategies (states measured at 1 s each).
-use estimator::experiments::ExperimentOutput;
+use estimator::experiments::{CellParams, ExperimentOutput};
 
-use super::{figure, fmt_deg, median, num, set_verdict, summary, text, Claim, Num, Result, Test};
+use super::{figure, fmt_deg, median, set_verdict, summary, typed, Claim, Num, Result, Test};
 use crate::{BarOptions, OutputDir, Section, Table};
 
 /// R7, the paper's result.
@@ -89,21 +89,22 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     ]);
     let mut cats = Vec::new();
     let mut states = Vec::new();
-    for c in &out.cells {
+    let cells = typed(out, CellParams::strategy);
+    for &(c, p) in &cells {
         let sm = summary(c)?;
-        let name = text(c, "strategy");
-        let st = num(c, "states").unwrap_or(f64::NAN);
+        let name = p.strategy.clone();
+        let st = p.states;
         cats.push(name.clone());
         states.push(st.max(1.0));
         t.push_row(vec![
             name.clone(),
             format!("{st:.1}"),
-            format!("{:.0}", num(c, "time_s").unwrap_or(f64::NAN)),
+            format!("{:.0}", p.time_s),
             paper(&name).into(),
             fmt_deg(sm.median_axis_error_deg),
             fmt_deg(sm.p90_axis_error_deg),
-            format!("{:.0}", num(c, "runs").unwrap_or(0.0)),
-            text(c, "method"),
+            p.runs.to_string(),
+            p.method.clone(),
         ])?;
     }
     s.table = t;
@@ -127,12 +128,12 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
             "Mean number of states (= seconds at 1 s per state) each strategy measured.",
         );
     }
-    let get = |n: &str| out.cells.iter().find(|c| text(c, "strategy") == n);
-    let of = |n: &str| get(n).map(|c| (num(c, "states"), median(&c.axis_errors_deg)));
+    let get = |n: &str| cells.iter().find(|(_, p)| p.strategy == n);
+    let of = |n: &str| get(n).map(|(c, p)| (Some(p.states), median(&c.axis_errors_deg)));
     let claims = r7_claims(
         of("ours"),
         of("iterative_paper"),
-        get("traverse_2plane").map(|c| num(c, "states")),
+        get("traverse_2plane").map(|(_, p)| Some(p.states)),
     );
     let mut head = String::new();
     if let (Some((so, eo)), Some((sp, ep))) = (of("ours"), of("iterative_paper")) {
@@ -145,9 +146,9 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         );
     }
     let mut note = String::new();
-    if let Some(c) = get("traverse_3d") {
-        let st = num(c, "states").unwrap_or(0.0);
-        let plan = num(c, "planned_states").unwrap_or(0.0);
+    if let Some((_, p)) = get("traverse_3d") {
+        let st = p.states;
+        let plan = p.planned_states.unwrap_or(0);
         note = format!(
             " The 3-D traversal planned {plan:.0} states (the paper: 90^3 = 729,000 at 2°) and \
              measured {st:.0} distinct local axes (alpha = 0 is one axis at every beta)."
