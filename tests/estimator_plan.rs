@@ -7,7 +7,7 @@ use estimator::pipeline::orientation::axis_error_rad;
 use estimator::pipeline::synthetic::{quantise_int8, scan_packets, stream, ScanSpec};
 use estimator::plan::LoadedPlan;
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use common::DEG;
 /// int8 quantisation at full scale 100 leaves a rounding SNR near 50 dB per value: the
 /// fitted orientation stays well within this.
 const QUANTISED_TOL_DEG: f64 = 1.0;

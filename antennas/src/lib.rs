@@ -68,10 +68,6 @@ pub use registry::{
 pub use table::PatternTable;
 pub use wire::WireDipole;
 
-/// Speed of light in vacuum, m/s.
-pub const SPEED_OF_LIGHT_M_S: f64 = 299_792_458.0;
-
-/// Free-space wavelength `c / f`, metres.
-pub fn wavelength_m(freq_hz: f64) -> f64 {
-    SPEED_OF_LIGHT_M_S / freq_hz
-}
+/// Speed of light in vacuum, m/s, and the free-space wavelength `c / f` in metres (defined
+/// once, in `common`).
+pub use common::{wavelength_m, SPEED_OF_LIGHT_M_S};

@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use num_complex::Complex64;
 
@@ -236,15 +236,10 @@ impl PatternTable {
     /// Writes [`Self::to_csv_string`] to `path` (through a temporary file and a rename, so a
     /// failed write never leaves a half file).
     pub fn write_csv(&self, path: &Path) -> Result<(), AntennaError> {
-        let io = |source| AntennaError::Io {
-            file: path.to_path_buf(),
-            source,
-        };
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = PathBuf::from(tmp);
-        std::fs::write(&tmp, self.to_csv_string()).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        common::write_atomic(path, self.to_csv_string().as_bytes()).map_err(|e| AntennaError::Io {
+            file: e.path,
+            source: e.source,
+        })
     }
 
     /// Parses a CSV table; `file` names the source in errors. Lines starting with `#` and

@@ -6,7 +6,7 @@ use estimator::pipeline::search::{IterativeParams, StateGrid, Strategy};
 use estimator::pipeline::synthetic::{scan_packets, stream, ScanSpec, SyntheticMeasurer};
 use estimator::pipeline::{estimate_antenna, PipelineConfig, PlaneInput};
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use common::DEG;
 const PACKETS_PER_STATE: usize = 50;
 
 fn pipeline(c: &mut Criterion) {

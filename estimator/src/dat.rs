@@ -43,7 +43,6 @@
 //! assert_eq!(estimator::dat::read_dat_bytes(&bytes).unwrap(), vec![packet]);
 //! ```
 
-use std::io::Write;
 use std::path::Path;
 
 use num_complex::Complex64;
@@ -77,27 +76,16 @@ pub fn read_dat_bytes(bytes: &[u8]) -> Result<Vec<CsiPacket>, EstimatorError> {
     parse(bytes, "<memory>")
 }
 
-/// Writes `packets` as a `.dat` log: to `path` + `.tmp` first, then renamed, so a failed run
-/// never leaves a half-written file under the final name.
+/// Writes `packets` as a `.dat` log atomically ([`common::write_atomic`]: a uniquely named
+/// temporary sibling, then a rename), so a failed run never leaves a half-written file under
+/// the final name.
 pub fn write_dat(path: impl AsRef<Path>, packets: &[CsiPacket]) -> Result<(), EstimatorError> {
     let path = path.as_ref();
     let label = path.display().to_string();
     let bytes = encode(packets, &label)?;
-    let mut tmp_name = path.as_os_str().to_owned();
-    tmp_name.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp_name);
-    let io_err = |file: &Path| {
-        let file = file.to_path_buf();
-        move |source| EstimatorError::Io { file, source }
-    };
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(&bytes).map_err(io_err(&tmp))?;
-        f.sync_all().map_err(io_err(&tmp))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io_err(path)(e)
+    common::write_atomic(path, &bytes).map_err(|e| EstimatorError::Io {
+        file: e.path,
+        source: e.source,
     })
 }
 

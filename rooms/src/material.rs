@@ -9,8 +9,9 @@ use crate::RoomsError;
 
 /// Vacuum permittivity, F/m.
 pub const EPS0: f64 = 8.854_187_812_8e-12;
-/// Speed of light in vacuum, m/s.
-pub const C0: f64 = 299_792_458.0;
+/// Speed of light in vacuum, m/s (`common::SPEED_OF_LIGHT_M_S`, under the name the
+/// material formulas use).
+pub const C0: f64 = common::SPEED_OF_LIGHT_M_S;
 /// Wall thickness used when neither the scene nor the scenario gives one, metres.
 pub const DEFAULT_THICKNESS_M: f64 = 0.1;
 

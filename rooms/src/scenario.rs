@@ -281,6 +281,30 @@ impl Scenario {
         Self::parse(&text, Origin::File(path.to_path_buf()))
     }
 
+    /// A scenario named on the command line: a scenario file (a name ending in `.toml` or
+    /// an existing path) or one of the embedded scenarios ([`Scenario::builtin`]).
+    pub fn from_arg(arg: &str) -> Result<Scenario, RoomsError> {
+        let path = Path::new(arg);
+        if arg.ends_with(".toml") || path.exists() {
+            Scenario::load(path)
+        } else {
+            Scenario::builtin(arg)
+        }
+    }
+
+    /// `all` (every embedded scenario, in [`BUILTIN_SCENARIOS`] order) or one scenario as
+    /// [`Scenario::from_arg`] reads it.
+    pub fn all_or_one(arg: &str) -> Result<Vec<Scenario>, RoomsError> {
+        if arg == "all" {
+            BUILTIN_SCENARIOS
+                .iter()
+                .map(|(name, _, _)| Scenario::builtin(name))
+                .collect()
+        } else {
+            Scenario::from_arg(arg).map(|s| vec![s])
+        }
+    }
+
     /// One of the embedded scenarios (`hall`, `office`), validated.
     pub fn builtin(name: &str) -> Result<Scenario, RoomsError> {
         let (_, file, text) = BUILTIN_SCENARIOS

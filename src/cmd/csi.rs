@@ -50,12 +50,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario =
-        if args.scenario.ends_with(".toml") || std::path::Path::new(&args.scenario).exists() {
-            rooms::scenario::Scenario::load(std::path::Path::new(&args.scenario))?
-        } else {
-            rooms::scenario::Scenario::builtin(&args.scenario)?
-        };
+    let scenario = rooms::scenario::Scenario::from_arg(&args.scenario)?;
     let hw = match &args.hardware {
         Some(p) => HardwareConfig::load(p)?,
         None => HardwareConfig::paper(),

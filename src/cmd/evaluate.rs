@@ -41,21 +41,6 @@ pub struct Args {
     pub only: Vec<String>,
 }
 
-/// Loads `all`, a built-in name or a scenario file.
-pub fn load_scenarios(arg: &str) -> anyhow::Result<Vec<rooms::scenario::Scenario>> {
-    let path = std::path::Path::new(arg);
-    if arg == "all" {
-        return Ok(vec![
-            rooms::scenario::Scenario::builtin("hall")?,
-            rooms::scenario::Scenario::builtin("office")?,
-        ]);
-    }
-    if arg.ends_with(".toml") || path.exists() {
-        return Ok(vec![rooms::scenario::Scenario::load(path)?]);
-    }
-    Ok(vec![rooms::scenario::Scenario::builtin(arg)?])
-}
-
 /// Progress bars on stderr (hidden when stderr is not a terminal).
 struct Bars {
     bar: std::sync::Mutex<Option<ProgressBar>>,
@@ -94,7 +79,7 @@ impl Progress for Bars {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let scenarios = load_scenarios(&args.scenario)?;
+    let scenarios = rooms::scenario::Scenario::all_or_one(&args.scenario)?;
     let hw = match &args.hardware {
         Some(p) => HardwareConfig::load(p)?,
         None => HardwareConfig::paper(),

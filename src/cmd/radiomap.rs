@@ -33,8 +33,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenarios = crate::cmd::evaluate::load_scenarios(&args.scenario)?;
-    let scenario = scenarios.into_iter().next().context("no scenario loaded")?;
+    let scenario = rooms::scenario::Scenario::from_arg(&args.scenario)?;
     if args.antenna == 0 {
         anyhow::bail!("--antenna counts from 1");
     }

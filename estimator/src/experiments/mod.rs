@@ -67,8 +67,8 @@ pub use cells::{
 };
 pub use radiomap::{floor_plan_segments, radio_map_grid, FloorSegment, RadioMapGrid};
 
-/// Degrees to radians.
-pub const DEG: f64 = std::f64::consts::PI / 180.0;
+/// Degrees to radians (`common::DEG`).
+pub use common::DEG;
 
 /// Repeats of a full run (the paper's 100).
 pub const FULL_REPEATS: usize = 100;

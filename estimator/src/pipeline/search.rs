@@ -32,7 +32,7 @@ pub const NLOS_SHIFT_RAD: f64 = 10.0 * DEG;
 /// How many times a strategy moves on from NLoS planes before giving up on a plane.
 pub const MAX_NLOS_SHIFTS: usize = 8;
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use common::DEG;
 
 /// Source of measurements for the search strategies.
 ///

@@ -12,7 +12,7 @@ use super::synthetic::{
 };
 use super::*;
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
+use common::DEG;
 /// Noiseless fits and intersections are exact up to rounding; the issue asks for 0.1 deg.
 const NOISELESS_TOL_DEG: f64 = 1e-6;
 /// Seed of every test stream here.
