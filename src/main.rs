@@ -2,6 +2,8 @@
 //! in the library crates.
 #![forbid(unsafe_code)]
 
+#[macro_use]
+mod out;
 mod cmd;
 
 use clap::{Parser, Subcommand};
@@ -46,6 +48,10 @@ fn main() {
         Command::Csi(args) => cmd::csi::run(args),
     };
     if let Err(err) = result {
+        // A reader that closed the pipe (`| head`) has all it wanted: exit quietly.
+        if out::is_broken_pipe(&err) {
+            std::process::exit(0);
+        }
         // One clear line, non-zero exit: the chain of causes joined on one line.
         eprintln!("error: {err:#}");
         std::process::exit(1);

@@ -1,6 +1,7 @@
 //! Integration tests across crates: one binary, one module per subject.
 mod antenna;
 mod casestudy;
+mod cli_pipes;
 mod csi;
 mod csi_cli;
 mod csi_platform;
@@ -12,3 +13,4 @@ mod paths_cli;
 mod scene_bad_input;
 mod scene_load;
 mod scene_scenario;
+mod support;

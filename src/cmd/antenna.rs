@@ -33,7 +33,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.list {
         for name in antennas::builtin_names() {
-            println!("{name}");
+            outln!("{name}");
         }
         return Ok(());
     }
@@ -60,31 +60,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "element_centre_height_m": antenna.phase_centre_local_m.z,
             "plot": args.plot.as_ref().map(|p| p.display().to_string()),
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         let opt = |v: Option<f64>, unit: &str| {
             v.map_or("undefined".to_string(), |x| format!("{x:.2} {unit}"))
         };
-        println!("antenna:              {spec} ({})", summary.name);
-        println!(
+        outln!("antenna:              {spec} ({})", summary.name);
+        outln!(
             "directivity:          {:.3} dBi (integrated)",
             summary.directivity_dbi
         );
-        println!(
+        outln!(
             "peak gain:            {:.3} dBi at theta {:.1} deg, phi {:.1} deg",
-            summary.peak_gain_dbi, summary.peak_theta_deg, summary.peak_phi_deg
+            summary.peak_gain_dbi,
+            summary.peak_theta_deg,
+            summary.peak_phi_deg
         );
-        println!(
+        outln!(
             "HPBW (elevation):     {}",
             opt(summary.hpbw_elevation_deg, "deg")
         );
-        println!("XPD at peak:          {}", opt(summary.xpd_db, "dB"));
-        println!(
+        outln!("XPD at peak:          {}", opt(summary.xpd_db, "dB"));
+        outln!(
             "element centre:       {:.3} m above the mounting point",
             antenna.phase_centre_local_m.z
         );
         if let Some(p) = &args.plot {
-            println!("plot:                 {}", p.display());
+            outln!("plot:                 {}", p.display());
         }
     }
     Ok(())

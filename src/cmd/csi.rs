@@ -160,7 +160,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     emit(&text)
 }
 
-/// Writes `text` to stdout; a closed pipe (`| head`) is an error, not a panic.
+/// Writes `text` to stdout; a closed pipe (`| head`) is an I/O error that `main` turns into a
+/// quiet exit.
 fn emit(text: &str) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())?;

@@ -35,10 +35,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "time_s": time_s,
             "antennas": estimates.iter().map(antenna_json).collect::<Vec<_>>(),
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        outln!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print_text(&plan, &estimates);
-        println!("{states} states measured ({time_s:.0} s at 1 s per state)");
+        outln!("{states} states measured ({time_s:.0} s at 1 s per state)");
     }
     Ok(())
 }
@@ -100,7 +100,7 @@ fn antenna_json(a: &AntennaEstimate) -> Value {
 }
 
 fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
-    println!(
+    outln!(
         "plan {} ({} planes, band {})",
         plan.file.display(),
         plan.plan.plane.len(),
@@ -108,7 +108,7 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
     );
     for a in estimates {
         match &a.fitted {
-            Ok(e) => println!(
+            Ok(e) => outln!(
                 "tx {}: alpha {:.2} deg, beta {:.2} deg ({} planes used{})",
                 a.tx,
                 deg(e.alpha_rad),
@@ -116,10 +116,10 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
                 a.planes_used,
                 if a.nlos { ", NLoS planes skipped" } else { "" }
             ),
-            Err(msg) => println!("tx {}: no estimate: {msg}", a.tx),
+            Err(msg) => outln!("tx {}: no estimate: {msg}", a.tx),
         }
         if let Ok(e) = &a.argmax {
-            println!(
+            outln!(
                 "      paper (argmax): alpha {:.2} deg, beta {:.2} deg",
                 deg(e.alpha_rad),
                 deg(e.beta_rad)
@@ -137,7 +137,7 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
                     f.contrast
                 )
             });
-            println!(
+            outln!(
                 "      plane {:.1} deg: rho {rho}{}, projection {proj}",
                 deg(p.plane_azimuth_rad),
                 if p.is_nlos() { " NLoS" } else { "" }

@@ -128,8 +128,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let report = OutputDir::write(&args.out, |dir| {
         reports::evaluation::write_report(dir, &ctx, &outputs, run_s)
     })?;
-    println!("{}", report.summary_table());
-    println!(
+    outln!("{}", report.summary_table());
+    outln!(
         "wrote {} in {:.1} s ({} repeats{})",
         args.out.display(),
         t0.elapsed().as_secs_f64(),

@@ -212,35 +212,49 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         timings_s: Timings { load, build, solve },
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    println!("scene             {}", args.scene.display());
-    println!(
+    outln!("scene             {}", args.scene.display());
+    outln!(
         "tx                ({}, {}, {}) m  {} tilt {}",
-        tx_m.x, tx_m.y, tx_m.z, args.tx_antenna, args.tx_tilt
+        tx_m.x,
+        tx_m.y,
+        tx_m.z,
+        args.tx_antenna,
+        args.tx_tilt
     );
-    println!(
+    outln!(
         "rx                ({}, {}, {}) m  {} tilt {}",
-        rx_m.x, rx_m.y, rx_m.z, args.rx_antenna, args.rx_tilt
+        rx_m.x,
+        rx_m.y,
+        rx_m.z,
+        args.rx_antenna,
+        args.rx_tilt
     );
-    println!("frequency_hz      {}", params.freq_hz);
+    outln!("frequency_hz      {}", params.freq_hz);
     let search_text = match search {
         rt::CandidateSearch::Rays => format!("{} rays", params.num_rays),
         _ => "image tree".to_string(),
     };
-    println!(
+    outln!(
         "max_depth         {}  candidates {}  transmission {}",
-        params.max_depth, search_text, params.transmission
+        params.max_depth,
+        search_text,
+        params.transmission
     );
-    println!("num_paths         {}", report.num_paths);
-    println!("path_gain_db      {path_gain_db:.3}");
-    println!("coherent_gain_db  {coherent_gain_db:.3}");
-    println!("timings_s         load {load:.4}  build {build:.4}  solve {solve:.4}");
-    println!();
-    println!(
+    outln!("num_paths         {}", report.num_paths);
+    outln!("path_gain_db      {path_gain_db:.3}");
+    outln!("coherent_gain_db  {coherent_gain_db:.3}");
+    outln!("timings_s         load {load:.4}  build {build:.4}  solve {solve:.4}");
+    outln!();
+    outln!(
         "{:>4} {:>11} {:>9} {:>9}  {:<10} materials / vertices (m)",
-        "#", "delay_ns", "gain_db", "phase_deg", "chain"
+        "#",
+        "delay_ns",
+        "gain_db",
+        "phase_deg",
+        "chain"
     );
     for (i, (p, jp)) in paths.paths.iter().zip(&report.paths).enumerate() {
         let chain: String = if p.interactions.is_empty() {
@@ -265,7 +279,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 )
             })
             .collect();
-        println!(
+        outln!(
             "{:>4} {:>11.4} {:>9.3} {:>9.2}  {:<10} {}",
             i,
             p.delay_s * 1e9,

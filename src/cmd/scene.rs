@@ -43,36 +43,43 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         load_s,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
     let [lo, hi] = stats.bounds_m;
-    println!("scene          {}", report.file);
-    println!("triangles      {}", stats.triangles);
-    println!("degenerate     {} dropped", stats.degenerate_dropped);
-    println!(
+    outln!("scene          {}", report.file);
+    outln!("triangles      {}", stats.triangles);
+    outln!("degenerate     {} dropped", stats.degenerate_dropped);
+    outln!(
         "bounds_m       [{:.3}, {:.3}, {:.3}] .. [{:.3}, {:.3}, {:.3}]",
-        lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+        lo[0],
+        lo[1],
+        lo[2],
+        hi[0],
+        hi[1],
+        hi[2]
     );
-    println!(
+    outln!(
         "floor_area_m2  {:.2} ({:.0} sq ft)",
         stats.floor_area_m2,
         stats.floor_area_m2 / SQ_FT_M2
     );
-    println!("load_s         {load_s:.6}");
-    println!();
-    println!(
+    outln!("load_s         {load_s:.6}");
+    outln!();
+    outln!(
         "{:<28} {:>9} {:>12}",
-        "material", "triangles", "thickness_m"
+        "material",
+        "triangles",
+        "thickness_m"
     );
     for m in &scene.materials {
         let n = stats.materials.get(&m.name).copied().unwrap_or(0);
-        println!("{:<28} {:>9} {:>12.4}", m.name, n, m.thickness_m);
+        outln!("{:<28} {:>9} {:>12.4}", m.name, n, m.thickness_m);
     }
-    println!();
-    println!("{:<28} {:>9}", "object", "triangles");
+    outln!();
+    outln!("{:<28} {:>9}", "object", "triangles");
     for (name, n) in &stats.objects {
-        println!("{name:<28} {n:>9}");
+        outln!("{name:<28} {n:>9}");
     }
     Ok(())
 }

@@ -1,0 +1,40 @@
+//! What the integration tests share: spawning the binary and scratch directories.
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// The `anteumbler` binary of this build, ready for arguments.
+pub fn anteumbler() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+}
+
+/// Runs `anteumbler ARGS` to completion, capturing stdout and stderr.
+pub fn run(args: &[&str]) -> Output {
+    anteumbler().args(args).output().expect("run anteumbler")
+}
+
+/// A fresh directory under the system's temporary one, removed when dropped (so a test run
+/// leaves nothing behind, pass or fail).
+pub struct Scratch(tempfile::TempDir);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        self.0.path()
+    }
+}
+
+/// A [`Scratch`] directory named after the test (`anteumbler-test-NAME-xxxx`).
+pub fn scratch_dir(name: &str) -> Scratch {
+    Scratch(
+        tempfile::Builder::new()
+            .prefix(&format!("anteumbler-test-{name}-"))
+            .tempdir()
+            .expect("create a scratch directory"),
+    )
+}
