@@ -1,16 +1,10 @@
 //! `anteumbler antenna`: the list, the JSON summary against the closed forms, the plot, and
 //! errors on bad input.
-use std::process::Command;
 
 /// Directivity agreement with the closed forms, dB.
 const DIRECTIVITY_TOL_DB: f64 = 0.02;
 
-fn anteumbler(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
-        .args(args)
-        .output()
-        .expect("run anteumbler")
-}
+use crate::support::run as anteumbler;
 
 #[test]
 fn antenna_list_prints_every_builtin_name() {

@@ -1,17 +1,11 @@
 //! `anteumbler csi`: writes one plane's scan that parses back, with the power-ratio peak of
 //! every AP antenna at the projection of its true orientation.
-use std::process::{Command, Output};
 
 use estimator::dat::read_dat;
 use estimator::hardware::HardwareConfig;
 use estimator::platform::local_antenna_1_axis;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
-        .args(args)
-        .output()
-        .expect("run anteumbler")
-}
+use crate::support::{run, scratch_dir};
 
 /// The projection of axis `e` onto plane beta, as a motor angle in [-90, 90): the alpha
 /// maximising |e . local_antenna_1_axis(alpha, beta)|.
@@ -26,7 +20,8 @@ fn csi_command_writes_a_scan_whose_ratio_peaks_at_the_projection() {
     // Peak of the smoothed-free ratio against the true projection: 2 deg motor steps, SLAM
     // and heading errors (~1 deg at 4 m) and the hall's residual multipath.
     const PEAK_TOL_DEG: f64 = 6.0;
-    let out = std::env::temp_dir().join(format!("anteumbler-csi-cli-{}.dat", std::process::id()));
+    let dir = scratch_dir("csi-cli");
+    let out = dir.join("scan.dat");
     let o = run(&[
         "csi",
         "--scenario",
@@ -78,12 +73,12 @@ fn csi_command_writes_a_scan_whose_ratio_peaks_at_the_projection() {
     assert!(
         (projection_deg(local_antenna_1_axis(0.3, beta), beta) - 0.3f64.to_degrees()).abs() < 1e-9
     );
-    std::fs::remove_file(&out).unwrap();
 }
 
 #[test]
 fn csi_command_rejects_bad_arguments_with_one_line() {
-    let out = std::env::temp_dir().join(format!("anteumbler-csi-bad-{}.dat", std::process::id()));
+    let dir = scratch_dir("csi-bad");
+    let out = dir.join("scan.dat");
     let out = out.to_str().unwrap();
     for (args, needle) in [
         (

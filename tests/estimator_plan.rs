@@ -1,23 +1,18 @@
 //! `anteumbler estimate --plan`: end to end on synthetic `.dat` captures, and clear errors
 //! for bad plans.
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use estimator::pipeline::orientation::axis_error_rad;
 use estimator::pipeline::synthetic::{quantise_int8, scan_packets, stream, ScanSpec};
 use estimator::plan::LoadedPlan;
 
 use common::DEG;
+
+use crate::support::{anteumbler, scratch_dir};
 /// int8 quantisation at full scale 100 leaves a rounding SNR near 50 dB per value: the
 /// fitted orientation stays well within this.
 const QUANTISED_TOL_DEG: f64 = 1.0;
 const PACKETS_PER_STATE: usize = 3;
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("anteumbler-estimate-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn axes() -> Vec<glam::DVec3> {
     vec![
@@ -52,7 +47,7 @@ fn plan_text(band: &str, packets_per_state: usize, extra: &str) -> String {
 }
 
 fn run_estimate(plan: &Path) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+    let out = anteumbler()
         .args(["estimate", "--plan"])
         .arg(plan)
         .arg("--json")
@@ -67,7 +62,7 @@ fn run_estimate(plan: &Path) -> (bool, String, String) {
 
 #[test]
 fn estimate_recovers_every_antenna_from_dat_captures() {
-    let dir = temp_dir("ok");
+    let dir = scratch_dir("ok");
     write_captures(&dir, true);
     let plan = dir.join("plan.toml");
     std::fs::write(&plan, plan_text("5g40", PACKETS_PER_STATE, "")).unwrap();
@@ -86,11 +81,10 @@ fn estimate_recovers_every_antenna_from_dat_captures() {
         assert_eq!(a["nlos"], serde_json::Value::Bool(false));
         assert_eq!(a["planes_used"], 2);
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 fn expect_error(name: &str, text: &str, write: bool, needles: &[&str]) {
-    let dir = temp_dir(name);
+    let dir = scratch_dir(name);
     if write {
         write_captures(&dir, true);
     }
@@ -103,7 +97,6 @@ fn expect_error(name: &str, text: &str, write: bool, needles: &[&str]) {
         assert!(stderr.contains(n), "expected `{n}` in: {stderr}");
     }
     assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -1,9 +1,10 @@
 //! `anteumbler evaluate` and `anteumbler radiomap` through the binary: every output exists
 //! and parses, the results do not depend on the thread count, bad input fails cleanly.
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use serde_json::Value;
+
+use crate::support::{anteumbler, scratch_dir};
 
 /// The experiments every run must report.
 const EXPERIMENT_IDS: [&str; 11] = [
@@ -15,31 +16,14 @@ const R9_CONDITIONS: [&str; 3] = ["ideal", "tilted", "corrected"];
 const R10_VARIANTS: [&str; 2] = ["antenna_axis", "ap_yaw"];
 /// The strategy rows R7 must carry.
 const R7_STRATEGIES: [&str; 4] = ["traverse_3d", "traverse_2plane", "iterative_paper", "ours"];
-/// Seconds per state of the paper (time_s = states x this).
-const SECONDS_PER_STATE: f64 = 1.0;
-/// Tolerance of time_s against states x 1 s (both printed from the same f64).
+/// The paper's two-plane traversal: (180/2 + 1)^2 states, one second each.
+const TWO_PLANE_STATES: f64 = 8281.0;
+/// Tolerance of time_s against states x the hardware file's state duration, s.
 const TIME_TOL_S: f64 = 1e-9;
-
-fn exe() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "anteumbler-evaluate-{tag}-{}-{}",
-        std::process::id(),
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0)
-    ));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Runs a quick evaluation with `threads` rayon threads into `out`.
 fn quick_run(out: &Path, seed: u64, threads: usize) {
-    let o = exe()
+    let o = anteumbler()
         .args([
             "evaluate",
             "--quick",
@@ -140,8 +124,13 @@ fn check_outputs(out: &Path, seed: u64) {
             .unwrap_or_else(|| panic!("R7 lacks {name}"));
         let states = r["states"].as_f64().unwrap();
         assert!(states >= 1.0, "{r}");
+        // The time model must be the hardware file's (1 s of CSI per state), not a
+        // constant of the search code.
+        let state_s = estimator::hardware::HardwareConfig::paper()
+            .scan
+            .state_duration_s;
         assert!(
-            (r["time_s"].as_f64().unwrap() - states * SECONDS_PER_STATE).abs() < TIME_TOL_S,
+            (r["time_s"].as_f64().unwrap() - states * state_s).abs() < TIME_TOL_S,
             "{r}"
         );
         assert!(r["median_axis_error_deg"].is_number(), "{r}");
@@ -208,6 +197,9 @@ fn check_outputs(out: &Path, seed: u64) {
         row("traverse_2plane")["states"].as_f64(),
         Some(91f64.powi(2))
     );
+    let t2 = row("traverse_2plane");
+    assert_eq!(t2["states"].as_f64(), Some(TWO_PLANE_STATES), "{t2}");
+    assert_eq!(t2["time_s"].as_f64(), Some(TWO_PLANE_STATES), "{t2}");
     let t3 = row("traverse_3d");
     assert!(t3["states"].as_f64().unwrap() <= t3["planned_states"].as_f64().unwrap());
 
@@ -216,24 +208,26 @@ fn check_outputs(out: &Path, seed: u64) {
     for id in EXPERIMENT_IDS {
         assert!(md.contains(&format!("## {id}: ")), "report.md lacks {id}");
     }
-    let mut linked = 0;
+    let mut linked = std::collections::BTreeSet::new();
     for part in md.split("](figures/").skip(1) {
         let name = part.split(')').next().unwrap();
         assert!(out.join("figures").join(name).exists(), "missing {name}");
-        linked += 1;
+        linked.insert(name.to_string());
     }
     assert!(
-        linked >= EXPERIMENT_IDS.len(),
-        "only {linked} figures linked"
+        linked.len() >= EXPERIMENT_IDS.len(),
+        "only {} figures linked",
+        linked.len()
     );
-    let mut pngs = 0;
+    let mut pngs = std::collections::BTreeSet::new();
     for e in std::fs::read_dir(out.join("figures")).unwrap() {
         let p = e.unwrap().path();
         let img = image::open(&p).unwrap_or_else(|err| panic!("{}: {err}", p.display()));
         assert!(img.width() > 100 && img.height() > 100, "{}", p.display());
-        pngs += 1;
+        pngs.insert(p.file_name().unwrap().to_string_lossy().into_owned());
     }
-    assert!(pngs >= linked.min(1));
+    // Every figure drawn is one the report links (none drawn for nothing).
+    assert_eq!(pngs, linked);
     for name in [
         "radiomap_hall.png",
         "radiomap_office.png",
@@ -259,7 +253,7 @@ fn check_outputs(out: &Path, seed: u64) {
 
 #[test]
 fn quick_evaluate_writes_every_output_and_ignores_the_thread_count() {
-    let dir = temp_dir("quick");
+    let dir = scratch_dir("quick");
     let (a, b) = (dir.join("a"), dir.join("b"));
     quick_run(&a, 5, 2);
     check_outputs(&a, 5);
@@ -270,16 +264,15 @@ fn quick_evaluate_writes_every_output_and_ignores_the_thread_count() {
         ra == rb,
         "results.json differs between 2 threads and 1 thread"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn bad_scenario_file_fails_on_one_line_and_writes_nothing() {
-    let dir = temp_dir("bad");
+    let dir = scratch_dir("bad");
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "name = \"x\"\nscene = 3\n").unwrap();
     let out = dir.join("out");
-    let o = exe()
+    let o = anteumbler()
         .args(["evaluate", "--quick", "--scenario"])
         .arg(&bad)
         .arg("--out")
@@ -295,14 +288,13 @@ fn bad_scenario_file_fails_on_one_line_and_writes_nothing() {
         "{err}"
     );
     assert!(!out.exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn radiomap_draws_a_png_and_rejects_an_unknown_ap() {
-    let dir = temp_dir("radiomap");
+    let dir = scratch_dir("radiomap");
     let png = dir.join("office.png");
-    let o = exe()
+    let o = anteumbler()
         .args([
             "radiomap",
             "--scenario",
@@ -320,7 +312,7 @@ fn radiomap_draws_a_png_and_rejects_an_unknown_ap() {
     let img = image::open(&png).unwrap();
     assert!(img.width() > 100 && img.height() > 100);
 
-    let o = exe()
+    let o = anteumbler()
         .args(["radiomap", "--scenario", "office", "--ap", "AP99", "--out"])
         .arg(dir.join("x.png"))
         .output()
@@ -330,12 +322,11 @@ fn radiomap_draws_a_png_and_rejects_an_unknown_ap() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("AP99"), "{err}");
     assert!(!dir.join("x.png").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn scenario_file_and_only_run_the_chosen_experiments() {
-    let dir = temp_dir("file");
+    let dir = scratch_dir("file");
     let (_, _, text) = rooms::scenario::BUILTIN_SCENARIOS
         .iter()
         .find(|(n, _, _)| *n == "office")
@@ -345,7 +336,7 @@ fn scenario_file_and_only_run_the_chosen_experiments() {
     let file = dir.join("my_office.toml");
     std::fs::write(&file, text).unwrap();
     let out = dir.join("out");
-    let o = exe()
+    let o = anteumbler()
         .args([
             "evaluate",
             "--quick",
@@ -374,7 +365,7 @@ fn scenario_file_and_only_run_the_chosen_experiments() {
         .map(|r| r["environment"].as_str().unwrap())
         .collect();
     assert_eq!(with_trials, ["reflectors", "clutter"]);
-    let o = exe()
+    let o = anteumbler()
         .args(["evaluate", "--quick", "--only", "R99", "--out"])
         .arg(dir.join("none"))
         .output()
@@ -382,5 +373,4 @@ fn scenario_file_and_only_run_the_chosen_experiments() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("R99"));
     assert!(!dir.join("none").exists());
-    std::fs::remove_dir_all(&dir).unwrap();
 }

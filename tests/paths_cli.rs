@@ -1,5 +1,5 @@
 //! `anteumbler paths`: DESIGN.md's JSON, agreement with the library, bad arguments.
-use std::process::{Command, Output};
+use std::process::Output;
 
 use glam::DVec3;
 
@@ -7,7 +7,7 @@ use glam::DVec3;
 const GAIN_TOL_DB: f64 = 1e-9;
 
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+    crate::support::anteumbler()
         .arg("paths")
         .args(args)
         .output()

@@ -6,7 +6,8 @@ use rand_chacha::ChaCha8Rng;
 use rooms::scenario::{Origin, Scenario};
 use rooms::{load_scene, load_scene_from_slice, RoomsError, SceneKind};
 
-use crate::scene_load::{concrete, scratch_dir, tiny_gltf, OBJ_TWO_OBJECTS, TRI};
+use crate::scene_load::{concrete, tiny_gltf, OBJ_TWO_OBJECTS, TRI};
+use crate::support::scratch_dir;
 
 fn one_node() -> serde_json::Value {
     serde_json::json!([{ "name": "n", "mesh": 0 }])
@@ -280,7 +281,7 @@ fn cli_reports_one_line_and_fails() {
     let dir = scratch_dir("cli");
     let path = dir.join("broken.gltf");
     std::fs::write(&path, b"{\"asset\": ").unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+    let out = crate::support::anteumbler()
         .arg("scene")
         .arg(&path)
         .output()

@@ -15,24 +15,7 @@ const AREA_REL_TOL: f64 = 0.03;
 /// f32 coordinates of room-size scenes after f64 transforms: below a micrometre.
 const COORD_TOL_M: f32 = 1e-5;
 
-/// A fresh directory under the system's temporary one, removed when dropped.
-pub struct Scratch(tempfile::TempDir);
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        self.0.path()
-    }
-}
-
-pub fn scratch_dir(name: &str) -> Scratch {
-    Scratch(
-        tempfile::Builder::new()
-            .prefix(&format!("anteumbler-test-{name}-"))
-            .tempdir()
-            .unwrap(),
-    )
-}
+pub use crate::support::scratch_dir;
 
 pub fn assets_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("rooms/assets")
@@ -375,7 +358,7 @@ fn obj_with_mtl_loads_names_objects_and_y_up() {
 
 #[test]
 fn cli_scene_json_has_the_documented_fields() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_anteumbler"))
+    let out = crate::support::anteumbler()
         .args(["scene", "hall", "--json"])
         .output()
         .unwrap();
