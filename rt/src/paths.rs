@@ -164,9 +164,18 @@ impl Paths {
         10.0 * p.log10()
     }
 
-    /// Coherent gain `10 log10(|H(freq_hz)|^2)` at the trace frequency, dB.
+    /// Coherent gain `10 log10(|H(freq_hz)|^2)` at the trace frequency, dB, with each
+    /// antenna's phase centre where it is ([`Antenna::phase_centre_offset_world_m`]: an AP
+    /// antenna pivots at its base, so its element centre moves when it tilts): the paths were
+    /// traced between the mounting points, and [`Paths::cfr_displaced`] moves them.
     pub fn coherent_gain_db(&self, tx: &Antenna, rx: &Antenna) -> f64 {
-        let h = self.cfr(tx, rx, &[self.freq_hz])[0];
+        let h = self.cfr_displaced(
+            tx,
+            rx,
+            tx.phase_centre_offset_world_m(),
+            rx.phase_centre_offset_world_m(),
+            &[self.freq_hz],
+        )[0];
         10.0 * h.norm_sqr().log10()
     }
 }

@@ -182,15 +182,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let a = paths.coefficients(&tx_ant, &rx_ant);
     let path_gain_db = paths.path_gain_db(&tx_ant, &rx_ant);
-    // The coherent sum is taken at the antennas' phase centres (AP antennas pivot at their base).
-    let h = paths.cfr_displaced(
-        &tx_ant,
-        &rx_ant,
-        tx_ant.phase_centre_offset_world_m(),
-        rx_ant.phase_centre_offset_world_m(),
-        &[params.freq_hz],
-    )[0];
-    let coherent_gain_db = 10.0 * h.norm_sqr().log10();
+    // At the antennas' phase centres (AP antennas pivot at their base): rt owns that.
+    let coherent_gain_db = paths.coherent_gain_db(&tx_ant, &rx_ant);
     let report = Report {
         frequency_hz: params.freq_hz,
         num_paths: paths.len(),
