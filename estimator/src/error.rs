@@ -70,6 +70,53 @@ pub enum EstimatorError {
     #[error(transparent)]
     Rooms(#[from] rooms::RoomsError),
 
+    /// A pipeline stage failed (too few states or planes, a degenerate intersection, chains
+    /// out of range, no signal).
+    #[error(transparent)]
+    Pipeline(#[from] crate::pipeline::PipelineError),
+
+    /// An `estimate` plan file (or one of its captures) is at fault.
+    #[error("{}: cannot read the plan: {io}", file.display())]
+    PlanRead { file: PathBuf, io: std::io::Error },
+    #[error("{}: {message}", file.display())]
+    PlanParse { file: PathBuf, message: String },
+    #[error("{}: field `{field}`: {message}", file.display())]
+    PlanField {
+        file: PathBuf,
+        field: String,
+        message: String,
+    },
+    #[error("{}: field `{field}`: capture {}: {message}", file.display(), capture.display())]
+    Capture {
+        file: PathBuf,
+        field: String,
+        capture: PathBuf,
+        message: String,
+    },
+    #[error(
+        "{}: field `{field}`: the capture holds {found} packets, but states x \
+         packets_per_state = {expected}",
+        file.display()
+    )]
+    PacketCount {
+        file: PathBuf,
+        field: String,
+        expected: usize,
+        found: usize,
+    },
+    #[error(
+        "{}: field `band`: the plan says {expected}, but packet {packet} of {field} was \
+         received on {found}",
+        file.display()
+    )]
+    Band {
+        file: PathBuf,
+        field: String,
+        expected: String,
+        found: String,
+        packet: usize,
+    },
+
     /// Bad input to a library function (array shapes, non-finite numbers, unknown names).
     #[error("{what}: {message}")]
     InvalidInput { what: String, message: String },
@@ -81,5 +128,24 @@ impl EstimatorError {
             what: what.into(),
             message: message.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::PipelineError;
+
+    #[test]
+    fn pipeline_errors_fold_in_typed_not_as_text() {
+        let e = EstimatorError::from(PipelineError::TooFewPlanes { usable: 1 });
+        assert!(matches!(
+            e,
+            EstimatorError::Pipeline(PipelineError::TooFewPlanes { usable: 1 })
+        ));
+        assert_eq!(
+            e.to_string(),
+            PipelineError::TooFewPlanes { usable: 1 }.to_string()
+        );
     }
 }

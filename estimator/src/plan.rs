@@ -19,8 +19,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::csi::CsiPacket;
+use crate::error::EstimatorError;
 use crate::pipeline::synthetic::{RATE_FLAG_HT, RATE_FLAG_HT40};
-use crate::pipeline::{self, AntennaEstimate, PipelineConfig, PipelineError, PlaneInput};
+use crate::pipeline::{self, AntennaEstimate, PipelineConfig, PlaneInput};
 
 /// Receive chains of the IWL5300.
 pub const MAX_RX_CHAINS: usize = 3;
@@ -152,8 +153,8 @@ pub struct LoadedPlan {
 
 impl LoadedPlan {
     /// Read and validate a plan file.
-    pub fn load(path: &Path) -> Result<Self, PipelineError> {
-        let text = std::fs::read_to_string(path).map_err(|io| PipelineError::PlanRead {
+    pub fn load(path: &Path) -> Result<Self, EstimatorError> {
+        let text = std::fs::read_to_string(path).map_err(|io| EstimatorError::PlanRead {
             file: path.to_path_buf(),
             io,
         })?;
@@ -161,7 +162,7 @@ impl LoadedPlan {
     }
 
     /// Parse and validate plan text; `file` is used in errors and to resolve captures.
-    pub fn parse(text: &str, file: &Path) -> Result<Self, PipelineError> {
+    pub fn parse(text: &str, file: &Path) -> Result<Self, EstimatorError> {
         let plan: Plan = toml::from_str(text).map_err(|e| {
             // One line: "line L, column C: message" instead of toml's multi-line snippet.
             let at = e.span().map_or(String::new(), |span| {
@@ -170,7 +171,7 @@ impl LoadedPlan {
                 let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
                 format!("line {line}, column {column}: ")
             });
-            PipelineError::PlanParse {
+            EstimatorError::PlanParse {
                 file: file.to_path_buf(),
                 message: format!("{at}{}", e.message().trim_end().replace('\n', "; ")),
             }
@@ -183,15 +184,15 @@ impl LoadedPlan {
         Ok(loaded)
     }
 
-    fn field_error(&self, field: impl Into<String>, message: impl Into<String>) -> PipelineError {
-        PipelineError::PlanField {
+    fn field_error(&self, field: impl Into<String>, message: impl Into<String>) -> EstimatorError {
+        EstimatorError::PlanField {
             file: self.file.clone(),
             field: field.into(),
             message: message.into(),
         }
     }
 
-    fn validate(&self) -> Result<(), PipelineError> {
+    fn validate(&self) -> Result<(), EstimatorError> {
         let p = &self.plan;
         for (name, rx) in [("rotating_rx", p.rotating_rx), ("fixed_rx", p.fixed_rx)] {
             if rx >= MAX_RX_CHAINS {
@@ -300,12 +301,12 @@ impl LoadedPlan {
 
     /// Check that plane `i`'s packets fit the plan: count = states x packets_per_state, the
     /// band, the receive chains, and one `n_tx` throughout. Returns `n_tx`.
-    pub fn check_capture(&self, i: usize, packets: &[CsiPacket]) -> Result<usize, PipelineError> {
+    pub fn check_capture(&self, i: usize, packets: &[CsiPacket]) -> Result<usize, EstimatorError> {
         let pl = &self.plan.plane[i];
         let states = pl.states_deg.degrees().len();
         let expected = states * pl.packets_per_state;
         if packets.len() != expected {
-            return Err(PipelineError::PacketCount {
+            return Err(EstimatorError::PacketCount {
                 file: self.file.clone(),
                 field: format!("plane[{i}].packets_per_state"),
                 expected,
@@ -316,7 +317,7 @@ impl LoadedPlan {
         for (k, p) in packets.iter().enumerate() {
             if let Some(is40) = packet_is_40mhz(p) {
                 if is40 != self.plan.band.is_40mhz() {
-                    return Err(PipelineError::Band {
+                    return Err(EstimatorError::Band {
                         file: self.file.clone(),
                         field: format!("plane[{i}].csi"),
                         expected: self.plan.band.name().into(),
@@ -355,7 +356,7 @@ impl LoadedPlan {
     /// Run the pipeline on the planes' captures, read by `read` (for example
     /// `estimator::dat::read_dat`); one estimate per AP antenna (tx index). A missing or
     /// unreadable capture is an error naming the plan, the field and the capture.
-    pub fn estimate_with<F, E>(&self, mut read: F) -> Result<Vec<AntennaEstimate>, PipelineError>
+    pub fn estimate_with<F, E>(&self, mut read: F) -> Result<Vec<AntennaEstimate>, EstimatorError>
     where
         F: FnMut(&Path) -> Result<Vec<CsiPacket>, E>,
         E: std::fmt::Display,
@@ -364,14 +365,14 @@ impl LoadedPlan {
         for i in 0..self.plan.plane.len() {
             let path = self.capture_path(i);
             if !path.is_file() {
-                return Err(PipelineError::Capture {
+                return Err(EstimatorError::Capture {
                     file: self.file.clone(),
                     field: format!("plane[{i}].csi"),
                     capture: path,
                     message: "no such file".into(),
                 });
             }
-            let packets = read(&path).map_err(|e| PipelineError::Capture {
+            let packets = read(&path).map_err(|e| EstimatorError::Capture {
                 file: self.file.clone(),
                 field: format!("plane[{i}].csi"),
                 capture: path.clone(),
@@ -386,7 +387,7 @@ impl LoadedPlan {
     pub fn estimate(
         &self,
         captures: &[Vec<CsiPacket>],
-    ) -> Result<Vec<AntennaEstimate>, PipelineError> {
+    ) -> Result<Vec<AntennaEstimate>, EstimatorError> {
         if captures.len() != self.plan.plane.len() {
             return Err(self.field_error(
                 "plane",
@@ -423,7 +424,9 @@ impl LoadedPlan {
             .collect();
         let config = self.config();
         (0..n_tx.unwrap_or(0))
-            .map(|tx| pipeline::estimate_antenna(&inputs, tx, &config))
+            .map(|tx| {
+                pipeline::estimate_antenna(&inputs, tx, &config).map_err(EstimatorError::from)
+            })
             .collect()
     }
 }

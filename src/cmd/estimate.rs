@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use estimator::pipeline::{AntennaEstimate, AxisEstimate, PlaneResult};
+use estimator::pipeline::{AntennaEstimate, AxisEstimate, PipelineError, PlaneResult};
 use estimator::plan::LoadedPlan;
 use serde_json::{json, Value};
 
@@ -56,7 +56,7 @@ fn num(v: f64) -> Value {
     }
 }
 
-fn axis_json(est: &Result<AxisEstimate, String>) -> Value {
+fn axis_json(est: &Result<AxisEstimate, PipelineError>) -> Value {
     match est {
         Ok(e) => json!({
             "alpha_deg": num(deg(e.alpha_rad)),
@@ -64,7 +64,7 @@ fn axis_json(est: &Result<AxisEstimate, String>) -> Value {
             "axis": [e.axis.x, e.axis.y, e.axis.z],
             "conditioning": num(e.conditioning),
         }),
-        Err(msg) => json!({ "error": msg }),
+        Err(e) => json!({ "error": e.to_string() }),
     }
 }
 

@@ -679,7 +679,7 @@ pub fn process_planes(
         let first = match process_plane(input, 0, config) {
             Ok(r) => r,
             Err(PipelineError::NoSignal { .. }) => unusable(None),
-            Err(e) => return Err(pipeline_error(e)),
+            Err(e) => return Err(e.into()),
         };
         shared = first.nlos.clone();
         out.push(first);
@@ -697,7 +697,7 @@ pub fn process_planes(
                     out.push(unusable(shared.clone()));
                     continue;
                 }
-                Err(e) => return Err(pipeline_error(e)),
+                Err(e) => return Err(e.into()),
             };
         let smoothed =
             projection::smooth_states(input.states_rad, &ratios, config.smooth_half_width);
@@ -705,7 +705,7 @@ pub fn process_planes(
         let fit = match projection::fit_projection(input.states_rad, &ratios) {
             Ok(f) => Some(f),
             Err(PipelineError::TooFewStates { .. }) => None,
-            Err(e) => return Err(pipeline_error(e)),
+            Err(e) => return Err(e.into()),
         };
         out.push(PlaneResult {
             plane_azimuth_rad: input.plane_azimuth_rad,
@@ -717,10 +717,6 @@ pub fn process_planes(
         });
     }
     Ok(out)
-}
-
-pub(crate) fn pipeline_error(e: crate::pipeline::PipelineError) -> EstimatorError {
-    EstimatorError::invalid("pipeline", e.to_string())
 }
 
 /// The AP's antennas at `freq_hz` with the scenario's type, layout and orientations, or the

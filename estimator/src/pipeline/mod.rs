@@ -39,7 +39,6 @@
 //! let est = orientation::intersect_planes(&obs).unwrap();
 //! assert!(orientation::axis_error_rad(est.axis, truth) < 1e-9);
 //! ```
-use std::path::PathBuf;
 
 use crate::csi::CsiPacket;
 
@@ -56,7 +55,7 @@ pub use orientation::{AxisEstimate, PlaneObservation};
 pub use projection::ProjectionFit;
 
 /// Errors of the pipeline and of estimate plans; each names the input at fault.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PipelineError {
     #[error("invalid input: {0}")]
@@ -84,46 +83,6 @@ pub enum PipelineError {
     },
     #[error("state {state}: no packet with signal on the fixed antenna")]
     NoSignal { state: usize },
-    #[error("{}: cannot read the plan: {io}", file.display())]
-    PlanRead { file: PathBuf, io: std::io::Error },
-    #[error("{}: {message}", file.display())]
-    PlanParse { file: PathBuf, message: String },
-    #[error("{}: field `{field}`: {message}", file.display())]
-    PlanField {
-        file: PathBuf,
-        field: String,
-        message: String,
-    },
-    #[error("{}: field `{field}`: capture {}: {message}", file.display(), capture.display())]
-    Capture {
-        file: PathBuf,
-        field: String,
-        capture: PathBuf,
-        message: String,
-    },
-    #[error(
-        "{}: field `{field}`: the capture holds {found} packets, but states x \
-         packets_per_state = {expected}",
-        file.display()
-    )]
-    PacketCount {
-        file: PathBuf,
-        field: String,
-        expected: usize,
-        found: usize,
-    },
-    #[error(
-        "{}: field `band`: the plan says {expected}, but packet {packet} of {field} was \
-         received on {found}",
-        file.display()
-    )]
-    Band {
-        file: PathBuf,
-        field: String,
-        expected: String,
-        found: String,
-        packet: usize,
-    },
 }
 
 /// Settings of the CSI pipeline.
@@ -238,10 +197,11 @@ pub struct AntennaEstimate {
     pub nlos: bool,
     /// LoS planes with a fit that entered the intersection.
     pub planes_used: usize,
-    /// Least squares over the fitted projections, weighted by plane quality.
-    pub fitted: Result<AxisEstimate, String>,
+    /// Least squares over the fitted projections, weighted by plane quality; the error says
+    /// why there is no estimate (too few planes, a degenerate intersection).
+    pub fitted: Result<AxisEstimate, PipelineError>,
     /// The paper's estimate: argmax projections, equal weights.
-    pub argmax: Result<AxisEstimate, String>,
+    pub argmax: Result<AxisEstimate, PipelineError>,
 }
 
 /// Stages 1-4 for AP antenna `tx` over the planes of one position set.
@@ -281,9 +241,8 @@ pub fn estimate_antenna(
         tx,
         nlos: results.iter().any(|r| r.is_nlos()),
         planes_used,
-        fitted: orientation::intersect_planes(&normalise_weights(fitted_obs))
-            .map_err(|e| e.to_string()),
-        argmax: orientation::intersect_planes(&argmax_obs).map_err(|e| e.to_string()),
+        fitted: orientation::intersect_planes(&normalise_weights(fitted_obs)),
+        argmax: orientation::intersect_planes(&argmax_obs),
         planes: results,
     })
 }
