@@ -52,12 +52,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let scenario =
-        if args.scenario.ends_with(".toml") || std::path::Path::new(&args.scenario).exists() {
-            rooms::scenario::Scenario::load(std::path::Path::new(&args.scenario))?
-        } else {
-            rooms::scenario::Scenario::builtin(&args.scenario)?
-        };
+    let scenario = rooms::scenario::Scenario::from_arg(&args.scenario)?;
     let hw = match &args.hardware {
         Some(p) => HardwareConfig::load(p)?,
         None => HardwareConfig::paper(),
@@ -171,7 +166,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     emit(&text)
 }
 
-/// Writes `text` to stdout; a closed pipe (`| head`) is an error, not a panic.
+/// Writes `text` to stdout; a closed pipe (`| head`) is an I/O error that `main` turns into a
+/// quiet exit.
 fn emit(text: &str) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())?;

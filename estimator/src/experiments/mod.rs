@@ -54,16 +54,21 @@ use crate::platform::{
 
 mod baseline;
 pub mod casestudies;
+pub mod cells;
 mod environments;
 mod orientation3d;
 pub mod radiomap;
 mod sensitivity;
 mod timecost;
 
+pub use cells::{
+    AntennaTypeCell, BaselineCell, CellParams, EnvironmentCell, LayoutCell, LocApCell,
+    OrientationErrorCell, ProjectionCell, SlamCell, SpacingCell, SpotFiCell, StrategyCell,
+};
 pub use radiomap::{floor_plan_segments, radio_map_grid, FloorSegment, RadioMapGrid};
 
-/// Degrees to radians.
-pub const DEG: f64 = std::f64::consts::PI / 180.0;
+/// Degrees to radians (`common::DEG`).
+pub use common::DEG;
 
 /// Repeats of a full run (the paper's 100).
 pub const FULL_REPEATS: usize = 100;
@@ -85,7 +90,8 @@ pub const EVAL_MAX_DEPTH: u32 = 3;
 /// reflection or transmission beside them (weaker chains cost the most and add the least).
 pub const EVAL_DIFFRACTION_DEPTH: u32 = 2;
 
-/// A parameter value of a cell (plain data for `results.json`).
+/// A parameter value of a cell as displayed (tables, bar labels, the CSV `params` column);
+/// [`CellParams::params`] lists a cell's parameters in this form.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Param {
     Text(String),
@@ -114,13 +120,19 @@ impl From<usize> for Param {
         Param::Integer(v as i64)
     }
 }
+impl From<Option<f64>> for Param {
+    fn from(v: Option<f64>) -> Self {
+        v.map_or(Param::Null, Param::Number)
+    }
+}
 
-/// One cell of an experiment: its parameters, the raw errors of its trials (degrees), and
-/// extra numbers (counts, rates, times).
+/// One cell of an experiment: its typed parameters and measures ([`CellParams`]) and the
+/// raw errors of its trials (degrees).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Cell {
-    /// Parameter name -> value, in display order (e.g. `band`, `distance_m`, `alpha_deg`).
-    pub params: Vec<(String, Param)>,
+    /// What the cell is (e.g. band, distance, alpha for R1) and what it measured besides
+    /// the raw errors.
+    pub params: CellParams,
     /// E_angle errors (or projection E_angle errors for single-plane cells), degrees.
     pub e_errors_deg: Vec<f64>,
     /// A_angle errors, degrees (empty where not defined).
@@ -136,17 +148,13 @@ pub struct Cell {
     pub nlos_trials: usize,
     /// Planes flagged NLoS and replaced by the next position.
     pub nlos_planes_skipped: usize,
-    /// Further numbers for the row (name, value).
-    pub extra: Vec<(String, f64)>,
 }
 
 impl Cell {
-    pub fn new(params: Vec<(&str, Param)>) -> Self {
+    /// An empty cell with these parameters.
+    pub fn new(params: impl Into<CellParams>) -> Self {
         Self {
-            params: params
-                .into_iter()
-                .map(|(k, v)| (k.to_string(), v))
-                .collect(),
+            params: params.into(),
             ..Self::default()
         }
     }
@@ -678,7 +686,7 @@ pub fn process_planes(
         let first = match process_plane(input, 0, config) {
             Ok(r) => r,
             Err(PipelineError::NoSignal { .. }) => unusable(None),
-            Err(e) => return Err(pipeline_error(e)),
+            Err(e) => return Err(e.into()),
         };
         shared = first.nlos.clone();
         out.push(first);
@@ -696,7 +704,7 @@ pub fn process_planes(
                     out.push(unusable(shared.clone()));
                     continue;
                 }
-                Err(e) => return Err(pipeline_error(e)),
+                Err(e) => return Err(e.into()),
             };
         let smoothed =
             projection::smooth_states(input.states_rad, &ratios, config.smooth_half_width);
@@ -704,7 +712,7 @@ pub fn process_planes(
         let fit = match projection::fit_projection(input.states_rad, &ratios) {
             Ok(f) => Some(f),
             Err(PipelineError::TooFewStates { .. }) => None,
-            Err(e) => return Err(pipeline_error(e)),
+            Err(e) => return Err(e.into()),
         };
         out.push(PlaneResult {
             plane_azimuth_rad: input.plane_azimuth_rad,
@@ -716,10 +724,6 @@ pub fn process_planes(
         });
     }
     Ok(out)
-}
-
-pub(crate) fn pipeline_error(e: crate::pipeline::PipelineError) -> EstimatorError {
-    EstimatorError::invalid("pipeline", e.to_string())
 }
 
 /// The AP's antennas at `freq_hz` with the scenario's type, layout and orientations, or the
