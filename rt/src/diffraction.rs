@@ -467,10 +467,29 @@ impl DiffractionPoint<'_> {
                 }
             }
         };
-        // Grazing incidence: the field along the face already holds the face's reflection.
-        if phi_p <= ANGLE_TOL || phi_p >= n_pi - ANGLE_TOL {
-            ds *= 0.5;
-            dh *= 0.5;
+        // Grazing incidence: the field arriving along a face is already the incident wave
+        // plus its reflection, (1 + R) times the incident wave the coefficient is written
+        // for (KP's 1/2 for a perfectly conducting face, nothing for an absorbing one).
+        // Where 1 + R is small (a lossy face at grazing, R -> -1) the coefficient itself
+        // carries the face's cancellation and is left as it is.
+        let grazed = if phi_p <= ANGLE_TOL {
+            Some(self.r0)
+        } else if phi_p >= n_pi - ANGLE_TOL {
+            Some(self.rn)
+        } else {
+            None
+        };
+        if let Some(r) = grazed {
+            let factor = |r: Complex64| {
+                let sum = 1.0 + r;
+                if sum.norm() > 1.0 {
+                    1.0 / sum
+                } else {
+                    Complex64::new(1.0, 0.0)
+                }
+            };
+            ds *= factor(r.soft);
+            dh *= factor(r.hard);
         }
         let phi_hat_p = -(e.cross(self.k_in)).normalize();
         let beta_hat_p = phi_hat_p.cross(self.k_in);

@@ -468,3 +468,35 @@ fn transition_integral_matches_the_reference_fresnel_integrals() {
         assert!((got - want).norm() < 1e-12, "a = {a}: {got} vs {want}");
     }
 }
+
+#[test]
+fn thick_absorbing_block_against_two_knife_edges_at_its_corners() {
+    // A flat-topped absorbing block: round its two top corners (n = 1.5 wedges, the segment
+    // between them along the top face). The paraxial Kirchhoff model of such a block is two
+    // knife edges at its front and back faces; it ignores the top face between them and
+    // knife edges are not 270-degree wedges, so agreement is to a couple of dB, not better.
+    const BLOCK_TOL_DB: f64 = 2.5;
+    let p = diffraction_params(2, 2);
+    let lambda = rooms::C0 / p.freq_hz;
+    for (d1, w, d3) in [(10.0, 1.0, 10.0), (6.0, 0.5, 8.0), (8.0, 2.0, 8.0)] {
+        for h in [0.1f32, 0.3, 0.6] {
+            let mut scene = scene_with(vec![absorber()]);
+            push_box(&mut scene, Vec3::new(0.0, -60.0, h - 30.0), Vec3::new(w as f32, 60.0, h), 0);
+            let tracer = Tracer::new(&scene).unwrap();
+            let want = exact::two_knife_edges(lambda, d1, w, d3, h as f64, h as f64);
+            // Both polarisations: E along the edges (soft) and across them (hard).
+            let mut by_pol = Vec::new();
+            for tilt in [(PI / 2.0, PI / 2.0), (0.0, 0.0)] {
+                let ant = z_dipole().with_tilt(tilt.0, tilt.1);
+                let tx = DVec3::new(-d1, 0.0, 0.0);
+                let rx = DVec3::new(w + d3, 0.0, 0.0);
+                let field = relative_field(&tracer, tx, rx, &p, &ant);
+                let err = db(field.norm()) - db(want.norm());
+                assert!(err.abs() < BLOCK_TOL_DB, "d {d1} w {w} h {h} tilt {tilt:?}: {err:.2} dB");
+                by_pol.push(field.norm());
+            }
+            // Absorbing faces reflect neither polarisation: the block treats both alike.
+            assert!((db(by_pol[0]) - db(by_pol[1])).abs() < 0.1, "{by_pol:?}");
+        }
+    }
+}
