@@ -29,10 +29,21 @@
 //! `sqrt(s' / (s (s' + s)))`, and for two edges the product of DESIGN.md. The transition
 //! functions use `L = s' s sin^2 beta0 / (s' + s)` with `s'` the distance from the previous
 //! source point (the transmitter or the first edge) and `s` to the next. Luebbers' face
-//! coefficients are the faces' slab reflection coefficients (TE for soft, TM for hard) at
-//! the rays' incidence angles on them. Where the incident ray grazes a face (the second edge
-//! of a path along a pillar's side), the coefficient is halved: the field arriving along the
-//! face already holds that face's reflection.
+//! coefficients are the faces' slab reflection coefficients (TE for soft, TM for hard), each
+//! face's at the grazing angle of the nearer ray to it (reciprocal, unlike taking face 0 at
+//! the incident ray and face n at the diffracted one). Where the incident ray grazes a face
+//! (the second edge of a path along a pillar's side) the field arriving already holds that
+//! face's reflection, and the coefficient is divided by `1 + R`.
+//!
+//! **Two edges: slope diffraction.** Where the second edge sits in the first one's transition
+//! zone the plain product of the two coefficients is several dB off (Vogler's integral); the
+//! slope term, `sigma / (j k s2 sin beta1 sin beta2) * (dD2/dphi2') (dD1/dphi1)` in the same
+//! bases ([`slope_factor`]), restores it. Its distance parameters follow Andersen (IEEE TAP
+//! 45(7), 1997): at the second edge counted from the transmitter, averaged with the mirror
+//! choice (the first edge's counted to the receiver) so that the path stays reciprocal. Two
+//! absorbing knife edges then agree with Vogler's integral within 0.7 dB (screens 2 m or more
+//! apart; 1.2 dB at 0.8 m). Known defect: where the second edge crosses the first one's
+//! shadow boundary the total field still jumps by about 1 dB.
 
 use glam::DVec3;
 use num_complex::Complex64;

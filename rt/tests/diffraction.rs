@@ -481,7 +481,12 @@ fn thick_absorbing_block_against_two_knife_edges_at_its_corners() {
     for (d1, w, d3) in [(10.0, 1.0, 10.0), (6.0, 0.5, 8.0), (8.0, 2.0, 8.0)] {
         for h in [0.1f32, 0.3, 0.6] {
             let mut scene = scene_with(vec![absorber()]);
-            push_box(&mut scene, Vec3::new(0.0, -60.0, h - 30.0), Vec3::new(w as f32, 60.0, h), 0);
+            push_box(
+                &mut scene,
+                Vec3::new(0.0, -60.0, h - 30.0),
+                Vec3::new(w as f32, 60.0, h),
+                0,
+            );
             let tracer = Tracer::new(&scene).unwrap();
             let want = exact::two_knife_edges(lambda, d1, w, d3, h as f64, h as f64);
             // Both polarisations: E along the edges (soft) and across them (hard).
@@ -492,7 +497,10 @@ fn thick_absorbing_block_against_two_knife_edges_at_its_corners() {
                 let rx = DVec3::new(w + d3, 0.0, 0.0);
                 let field = relative_field(&tracer, tx, rx, &p, &ant);
                 let err = db(field.norm()) - db(want.norm());
-                assert!(err.abs() < BLOCK_TOL_DB, "d {d1} w {w} h {h} tilt {tilt:?}: {err:.2} dB");
+                assert!(
+                    err.abs() < BLOCK_TOL_DB,
+                    "d {d1} w {w} h {h} tilt {tilt:?}: {err:.2} dB"
+                );
                 by_pol.push(field.norm());
             }
             // Absorbing faces reflect neither polarisation: the block treats both alike.
