@@ -508,3 +508,60 @@ fn thick_absorbing_block_against_two_knife_edges_at_its_corners() {
         }
     }
 }
+
+#[test]
+fn ray_search_finds_the_image_trees_diffracted_paths() {
+    // A room with a pillar and a free-standing board: the side chains from rays (shot from
+    // both ends) give the same diffracted paths as the complete image tree.
+    let mut scene = scene_with(vec![
+        common::itu("concrete", 0.2),
+        common::itu("wood", 0.03),
+    ]);
+    push_box(
+        &mut scene,
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(8.0, 6.0, 3.0),
+        0,
+    );
+    push_box(
+        &mut scene,
+        Vec3::new(3.6, 2.6, 0.0),
+        Vec3::new(4.4, 3.4, 3.0),
+        0,
+    );
+    push_quad(
+        &mut scene,
+        [
+            Vec3::new(6.0, 1.0, 0.0),
+            Vec3::new(6.0, 2.5, 0.0),
+            Vec3::new(6.0, 2.5, 2.0),
+            Vec3::new(6.0, 1.0, 2.0),
+        ],
+        1,
+        0,
+    );
+    let tracer = Tracer::new(&scene).unwrap();
+    let (tx, rx) = (DVec3::new(1.5, 3.1, 1.4), DVec3::new(7.0, 2.9, 1.1));
+    let with = |search| {
+        let p = TraceParams::builder()
+            .max_depth(3)
+            .max_edges(2)
+            .diffraction_depth(2)
+            .num_rays(200_000)
+            .search(search)
+            .build()
+            .unwrap();
+        tracer.trace(tx, rx, &p).unwrap()
+    };
+    let tree = with(CandidateSearch::ImageTree);
+    let rays = with(CandidateSearch::Rays);
+    let diffracted = |p: &rt::Paths| -> Vec<rt::Path> {
+        p.paths
+            .iter()
+            .filter(|x| x.interactions.contains(&Interaction::Diffraction))
+            .cloned()
+            .collect()
+    };
+    assert!(!diffracted(&tree).is_empty());
+    assert_eq!(diffracted(&rays), diffracted(&tree));
+}
