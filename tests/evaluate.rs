@@ -374,3 +374,64 @@ fn scenario_file_and_only_run_the_chosen_experiments() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("R99"));
     assert!(!dir.join("none").exists());
 }
+
+#[test]
+fn diffraction_run_compares_itself_with_a_run_without() {
+    // The pillar row of R6 with and without edge diffraction, side by side in report.md; the
+    // setup line says what each run traced.
+    let dir = scratch_dir("compare");
+    let run = |out: &Path, extra: &[&str]| {
+        let o = anteumbler()
+            .args([
+                "evaluate",
+                "--quick",
+                "--repeats",
+                "1",
+                "--only",
+                "R6",
+                "--scenario",
+                "hall",
+                "--out",
+            ])
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(out.join("report.md")).unwrap()
+    };
+    let plain = run(&dir.join("plain"), &[]);
+    assert!(plain.contains("edge diffraction off"), "{plain}");
+    let base = dir.join("plain");
+    let with = run(
+        &dir.join("with"),
+        &["--max-edges", "2", "--compare", base.to_str().unwrap()],
+    );
+    assert!(
+        with.contains("edge diffraction on (UTD: up to 2 edges"),
+        "{with}"
+    );
+    let start = with.find("## Against").expect("comparison section");
+    let table = &with[start..with[start..].find("\n## R").map_or(with.len(), |e| start + e)];
+    let pillar = table
+        .lines()
+        .find(|l| l.contains("| pillar |"))
+        .expect("the pillar row in the comparison");
+    // Each compared statistic is "without -> with", both numbers present.
+    assert!(pillar.matches(" → ").count() >= 3, "{pillar}");
+    assert!(
+        !pillar.contains("- →") && !pillar.contains("→ -"),
+        "{pillar}"
+    );
+    // A folder without results.json is refused before anything runs.
+    let o = anteumbler()
+        .args(["evaluate", "--quick", "--only", "R6", "--compare"])
+        .arg(dir.join("nowhere"))
+        .arg("--out")
+        .arg(dir.join("bad"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--compare"));
+    assert!(!dir.join("bad").exists());
+}

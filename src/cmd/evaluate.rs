@@ -44,6 +44,10 @@ pub struct Args {
     /// the paths per link by about 30: a `--quick` run takes minutes instead of seconds.
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=2))]
     pub max_edges: u32,
+    /// Another run's output folder: its numbers go beside this run's in report.md (e.g. the
+    /// same seed with --max-edges 0, to see what diffraction changes).
+    #[arg(long)]
+    pub compare: Option<PathBuf>,
 }
 
 /// Progress bars on stderr (hidden when stderr is not a terminal).
@@ -118,6 +122,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ids.join(", ")
         );
     }
+    let compare = match &args.compare {
+        Some(d) => {
+            let path = d.join("results.json");
+            let results = reports::Results::read(&path)
+                .with_context(|| format!("--compare {}", d.display()))?;
+            Some((d.display().to_string(), results))
+        }
+        None => None,
+    };
     let mut outputs = Vec::new();
     for spec in REGISTRY.iter().filter(|s| {
         args.only.is_empty() || args.only.iter().any(|id| s.id.eq_ignore_ascii_case(id))
@@ -132,7 +145,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let run_s = t0.elapsed().as_secs_f64();
     let report = OutputDir::write(&args.out, |dir| {
-        reports::evaluation::write_report(dir, &ctx, &outputs, run_s)
+        reports::evaluation::write_report_compared(
+            dir,
+            &ctx,
+            &outputs,
+            run_s,
+            compare.as_ref().map(|(l, r)| (l.as_str(), r)),
+        )
     })?;
     outln!("{}", report.summary_table());
     outln!(

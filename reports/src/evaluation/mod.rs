@@ -16,6 +16,7 @@ use crate::{ErrorSummary, FigureRef, LineOverlay, OutputDir, Report, ReportsErro
 pub mod baseline;
 pub mod casestudies;
 pub mod claims;
+pub mod compare;
 pub mod environments;
 pub mod orientation3d;
 pub mod radiomap;
@@ -35,6 +36,18 @@ pub fn write_report(
     outputs: &[(&ExperimentSpec, ExperimentOutput)],
     run_s: f64,
 ) -> Result<Report> {
+    write_report_compared(dir, ctx, outputs, run_s, None)
+}
+
+/// [`write_report`], with `compare` (a label and another run's `results.json`) shown beside
+/// this run's numbers after the preamble ([`compare::comparison_markdown`]).
+pub fn write_report_compared(
+    dir: &OutputDir,
+    ctx: &Context<'_>,
+    outputs: &[(&ExperimentSpec, ExperimentOutput)],
+    run_s: f64,
+    compare: Option<(&str, &crate::Results)>,
+) -> Result<Report> {
     let mut report = Report::new("Anteumbler bench: evaluation", ctx.seed, ctx.quick);
     report.preamble = preamble(ctx, outputs, run_s);
     report.preamble.push_str(&radio_maps(dir, ctx)?);
@@ -42,6 +55,11 @@ pub fn write_report(
         let section = section(dir, spec.id, spec.title, out)?;
         write_raw_csv(dir, spec.id, out)?;
         report.push(section)?;
+    }
+    if let Some((label, other)) = compare {
+        let md = compare::comparison_markdown(&report.results(), other, label);
+        report.preamble.push('\n');
+        report.preamble.push_str(&md);
     }
     report.write(dir.path())?;
     Ok(report)

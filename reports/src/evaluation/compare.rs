@@ -1,0 +1,174 @@
+//! `evaluate --compare DIR`: this run's numbers beside another run's (e.g. the same seed with
+//! edge diffraction off), one table per experiment both runs hold.
+//!
+//! Rows are matched on their parameters (every field that is not a statistic); the statistics
+//! compared are the medians (`median_*_deg`, the paper's headline kind) and the NLoS trial
+//! fraction. A row only one run has is listed with a dash on the other side.
+
+use serde_json::{Map, Value};
+
+use crate::Results;
+
+/// Fields that are statistics or counts, not a row's parameters.
+fn is_statistic(key: &str) -> bool {
+    key.starts_with("median_")
+        || key.starts_with("p90_")
+        || key.starts_with("mean_")
+        || key.starts_with("nlos_")
+        || matches!(key, "failures" | "trials")
+}
+
+/// The statistics shown side by side.
+fn is_compared(key: &str) -> bool {
+    (key.starts_with("median_") && !key.contains("argmax")) || key == "nlos_trial_fraction"
+}
+
+fn text(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Number(n) => n
+            .as_f64()
+            .map_or_else(|| n.to_string(), |x| format!("{}", (x * 1e6).round() / 1e6)),
+        Value::Null => "-".into(),
+        other => other.to_string(),
+    }
+}
+
+fn number(row: Option<&Map<String, Value>>, key: &str) -> String {
+    match row.and_then(|r| r.get(key)).and_then(Value::as_f64) {
+        Some(x) => format!("{x:.2}"),
+        None => "-".into(),
+    }
+}
+
+fn params(row: &Map<String, Value>) -> Vec<(String, String)> {
+    row.iter()
+        .filter(|(k, _)| !is_statistic(k))
+        .map(|(k, v)| (k.clone(), text(v)))
+        .collect()
+}
+
+/// Markdown: for each experiment in both runs, a table of its rows' parameters and the
+/// compared statistics as `other -> this`.
+pub fn comparison_markdown(this: &Results, other: &Results, label: &str) -> String {
+    let mut s = format!(
+        "## Against {label}\n\nEach cell is `{label}` → this run (same experiments and rows).\n"
+    );
+    let mut any = false;
+    for (id, ours) in &this.experiments {
+        let Some(theirs) = other.experiments.get(id) else {
+            continue;
+        };
+        let first = ours.rows.first().or(theirs.rows.first());
+        let Some(first) = first else {
+            continue;
+        };
+        let keys: Vec<String> = params(first).into_iter().map(|(k, _)| k).collect();
+        let stats: Vec<&String> = first.keys().filter(|k| is_compared(k)).collect();
+        if stats.is_empty() {
+            continue;
+        }
+        any = true;
+        s.push_str(&format!("\n### {id}\n\n| "));
+        for k in keys.iter().chain(stats.iter().copied()) {
+            s.push_str(&format!("{k} | "));
+        }
+        s.push('\n');
+        s.push_str(&"|---".repeat(keys.len() + stats.len()));
+        s.push_str("|\n");
+        let mut rows: Vec<(
+            Vec<(String, String)>,
+            Option<&Map<String, Value>>,
+            Option<&Map<String, Value>>,
+        )> = Vec::new();
+        for r in &ours.rows {
+            rows.push((params(r), None, Some(r)));
+        }
+        for r in &theirs.rows {
+            let p = params(r);
+            match rows.iter_mut().find(|(q, o, _)| *q == p && o.is_none()) {
+                Some(entry) => entry.1 = Some(r),
+                None => rows.push((p, Some(r), None)),
+            }
+        }
+        for (p, old, new) in rows {
+            s.push_str("| ");
+            for k in &keys {
+                let v = p
+                    .iter()
+                    .find(|(pk, _)| pk == k)
+                    .map_or("-", |(_, v)| v.as_str());
+                s.push_str(&format!("{v} | "));
+            }
+            for k in &stats {
+                s.push_str(&format!("{} → {} | ", number(old, k), number(new, k)));
+            }
+            s.push('\n');
+        }
+    }
+    if !any {
+        s.push_str("\nNo experiment of this run is in the other one.\n");
+    }
+    s.push('\n');
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ExperimentResults;
+    use serde_json::json;
+
+    fn results(rows: Vec<Value>) -> Results {
+        let mut r = Results::default();
+        r.experiments.insert(
+            "R6".into(),
+            ExperimentResults {
+                rows: rows
+                    .into_iter()
+                    .map(|v| v.as_object().cloned().unwrap())
+                    .collect(),
+            },
+        );
+        r
+    }
+
+    #[test]
+    fn rows_are_matched_on_their_parameters() {
+        let this = results(vec![
+            json!({"environment": "pillar", "median_axis_error_deg": 7.25, "trials": 900}),
+            json!({"environment": "los", "median_axis_error_deg": 1.53, "trials": 900}),
+        ]);
+        let other = results(vec![
+            json!({"environment": "los", "median_axis_error_deg": 1.5, "trials": 900}),
+            json!({"environment": "pillar", "median_axis_error_deg": 9.33, "trials": 900}),
+            json!({"environment": "board", "median_axis_error_deg": 1.94, "trials": 900}),
+        ]);
+        let md = comparison_markdown(&this, &other, "out0");
+        assert!(md.contains("| pillar | 9.33 → 7.25 |"), "{md}");
+        assert!(md.contains("| los | 1.50 → 1.53 |"), "{md}");
+        // Only the other run has it.
+        assert!(md.contains("| board | 1.94 → - |"), "{md}");
+        // Counts are not parameters: a different trial count still matches.
+        let fewer = results(vec![
+            json!({"environment": "pillar", "median_axis_error_deg": 9.0, "trials": 3}),
+        ]);
+        assert!(comparison_markdown(&this, &fewer, "q").contains("| pillar | 9.00 → 7.25 |"));
+    }
+
+    #[test]
+    fn experiments_in_one_run_only_are_left_out() {
+        let this = results(vec![
+            json!({"environment": "los", "median_axis_error_deg": 1.0}),
+        ]);
+        let mut other = Results::default();
+        other
+            .experiments
+            .insert("R1".into(), ExperimentResults::default());
+        let md = comparison_markdown(&this, &other, "x");
+        assert!(
+            md.contains("No experiment of this run is in the other one."),
+            "{md}"
+        );
+    }
+}
