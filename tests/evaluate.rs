@@ -412,7 +412,10 @@ fn diffraction_run_compares_itself_with_a_run_without() {
         "{with}"
     );
     let start = with.find("## Against").expect("comparison section");
-    let table = &with[start..with[start..].find("\n## R").map_or(with.len(), |e| start + e)];
+    let table = &with[start
+        ..with[start..]
+            .find("\n## R")
+            .map_or(with.len(), |e| start + e)];
     let pillar = table
         .lines()
         .find(|l| l.contains("| pillar |"))

@@ -41,6 +41,13 @@ fn number(row: Option<&Map<String, Value>>, key: &str) -> String {
     }
 }
 
+/// A row's parameters, and the row in the other run and in this one (either may be absent).
+type MatchedRow<'a> = (
+    Vec<(String, String)>,
+    Option<&'a Map<String, Value>>,
+    Option<&'a Map<String, Value>>,
+);
+
 fn params(row: &Map<String, Value>) -> Vec<(String, String)> {
     row.iter()
         .filter(|(k, _)| !is_statistic(k))
@@ -76,11 +83,7 @@ pub fn comparison_markdown(this: &Results, other: &Results, label: &str) -> Stri
         s.push('\n');
         s.push_str(&"|---".repeat(keys.len() + stats.len()));
         s.push_str("|\n");
-        let mut rows: Vec<(
-            Vec<(String, String)>,
-            Option<&Map<String, Value>>,
-            Option<&Map<String, Value>>,
-        )> = Vec::new();
+        let mut rows: Vec<MatchedRow<'_>> = Vec::new();
         for r in &ours.rows {
             rows.push((params(r), None, Some(r)));
         }
