@@ -558,16 +558,42 @@ fn face_reflections(
 /// The image-method vertices of a side chain between `a` and `b` exist and lie inside their
 /// planes' bounds (necessary for [`refine_chain`], without its ray queries).
 fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
-    if chain.is_empty() {
+    // The backward pass of [`crate::refine::image_vertices`] on the stack: this runs for
+    // every candidate, most of which it rejects.
+    const MAX_LEN: usize = crate::params::MAX_DEPTH_LIMIT as usize;
+    let n = chain.len();
+    if n == 0 {
         return true;
     }
-    let Some(v) = crate::refine::image_vertices(chain, ctx.planes, a, b, ctx.tol_m) else {
-        return false;
-    };
-    chain.iter().zip(&v).all(|((p, _), x)| {
-        let (lo, hi) = ctx.plane_bounds_m[p as usize];
-        !(x.cmplt(lo).any() || x.cmpgt(hi).any())
-    })
+    let tol = ctx.tol_m;
+    let mut images = [DVec3::ZERO; MAX_LEN];
+    let mut src = a;
+    for (j, (p, kind)) in chain.iter().enumerate() {
+        if kind == Interaction::Reflection {
+            src = ctx.planes[p as usize].mirror(src);
+        }
+        images[j] = src;
+    }
+    let mut x = b;
+    for j in (0..n).rev() {
+        let p = chain.get(j).0 as usize;
+        let plane = &ctx.planes[p];
+        let (dx, ds) = (
+            plane.signed_distance_m(x),
+            plane.signed_distance_m(images[j]),
+        );
+        if !(dx.abs() > tol && ds.abs() > tol && (dx > 0.0) != (ds > 0.0)) {
+            return false;
+        }
+        let v = x + (images[j] - x) * (dx / (dx - ds));
+        let (lo, hi) = ctx.plane_bounds_m[p];
+        if v.cmplt(lo).any() || v.cmpgt(hi).any() {
+            return false;
+        }
+        x = v;
+    }
+    let first = &ctx.planes[chain.get(0).0 as usize];
+    first.signed_distance_m(a).abs() > tol && (x - a).length() > tol
 }
 
 fn grazed_plane(edge: &Edge, dir_from_edge: DVec3) -> u32 {
