@@ -565,3 +565,28 @@ fn ray_search_finds_the_image_trees_diffracted_paths() {
     assert!(!diffracted(&tree).is_empty());
     assert_eq!(diffracted(&rays), diffracted(&tree));
 }
+
+#[test]
+fn diffracted_paths_do_not_depend_on_the_thread_count() {
+    let scene = rooms::builtin_scene("office").unwrap();
+    let tracer = Tracer::new(&scene).unwrap();
+    let p = TraceParams::builder()
+        .max_edges(2)
+        .diffraction_depth(2)
+        .build()
+        .unwrap();
+    let (a, b) = (DVec3::new(2.0, 3.0, 2.0), DVec3::new(6.0, 4.0, 1.2));
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| tracer.trace(a, b, &p).unwrap())
+    };
+    let one = run(1);
+    assert!(one
+        .paths
+        .iter()
+        .any(|x| x.interactions.contains(&Interaction::Diffraction)));
+    assert_eq!(one, run(3));
+}
