@@ -46,6 +46,7 @@ pub mod geometry;
 pub mod image_tree;
 pub mod params;
 pub mod paths;
+pub mod radio_map;
 pub mod refine;
 pub mod solver;
 pub mod watertight;
