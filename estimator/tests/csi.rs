@@ -18,7 +18,7 @@ const SNR_TOL_DB: f64 = 1.5;
 
 #[test]
 fn paper_config_is_the_shipped_file_and_the_papers_platform() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/estimator/hardware.toml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/hardware.toml");
     let from_disk = HardwareConfig::load(path).unwrap();
     let hw = HardwareConfig::paper();
     assert_eq!(hw, from_disk);

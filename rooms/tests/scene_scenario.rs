@@ -8,7 +8,7 @@ use glam::DVec3;
 use rooms::scenario::{Condition, Layout, Scenario, Separation, ANTENNA_TYPES};
 
 fn scenarios_dir() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("rooms/scenarios")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
 }
 
 #[test]
