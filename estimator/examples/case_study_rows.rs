@@ -2,7 +2,9 @@
 //! for issue notes; `CASESTUDY_FULL=1` for the full configuration.
 //!
 //! `cargo run --release -p estimator --example case_study_rows`
-use estimator::casestudy::{run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext};
+use estimator::experiments::case_study_runs::{
+    run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext,
+};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = 1;

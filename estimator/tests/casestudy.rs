@@ -6,7 +6,9 @@ use estimator::casestudy::music::{wrap_pi, ArrayModel, MusicConfig, MusicSpectru
 use estimator::casestudy::spotfi::{
     estimate_direct_path, localize, sanitize_sto, AoaObservation, SearchArea, SpotFiConfig,
 };
-use estimator::casestudy::{run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext};
+use estimator::experiments::case_study_runs::{
+    run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext,
+};
 use glam::{DVec2, DVec3};
 use num_complex::Complex64;
 use std::f64::consts::TAU;

@@ -9,11 +9,10 @@
 //! - [`locap`]: LocAP's differential-phase non-linear least squares for an antenna pair's
 //!   separation, with element centres assumed vertical or mapped back to the pivots with
 //!   measured orientations.
-//! - [`r8_r10`]: the simulated studies in the hall on ray-traced channels: R8 (LocAP
-//!   separation error), R9 (SpotFi localization error, ideal / tilted / corrected) and R10
-//!   (localization error against orientation error). Entry points: [`r8_r10::run_r8`],
-//!   [`r8_r10::run_spotfi`] (R9 and R10 together, they share the channels), returning
-//!   plain rows.
+//!
+//! The algorithms only: the simulated studies that run them on ray-traced channels in the
+//! hall (R8-R10) are part of the experiment harness,
+//! [`crate::experiments::case_study_runs`].
 //!
 //! ```
 //! use estimator::casestudy::music::{ArrayModel, MusicConfig, MusicSpectrum, Smoothing};
@@ -35,9 +34,4 @@
 
 pub mod locap;
 pub mod music;
-pub mod r8_r10;
 pub mod spotfi;
-
-pub use r8_r10::{
-    run_r8, run_r9, run_spotfi, CaseStudyConfig, CaseStudyContext, R10Row, R8Row, R9Row,
-};

@@ -3,17 +3,17 @@
 //!
 //! Sizes: a quick run uses [`CaseStudyConfig::quick`], a full run [`CaseStudyConfig::full`],
 //! both seeded from the run seed. The case studies run in the hall with the paper's hardware
-//! (their own deployment of four APs, see [`crate::casestudy::r8_r10`]); they do not use the
+//! (their own deployment of four APs, see [`super::case_study_runs`]); they do not use the
 //! run's scenarios or hardware file. R9 and R10 come from one SpotFi run
-//! ([`crate::casestudy::run_spotfi`]), computed once per [`Context`] and shared.
+//! ([`super::case_study_runs::run_spotfi`]), computed once per [`Context`] and shared.
 //!
 //! Rows: R8 `condition` in {`tilted`, `corrected`} with `median_separation_error_mm`; R9
 //! `condition` in {`ideal`, `tilted`, `corrected`} with `median_localization_error_m` and
 //! `p90_localization_error_m`; R10 `variant` in {`antenna_axis`, `ap_yaw`} x
 //! `orientation_error_deg` with `median_localization_error_m`. Raw errors go to
 //! [`ExperimentOutput::samples`] (CDFs, CSV).
-use crate::casestudy::r8_r10::{quantile, ConditionErrors, SpotFiOutcome};
-use crate::casestudy::{run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext};
+use super::case_study_runs::{quantile, ConditionErrors, SpotFiOutcome};
+use super::case_study_runs::{run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext};
 use crate::error::EstimatorError;
 
 use super::{Cell, Context, ExperimentOutput, Sample};

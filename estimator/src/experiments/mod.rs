@@ -53,6 +53,7 @@ use crate::platform::{
 };
 
 mod baseline;
+pub mod case_study_runs;
 pub mod casestudies;
 pub mod cells;
 mod environments;
@@ -408,7 +409,7 @@ pub struct Context<'a> {
     pipeline_ns: AtomicU64,
     patterns: HashMap<String, Arc<dyn FieldPattern>>,
     /// The SpotFi case study (R9 and R10 share it), computed on first use.
-    spotfi: std::sync::OnceLock<crate::casestudy::r8_r10::SpotFiOutcome>,
+    spotfi: std::sync::OnceLock<case_study_runs::SpotFiOutcome>,
 }
 
 impl std::fmt::Debug for Context<'_> {

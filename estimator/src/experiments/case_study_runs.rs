@@ -48,9 +48,11 @@ use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::locap::{fit_pair, LocapConfig, PairModel, PhaseObservation};
-use super::music::{ArrayModel, Smoothing};
-use super::spotfi::{estimate_direct_path, localize, AoaObservation, SearchArea, SpotFiConfig};
+use crate::casestudy::locap::{fit_pair, LocapConfig, PairModel, PhaseObservation};
+use crate::casestudy::music::{ArrayModel, Smoothing};
+use crate::casestudy::spotfi::{
+    estimate_direct_path, localize, AoaObservation, SearchArea, SpotFiConfig,
+};
 use crate::csi::{CsiPacket, SUBCARRIERS};
 use crate::error::EstimatorError;
 use crate::hardware::{BandConfig, HardwareConfig};
