@@ -6,7 +6,9 @@ use estimator::casestudy::music::{wrap_pi, ArrayModel, MusicConfig, MusicSpectru
 use estimator::casestudy::spotfi::{
     estimate_direct_path, localize, sanitize_sto, AoaObservation, SearchArea, SpotFiConfig,
 };
-use estimator::casestudy::{run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext};
+use estimator::experiments::case_study_runs::{
+    run_r8, run_spotfi, CaseStudyConfig, CaseStudyContext,
+};
 use glam::{DVec2, DVec3};
 use num_complex::Complex64;
 use std::f64::consts::TAU;
@@ -340,44 +342,4 @@ fn case_studies_are_deterministic_across_thread_counts() {
     assert_eq!(s1.r9.len(), 3);
     assert_eq!(r1.rows.len(), 2);
     assert!(s1.r9.iter().all(|r| r.localized <= 3));
-}
-
-/// Prints the R8-R10 rows of a quick (or, with CASESTUDY_FULL=1, a full) run.
-#[test]
-#[ignore]
-fn print_case_study_rows() {
-    let seed = 1;
-    let full = std::env::var("CASESTUDY_FULL").is_ok();
-    let config = if full {
-        CaseStudyConfig::full(seed)
-    } else {
-        CaseStudyConfig::quick(seed)
-    };
-    let t0 = std::time::Instant::now();
-    let ctx = CaseStudyContext::hall(config).unwrap();
-    let s = run_spotfi(&ctx).unwrap();
-    let t1 = t0.elapsed().as_secs_f64();
-    let r8 = run_r8(&ctx).unwrap();
-    let t2 = t0.elapsed().as_secs_f64();
-    println!("spotfi {t1:.1} s, locap {:.1} s", t2 - t1);
-    for r in &s.r9 {
-        println!("R9 {r:?}");
-    }
-    for r in &s.r10 {
-        println!("R10 {r:?}");
-    }
-    for r in &r8.rows {
-        println!("R8 {r:?}");
-    }
-    println!(
-        "orientation axis errors (R9 APs) {:?}",
-        s.orientation_axis_errors_deg
-    );
-    println!(
-        "orientation axis errors (R8 APs) {:?}",
-        r8.orientation_axis_errors_deg
-    );
-    for c in &s.errors_m {
-        println!("{} errors {:?}", c.condition, c.errors);
-    }
 }
