@@ -110,7 +110,8 @@ pub fn all_chains(options: &[(u32, Interaction)], max_len: usize) -> Vec<Chain> 
     out
 }
 
-/// An image seen from an edge: axial position, distance from the line, angle from face 0.
+/// An image in an edge's free space: its side chain and length, axial position along the
+/// edge and distance from its line.
 #[derive(Debug, Clone, Copy)]
 struct Seen {
     side: u32,
@@ -147,6 +148,8 @@ pub struct Context<'a> {
     /// Padded bounds of each plane's triangles (a cheap test before the exact checks).
     pub plane_bounds_m: &'a [(DVec3, DVec3)],
     pub edges: &'a [Edge],
+    /// [`edge_pairs`] of `edges`.
+    pub edge_pairs: &'a [(u32, u32)],
     pub caster: &'a dyn RayCaster,
     pub materials: &'a [RadioMaterial],
     pub freq_hz: f64,
@@ -208,13 +211,8 @@ pub fn diffracted_paths(
         })
         .collect();
     if max_edges >= 2 && max_depth >= 2 {
-        let pairs: Vec<(u32, u32)> = (0..ctx.edges.len())
-            .flat_map(|i| (0..ctx.edges.len()).map(move |j| (i as u32, j as u32)))
-            .filter(|&(i, j)| {
-                i != j && mutually_visible(&ctx.edges[i as usize], &ctx.edges[j as usize], tol)
-            })
-            .collect();
-        let doubles: Vec<Candidate> = pairs
+        let doubles: Vec<Candidate> = ctx
+            .edge_pairs
             .par_iter()
             .flat_map_iter(|&(i, j)| {
                 let (e1, e2) = (&ctx.edges[i as usize], &ctx.edges[j as usize]);
@@ -236,15 +234,13 @@ pub fn diffracted_paths(
                         {
                             continue;
                         }
-                        {
-                            out.push(Candidate {
-                                pre: s.side,
-                                post: r.side,
-                                edges: [i, j],
-                                u: [u1, u2],
-                                count: 2,
-                            });
-                        }
+                        out.push(Candidate {
+                            pre: s.side,
+                            post: r.side,
+                            edges: [i, j],
+                            u: [u1, u2],
+                            count: 2,
+                        });
                     }
                 }
                 out
@@ -256,6 +252,14 @@ pub fn diffracted_paths(
     candidates
         .par_iter()
         .filter_map(|c| exact(ctx, c, tx_sides, rx_sides, tx_m, rx_m))
+        .collect()
+}
+
+/// The ordered pairs `(i, j)`, `i != j`, of [`mutually_visible`] edges.
+pub fn edge_pairs(edges: &[Edge], tol_m: f64) -> Vec<(u32, u32)> {
+    (0..edges.len())
+        .flat_map(|i| (0..edges.len()).map(move |j| (i as u32, j as u32)))
+        .filter(|&(i, j)| i != j && mutually_visible(&edges[i as usize], &edges[j as usize], tol_m))
         .collect()
 }
 
@@ -556,16 +560,13 @@ fn face_reflections(
 }
 
 /// The image-method vertices of a side chain between `a` and `b` exist and lie inside their
-/// planes' bounds (necessary for [`refine_chain`], without its ray queries).
+/// planes' bounds ([`crate::refine::plausible_in_bounds`]; necessary for [`refine_chain`],
+/// without its ray queries).
 fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
-    // The backward pass of [`crate::refine::image_vertices`] on the stack: this runs for
-    // every candidate, most of which it rejects.
     const MAX_LEN: usize = crate::params::MAX_DEPTH_LIMIT as usize;
-    let n = chain.len();
-    if n == 0 {
+    if chain.is_empty() {
         return true;
     }
-    let tol = ctx.tol_m;
     let mut images = [DVec3::ZERO; MAX_LEN];
     let mut src = a;
     for (j, (p, kind)) in chain.iter().enumerate() {
@@ -574,26 +575,15 @@ fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
         }
         images[j] = src;
     }
-    let mut x = b;
-    for j in (0..n).rev() {
-        let p = chain.get(j).0 as usize;
-        let plane = &ctx.planes[p];
-        let (dx, ds) = (
-            plane.signed_distance_m(x),
-            plane.signed_distance_m(images[j]),
-        );
-        if !(dx.abs() > tol && ds.abs() > tol && (dx > 0.0) != (ds > 0.0)) {
-            return false;
-        }
-        let v = x + (images[j] - x) * (dx / (dx - ds));
-        let (lo, hi) = ctx.plane_bounds_m[p];
-        if v.cmplt(lo).any() || v.cmpgt(hi).any() {
-            return false;
-        }
-        x = v;
-    }
-    let first = &ctx.planes[chain.get(0).0 as usize];
-    first.signed_distance_m(a).abs() > tol && (x - a).length() > tol
+    crate::refine::plausible_in_bounds(
+        chain,
+        ctx.planes,
+        |p| ctx.plane_bounds_m[p],
+        &images,
+        a,
+        b,
+        ctx.tol_m,
+    )
 }
 
 fn grazed_plane(edge: &Edge, dir_from_edge: DVec3) -> u32 {

@@ -57,29 +57,17 @@ struct Tree<'a> {
 }
 
 impl Tree<'_> {
-    /// The image-method backward pass of `chain` (images given) with vertices inside the
-    /// planes' bounds: the necessary conditions of [`crate::refine::image_vertices`] plus bounds.
+    /// [`crate::refine::plausible_in_bounds`] against the planes' padded bounds.
     fn plausible(&self, chain: &Chain, images: &[DVec3; MAX_LEN]) -> bool {
-        let mut x = self.rx_m;
-        let mut v = self.rx_m;
-        for j in (0..chain.len()).rev() {
-            let p = chain.get(j).0 as usize;
-            let plane = &self.planes[p];
-            let dx = plane.signed_distance_m(x);
-            let ds = plane.signed_distance_m(images[j]);
-            if !(dx.abs() > self.tol_m && ds.abs() > self.tol_m && (dx > 0.0) != (ds > 0.0)) {
-                return false;
-            }
-            v = x + (images[j] - x) * (dx / (dx - ds));
-            let (lo, hi) = self.info[p].bounds_m;
-            if v.cmplt(lo).any() || v.cmpgt(hi).any() {
-                return false;
-            }
-            x = v;
-        }
-        let first = &self.planes[chain.get(0).0 as usize];
-        first.signed_distance_m(self.tx_m).abs() > self.tol_m
-            && (v - self.tx_m).length() > self.tol_m
+        crate::refine::plausible_in_bounds(
+            chain,
+            self.planes,
+            |p| self.info[p].bounds_m,
+            images,
+            self.tx_m,
+            self.rx_m,
+            self.tol_m,
+        )
     }
 
     fn visit(&self, chain: Chain, images: &mut [DVec3; MAX_LEN], out: &mut Vec<Chain>) {

@@ -69,6 +69,39 @@ pub fn image_vertices(
     Some(vertices)
 }
 
+/// The necessary conditions of [`image_vertices`] plus plane bounds, without allocating (the
+/// image tree and the diffraction search reject most candidates here): the backward pass of
+/// `chain` from `rx_m` over the given `images` of `tx_m`, each vertex inside `bounds(plane)`.
+pub fn plausible_in_bounds(
+    chain: &Chain,
+    planes: &[Plane],
+    bounds: impl Fn(usize) -> (DVec3, DVec3),
+    images: &[DVec3],
+    tx_m: DVec3,
+    rx_m: DVec3,
+    tol_m: f64,
+) -> bool {
+    let mut x = rx_m;
+    let mut v = rx_m;
+    for j in (0..chain.len()).rev() {
+        let p = chain.get(j).0 as usize;
+        let plane = &planes[p];
+        let dx = plane.signed_distance_m(x);
+        let ds = plane.signed_distance_m(images[j]);
+        if !(dx.abs() > tol_m && ds.abs() > tol_m && (dx > 0.0) != (ds > 0.0)) {
+            return false;
+        }
+        v = x + (images[j] - x) * (dx / (dx - ds));
+        let (lo, hi) = bounds(p);
+        if v.cmplt(lo).any() || v.cmpgt(hi).any() {
+            return false;
+        }
+        x = v;
+    }
+    let first = &planes[chain.get(0).0 as usize];
+    first.signed_distance_m(tx_m).abs() > tol_m && (v - tx_m).length() > tol_m
+}
+
 /// Validates `chain` completely (module doc): image method, vertex inside its plane's
 /// triangles, every segment unobstructed.
 pub fn refine_chain(

@@ -8,7 +8,7 @@ use rooms::{MaterialKind, RadioMaterial, Scene};
 use crate::bvh::RayCaster;
 use crate::candidates::{collect_chains, Chain, MaterialFlags};
 use crate::cmat::CMat3;
-use crate::diffraction::{self, Side};
+use crate::diffraction;
 use crate::edges::{extract_edges, Edge};
 use crate::field::{cos_incidence, interaction_matrix, Interaction};
 use crate::geometry::{Geometry, TriangleSet};
@@ -35,6 +35,8 @@ pub struct Tracer<C: RayCaster = Bvh8Caster> {
     plane_materials: Vec<Vec<u32>>,
     /// Diffracting edges, found on first use ([`Tracer::edges`]).
     edges: std::sync::OnceLock<Vec<Edge>>,
+    /// Ordered pairs of edges that can see each other ([`Tracer::edge_pairs`]).
+    edge_pairs: std::sync::OnceLock<Vec<(u32, u32)>>,
 }
 
 impl Tracer<Bvh8Caster> {
@@ -87,12 +89,20 @@ impl<C: RayCaster> Tracer<C> {
             plane_bounds_m,
             plane_materials,
             edges: std::sync::OnceLock::new(),
+            edge_pairs: std::sync::OnceLock::new(),
         })
     }
 
     /// The scene's diffracting edges ([`crate::edges`]), found on the first call.
     pub fn edges(&self) -> &[Edge] {
         self.edges.get_or_init(|| extract_edges(&self.caster))
+    }
+
+    /// The ordered pairs of distinct edges neither of which lies wholly inside the other's
+    /// solid wedge: the candidates for double diffraction, the same for every link.
+    pub fn edge_pairs(&self) -> &[(u32, u32)] {
+        self.edge_pairs
+            .get_or_init(|| diffraction::edge_pairs(self.edges(), self.tol_m()))
     }
 
     pub fn geometry(&self) -> &Geometry {
@@ -267,41 +277,32 @@ impl<C: RayCaster> Tracer<C> {
         })
     }
 
-    /// The specular chains that may lead to or from an edge, as [`Side`]s of `origin`: every
-    /// chain of the image tree up to the depth an edge leaves, or, when the search uses rays,
-    /// `ray_chains` (those already shot from this end) or chains shot from `origin` now.
-    fn diffraction_sides(
+    /// The specular chains that may lead to or from an edge: every chain of the image tree
+    /// up to the depth an edge leaves (the same list serves both ends), or, when the search
+    /// uses rays, `ray_chains` (those already shot from that end) or chains shot from it now.
+    fn side_chains(
         &self,
         origin: DVec3,
         ray_chains: Option<&[Chain]>,
         params: &TraceParams,
-    ) -> Result<Vec<Side>, RtError> {
+    ) -> Result<Vec<Chain>, RtError> {
         let max_len = params.diffracted_depth().max(1) as usize - 1;
-        let chains: Vec<Chain> = match self.resolved_search(params)? {
-            CandidateSearch::ImageTree => {
-                let options = interaction_options(&self.plane_options(params)?);
-                diffraction::all_chains(&options, max_len)
-            }
-            _ => {
-                let shot;
-                let all = match ray_chains {
-                    Some(c) => c,
-                    None => {
-                        shot = self.candidates(origin, params)?;
-                        &shot
-                    }
-                };
-                all.iter()
-                    .filter(|c| {
-                        c.len() <= max_len
-                            && (params.transmission
-                                || c.iter().all(|(_, k)| k == Interaction::Reflection))
-                    })
-                    .copied()
-                    .collect()
+        let shot;
+        let all = match ray_chains {
+            Some(c) => c,
+            None => {
+                shot = self.candidates(origin, params)?;
+                &shot
             }
         };
-        Ok(diffraction::sides(&self.geometry.planes, origin, &chains))
+        Ok(all
+            .iter()
+            .filter(|c| {
+                c.len() <= max_len
+                    && (params.transmission || c.iter().all(|(_, k)| k == Interaction::Reflection))
+            })
+            .copied()
+            .collect())
     }
 
     /// Every diffracted path of the link ([`crate::diffraction`]).
@@ -312,12 +313,31 @@ impl<C: RayCaster> Tracer<C> {
         rx_m: DVec3,
         params: &TraceParams,
     ) -> Result<Vec<(Chain, Path)>, RtError> {
-        let tx_sides = self.diffraction_sides(tx_m, Some(tx_chains), params)?;
-        let rx_sides = self.diffraction_sides(rx_m, None, params)?;
+        let planes = &self.geometry.planes;
+        let (tx_sides, rx_sides) = match self.resolved_search(params)? {
+            CandidateSearch::ImageTree => {
+                let options = interaction_options(&self.plane_options(params)?);
+                let max_len = params.diffracted_depth().max(1) as usize - 1;
+                let chains = diffraction::all_chains(&options, max_len);
+                (
+                    diffraction::sides(planes, tx_m, &chains),
+                    diffraction::sides(planes, rx_m, &chains),
+                )
+            }
+            _ => (
+                diffraction::sides(
+                    planes,
+                    tx_m,
+                    &self.side_chains(tx_m, Some(tx_chains), params)?,
+                ),
+                diffraction::sides(planes, rx_m, &self.side_chains(rx_m, None, params)?),
+            ),
+        };
         let ctx = diffraction::Context {
-            planes: &self.geometry.planes,
+            planes,
             plane_bounds_m: &self.plane_bounds_m,
             edges: self.edges(),
+            edge_pairs: self.edge_pairs(),
             caster: &self.caster,
             materials: &self.materials,
             freq_hz: params.freq_hz,
