@@ -76,12 +76,13 @@ pub fn sides(planes: &[Plane], origin: DVec3, chains: &[Chain]) -> Vec<Side> {
     chains
         .iter()
         .filter(|c| c.is_specular())
-        .map(|c| {
-            let image_m = c.iter().fold(origin, |s, (p, k)| match k {
-                Interaction::Reflection => planes[p as usize].mirror(s),
-                _ => s,
-            });
-            Side { chain: *c, image_m }
+        .map(|c| Side {
+            chain: *c,
+            image_m: if c.is_empty() {
+                origin
+            } else {
+                crate::refine::chain_images(c, planes, origin)[c.len() - 1]
+            },
         })
         .collect()
 }
@@ -563,18 +564,10 @@ fn face_reflections(
 /// planes' bounds ([`crate::refine::plausible_in_bounds`]; necessary for [`refine_chain`],
 /// without its ray queries).
 fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
-    const MAX_LEN: usize = crate::params::MAX_DEPTH_LIMIT as usize;
     if chain.is_empty() {
         return true;
     }
-    let mut images = [DVec3::ZERO; MAX_LEN];
-    let mut src = a;
-    for (j, (p, kind)) in chain.iter().enumerate() {
-        if kind == Interaction::Reflection {
-            src = ctx.planes[p as usize].mirror(src);
-        }
-        images[j] = src;
-    }
+    let images = crate::refine::chain_images(chain, ctx.planes, a);
     crate::refine::plausible_in_bounds(
         chain,
         ctx.planes,

@@ -27,6 +27,24 @@ pub struct ExactChain {
     pub materials: Vec<u32>,
 }
 
+/// The images of `tx_m` after each interaction of `chain`: a reflection mirrors the previous
+/// image across its plane, a transmission keeps it (entries past `chain.len()` are zero).
+pub fn chain_images(
+    chain: &Chain,
+    planes: &[Plane],
+    tx_m: DVec3,
+) -> [DVec3; crate::params::MAX_DEPTH_LIMIT as usize] {
+    let mut images = [DVec3::ZERO; crate::params::MAX_DEPTH_LIMIT as usize];
+    let mut s = tx_m;
+    for (j, (p, kind)) in chain.iter().enumerate() {
+        if kind == Interaction::Reflection {
+            s = planes[p as usize].mirror(s);
+        }
+        images[j] = s;
+    }
+    images
+}
+
 /// The image-method vertices of `chain` from `tx_m` to `rx_m`, or `None` when a segment
 /// does not cross its plane (by more than `tol_m` on both sides).
 pub fn image_vertices(
@@ -37,14 +55,7 @@ pub fn image_vertices(
     tol_m: f64,
 ) -> Option<Vec<DVec3>> {
     let items: Vec<(u32, Interaction)> = chain.iter().collect();
-    let mut images = Vec::with_capacity(items.len());
-    let mut s = tx_m;
-    for &(p, kind) in &items {
-        if kind == Interaction::Reflection {
-            s = planes[p as usize].mirror(s);
-        }
-        images.push(s);
-    }
+    let images = chain_images(chain, planes, tx_m);
     let mut vertices = vec![DVec3::ZERO; items.len()];
     let mut x = rx_m;
     for j in (0..items.len()).rev() {
