@@ -9,8 +9,10 @@
 //! - every wall, partition, window and board is ONE layer of triangles (a quad on its
 //!   mid-plane, material `doubleSided`), never a solid box: the slab coefficients already
 //!   account for the thickness, which is given in the material's `extras.thickness_m`;
-//! - pillars and cabinets are closed solids (their side faces); a ray through a pillar
-//!   crosses two faces, so the pillar material's slab thickness is half the pillar width;
+//! - pillars and cabinets are closed solids (their side faces, the floor and ceiling closing
+//!   them where they stand) with `extras.solid`: a ray through one is attenuated along its
+//!   chord inside; their slab thickness (half the pillar width) is what a user who turns
+//!   `solid` off gets, two slabs as thick as the pillar;
 //! - windows and doors are openings cut in the wall's quads (no coplanar overlap).
 //!
 //! `cargo run -p rooms --example generate_assets` rewrites the files; a test checks that the
@@ -27,6 +29,8 @@ pub struct MaterialSpec {
     /// Linear RGBA base colour for viewers; alpha < 1 is written as `BLEND`.
     pub rgba: [f64; 4],
     pub metallic: f64,
+    /// A closed mesh of the medium (`extras.solid`).
+    pub solid: bool,
 }
 
 /// A triangle mesh with one material, in its local frame (world axes, z up).
@@ -355,6 +359,9 @@ impl SceneSpec {
                     },
                     "extras": { "thickness_m": m.thickness_m },
                 });
+                if m.solid {
+                    v["extras"]["solid"] = json!(true);
+                }
                 if m.rgba[3] < 1.0 {
                     v["alphaMode"] = json!("BLEND");
                 }
@@ -492,24 +499,28 @@ pub fn hall() -> SceneSpec {
                 thickness_m: 0.25,
                 rgba: [0.62, 0.62, 0.6, 1.0],
                 metallic: 0.0,
+                solid: false,
             },
             MaterialSpec {
                 name: "itu_concrete.pillar",
                 thickness_m: HALL_PILLAR_WIDTH_M / 2.0,
                 rgba: [0.5, 0.5, 0.48, 1.0],
                 metallic: 0.0,
+                solid: true,
             },
             MaterialSpec {
                 name: "itu_glass",
                 thickness_m: 0.012,
                 rgba: [0.55, 0.75, 0.85, 0.35],
                 metallic: 0.0,
+                solid: false,
             },
             MaterialSpec {
                 name: "itu_wood",
                 thickness_m: 0.03,
                 rgba: [0.6, 0.42, 0.22, 1.0],
                 metallic: 0.0,
+                solid: false,
             },
         ],
         meshes: Vec::new(),
@@ -554,12 +565,14 @@ pub fn office() -> SceneSpec {
                 thickness_m: 0.2,
                 rgba: [0.62, 0.62, 0.6, 1.0],
                 metallic: 0.0,
+                solid: false,
             },
             MaterialSpec {
                 name: "itu_glass",
                 thickness_m: 0.01,
                 rgba: [0.55, 0.75, 0.85, 0.35],
                 metallic: 0.0,
+                solid: false,
             },
             MaterialSpec {
                 // Two 12.5 mm boards (the stud cavity is not modelled).
@@ -567,18 +580,21 @@ pub fn office() -> SceneSpec {
                 thickness_m: 0.025,
                 rgba: [0.92, 0.92, 0.88, 1.0],
                 metallic: 0.0,
+                solid: false,
             },
             MaterialSpec {
                 name: "itu_wood",
                 thickness_m: 0.03,
                 rgba: [0.6, 0.42, 0.22, 1.0],
                 metallic: 0.0,
+                solid: false,
             },
             MaterialSpec {
                 name: "itu_metal",
                 thickness_m: 0.002,
                 rgba: [0.7, 0.72, 0.75, 1.0],
                 metallic: 1.0,
+                solid: true,
             },
         ],
         meshes: Vec::new(),

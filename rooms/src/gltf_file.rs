@@ -332,18 +332,20 @@ impl Import<'_> {
             .name()
             .map(str::to_string)
             .unwrap_or_else(|| format!("<unnamed material {index}>"));
-        let thickness_m = match mat.extras() {
-            Some(raw) => thickness_from_extras(raw.get())
+        let extras = match mat.extras() {
+            Some(raw) => MaterialExtras::parse(raw.get())
                 .map_err(|m| self.err(format!("material `{name}`: extras: {m}")))?,
-            None => None,
+            None => MaterialExtras::default(),
         };
-        let radio = RadioMaterial::from_scene_name(&name, thickness_m).ok_or_else(|| {
-            RoomsError::UnknownMaterial {
-                path: self.path.to_path_buf(),
-                mesh: mesh_name.to_string(),
-                material: name.clone(),
-            }
-        })?;
+        let mut radio =
+            RadioMaterial::from_scene_name(&name, extras.thickness_m).ok_or_else(|| {
+                RoomsError::UnknownMaterial {
+                    path: self.path.to_path_buf(),
+                    mesh: mesh_name.to_string(),
+                    material: name.clone(),
+                }
+            })?;
+        extras.apply(&mut radio);
         let m = self.scene.add_material(radio);
         self.materials.insert(index, m);
         Ok(m)
@@ -549,19 +551,79 @@ fn local_matrix(node: &::gltf::Node) -> Result<DMat4, String> {
     Ok(m)
 }
 
-/// `extras.thickness_m` of a material: `Ok(None)` when absent, an error when not a positive
-/// finite number.
-fn thickness_from_extras(json: &str) -> Result<Option<f64>, String> {
-    let value: serde_json::Value =
-        serde_json::from_str(json).map_err(|e| format!("not valid JSON: {e}"))?;
-    match value.get("thickness_m") {
-        None => Ok(None),
-        Some(v) => match v.as_f64() {
-            Some(t) if t.is_finite() && t > 0.0 => Ok(Some(t)),
-            _ => Err(format!(
-                "thickness_m must be a positive number of metres, got {v}"
-            )),
-        },
+/// The radio fields of a glTF material's `extras` (DESIGN.md, "Scene materials"); absent
+/// fields keep the material's defaults.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct MaterialExtras {
+    pub thickness_m: Option<f64>,
+    pub solid: Option<bool>,
+    pub scattering_coefficient: Option<f64>,
+    pub scattering_pattern: Option<crate::ScatteringPattern>,
+}
+
+impl MaterialExtras {
+    /// Parses `extras` JSON; the error names the field and what it must be.
+    pub(crate) fn parse(json: &str) -> Result<MaterialExtras, String> {
+        let value: serde_json::Value =
+            serde_json::from_str(json).map_err(|e| format!("not valid JSON: {e}"))?;
+        let mut out = MaterialExtras::default();
+        if let Some(v) = value.get("thickness_m") {
+            match v.as_f64() {
+                Some(t) if t.is_finite() && t > 0.0 => out.thickness_m = Some(t),
+                _ => {
+                    return Err(format!(
+                        "thickness_m must be a positive number of metres, got {v}"
+                    ))
+                }
+            }
+        }
+        if let Some(v) = value.get("solid") {
+            out.solid = Some(
+                v.as_bool()
+                    .ok_or_else(|| format!("solid must be true or false, got {v}"))?,
+            );
+        }
+        if let Some(v) = value.get("scattering_coefficient") {
+            match v.as_f64() {
+                Some(s) if (0.0..=1.0).contains(&s) => out.scattering_coefficient = Some(s),
+                _ => {
+                    return Err(format!(
+                        "scattering_coefficient must be a number in [0, 1], got {v}"
+                    ))
+                }
+            }
+        }
+        if let Some(v) = value.get("scattering_pattern") {
+            out.scattering_pattern = Some(match v.as_str() {
+                Some("lambertian") => crate::ScatteringPattern::Lambertian,
+                Some("directive") => crate::ScatteringPattern::Directive { alpha_r: 4 },
+                Some("backscattering") => crate::ScatteringPattern::Backscattering {
+                    alpha_r: 4,
+                    alpha_i: 4,
+                    lambda: 0.75,
+                },
+                _ => {
+                    return Err(format!(
+                        "scattering_pattern must be \"lambertian\", \"directive\" or \
+                         \"backscattering\", got {v}"
+                    ))
+                }
+            });
+        }
+        Ok(out)
+    }
+
+    /// Sets the fields given on `m` (the thickness is set when `m` is made).
+    pub(crate) fn apply(&self, m: &mut RadioMaterial) {
+        if let Some(s) = self.solid {
+            m.solid = s;
+        }
+        if let Some(s) = self.scattering_coefficient {
+            m.scattering.coefficient = s;
+        }
+        if let Some(p) = self.scattering_pattern {
+            m.scattering.pattern = p;
+        }
     }
 }
 
@@ -592,13 +654,30 @@ mod tests {
     }
 
     #[test]
-    fn thickness_extras() {
+    fn material_extras() {
+        let t = |json: &str| MaterialExtras::parse(json).map(|e| e.thickness_m);
+        assert_eq!(t(r#"{"thickness_m": 0.2}"#), Ok(Some(0.2)));
+        assert_eq!(t(r#"{"other": 1}"#), Ok(None));
+        assert!(t(r#"{"thickness_m": -1}"#).is_err());
+        assert!(t(r#"{"thickness_m": "thick"}"#).is_err());
+        let e = MaterialExtras::parse(
+            r#"{"solid": true, "scattering_coefficient": 0.4, "scattering_pattern": "lambertian"}"#,
+        )
+        .unwrap();
+        assert_eq!(e.solid, Some(true));
+        assert_eq!(e.scattering_coefficient, Some(0.4));
         assert_eq!(
-            thickness_from_extras(r#"{"thickness_m": 0.2}"#),
-            Ok(Some(0.2))
+            e.scattering_pattern,
+            Some(crate::ScatteringPattern::Lambertian)
         );
-        assert_eq!(thickness_from_extras(r#"{"other": 1}"#), Ok(None));
-        assert!(thickness_from_extras(r#"{"thickness_m": -1}"#).is_err());
-        assert!(thickness_from_extras(r#"{"thickness_m": "thick"}"#).is_err());
+        for bad in [
+            r#"{"solid": "yes"}"#,
+            r#"{"scattering_coefficient": 1.5}"#,
+            r#"{"scattering_pattern": "specular"}"#,
+        ] {
+            let err = MaterialExtras::parse(bad).unwrap_err();
+            let field = bad.split('"').nth(1).unwrap();
+            assert!(err.starts_with(field), "{err}");
+        }
     }
 }

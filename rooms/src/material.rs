@@ -183,13 +183,164 @@ pub enum MaterialKind {
     Custom { eps_r: f64, sigma_s_per_m: f64 },
 }
 
-/// A radio material as a scene uses it: a kind plus the slab thickness.
+/// A radio material as a scene uses it: a kind plus the slab thickness, whether its meshes
+/// are solid volumes, and how its surface scatters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadioMaterial {
     /// The name as written in the scene file (e.g. `mat-itu_concrete.001`).
     pub name: String,
     pub kind: MaterialKind,
     pub thickness_m: f64,
+    /// The material's meshes are closed volumes of the medium (glTF `extras.solid`): each
+    /// face is an interface to a half-space, and a transmitted path is attenuated along its
+    /// chord inside ([`RadioMaterial::chord_factor`]) instead of by one slab per face.
+    pub solid: bool,
+    /// Diffuse scattering of the surface (effective roughness); used when the tracer's
+    /// diffuse scattering is on.
+    pub scattering: Scattering,
+}
+
+/// The lobe of the diffusely scattered power (Degli-Esposti et al., IEEE TAP 55(1), 2007),
+/// as a function of the scattered direction; each lobe is normalised so that it integrates
+/// to one over the hemisphere ([`Scattering::lobe`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ScatteringPattern {
+    /// `cos theta_s` (theta_s from the normal).
+    Lambertian,
+    /// `((1 + cos psi_R) / 2)^alpha_R`, psi_R the angle from the specular direction.
+    Directive { alpha_r: u32 },
+    /// `lambda ((1 + cos psi_R) / 2)^alpha_R + (1 - lambda) ((1 + cos psi_i) / 2)^alpha_i`,
+    /// psi_i the angle from the direction back to the source.
+    Backscattering {
+        alpha_r: u32,
+        alpha_i: u32,
+        lambda: f64,
+    },
+}
+
+/// Diffuse scattering of a surface: the scattering coefficient S (the specular terms are
+/// scaled by `sqrt(1 - S^2)`, a fraction `S^2 |Gamma|^2` of the incident power is scattered
+/// diffusely), the lobe, and the cross-polarised fraction `K_x` of the scattered power.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scattering {
+    pub coefficient: f64,
+    pub pattern: ScatteringPattern,
+    pub cross_pol: f64,
+}
+
+impl Scattering {
+    /// No diffuse scattering (S = 0).
+    pub const NONE: Scattering = Scattering {
+        coefficient: 0.0,
+        pattern: ScatteringPattern::Lambertian,
+        cross_pol: 0.0,
+    };
+
+    /// The default of a material class (`rooms/SCATTERING.md` gives the sources and why).
+    pub fn default_for(kind: &MaterialKind) -> Scattering {
+        let (coefficient, pattern) = match kind {
+            MaterialKind::Itu(m) => match m.name {
+                "concrete" | "brick" | "marble" => {
+                    (0.3, ScatteringPattern::Directive { alpha_r: 4 })
+                }
+                "plasterboard" | "wood" | "plywood" | "chipboard" | "ceiling_board"
+                | "floorboard" => (0.2, ScatteringPattern::Directive { alpha_r: 4 }),
+                "glass" | "metal" => (0.1, ScatteringPattern::Directive { alpha_r: 4 }),
+                _ => (0.3, ScatteringPattern::Lambertian),
+            },
+            MaterialKind::Absorber => (0.0, ScatteringPattern::Lambertian),
+            MaterialKind::Custom { .. } => (0.2, ScatteringPattern::Lambertian),
+        };
+        Scattering {
+            coefficient,
+            pattern,
+            cross_pol: DEFAULT_CROSS_POL,
+        }
+    }
+
+    /// The lobe's value per steradian for the unit incident direction `k_i` (travelling
+    /// towards the surface), the scattered direction `k_s` (away from it) and the unit normal
+    /// `n` (either sign): it integrates to one over the hemisphere `k_s` lies in, so that the
+    /// power scattered into `d Omega` is `S^2 |Gamma|^2 P_incident lobe d Omega`. Zero on the
+    /// other side of the surface.
+    pub fn lobe(&self, k_i: [f64; 3], k_s: [f64; 3], n: [f64; 3]) -> f64 {
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        // The normal on the side the wave comes from and is scattered into.
+        let side = if dot(k_i, n) > 0.0 { -1.0 } else { 1.0 };
+        let n = [n[0] * side, n[1] * side, n[2] * side];
+        let cos_s = dot(k_s, n);
+        if cos_s <= 0.0 {
+            return 0.0;
+        }
+        let cos_i = -dot(k_i, n);
+        // Specular direction of k_i, and the direction back to the source.
+        let kn = dot(k_i, n);
+        let k_r = [
+            k_i[0] - 2.0 * kn * n[0],
+            k_i[1] - 2.0 * kn * n[1],
+            k_i[2] - 2.0 * kn * n[2],
+        ];
+        let k_back = [-k_i[0], -k_i[1], -k_i[2]];
+        let lobe = |alpha: u32, axis: [f64; 3]| {
+            ((1.0 + dot(k_s, axis)) / 2.0).powi(alpha as i32) / directive_norm(alpha, cos_i)
+        };
+        match self.pattern {
+            ScatteringPattern::Lambertian => cos_s / std::f64::consts::PI,
+            ScatteringPattern::Directive { alpha_r } => lobe(alpha_r, k_r),
+            ScatteringPattern::Backscattering {
+                alpha_r,
+                alpha_i,
+                lambda,
+            } => lambda * lobe(alpha_r, k_r) + (1.0 - lambda) * lobe(alpha_i, k_back),
+        }
+    }
+}
+
+/// Default cross-polarised fraction of the diffusely scattered power.
+pub const DEFAULT_CROSS_POL: f64 = 0.1;
+
+/// `int over the hemisphere n.k_s > 0 of ((1 + a.k_s) / 2)^alpha d Omega` for a lobe axis `a`
+/// with `a.n = cos_axis` (the specular direction and the one back to the source both make the
+/// angle of incidence with the normal), in closed form: with `x = a.k_s =
+/// c_a cos t + s_a sin t cos p`, `(1 + x)^alpha` expands in powers of x; the azimuth integral
+/// keeps the even powers of `cos p` (`int cos^(2m) p dp = 2 pi C(2m, m) / 4^m`) and the polar
+/// one is `int_0^(pi/2) cos^i t sin^(2m+1) t dt` ([`half_beta`]).
+pub fn directive_norm(alpha: u32, cos_axis: f64) -> f64 {
+    let c_a = cos_axis.clamp(-1.0, 1.0);
+    let s_a = (1.0 - c_a * c_a).sqrt();
+    let mut total = 0.0;
+    for j in 0..=alpha {
+        let mut xj = 0.0;
+        for m in 0..=j / 2 {
+            let q = 2 * m;
+            let p = j - q;
+            let phi_int = 2.0 * std::f64::consts::PI * binom(2 * m, m) / 4f64.powi(m as i32);
+            xj += binom(j, q) * c_a.powi(p as i32) * s_a.powi(q as i32) * phi_int * half_beta(p, q);
+        }
+        total += binom(alpha, j) * xj;
+    }
+    total / 2f64.powi(alpha as i32)
+}
+
+/// `C(n, k)` as f64.
+fn binom(n: u32, k: u32) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+}
+
+/// `int_0^(pi/2) cos^p t sin^(q+1) t dt` for integers p, q >= 0, by the reduction formulas of
+/// `W(p, r) = int cos^p sin^r`: `W(p, r) = (p - 1) / (p + r) W(p - 2, r)`,
+/// `W(0, r) = (r - 1) / r W(0, r - 2)`, `W(0, 0) = pi / 2`, `W(0, 1) = 1`, `W(1, r) = 1 / (r + 1)`.
+fn half_beta(p: u32, q: u32) -> f64 {
+    fn w(p: u32, r: u32) -> f64 {
+        match (p, r) {
+            (0, 0) => std::f64::consts::FRAC_PI_2,
+            (0, 1) => 1.0,
+            (0, r) => (r - 1) as f64 / r as f64 * w(0, r - 2),
+            (1, r) => 1.0 / (r + 1) as f64,
+            (p, r) => (p - 1) as f64 / (p + r) as f64 * w(p - 2, r),
+        }
+    }
+    w(p, q + 1)
 }
 
 /// Reflection and transmission coefficients of a slab for one incidence angle, in the
@@ -270,12 +421,57 @@ pub fn slab_coefficients(
     }
 }
 
+/// One face of a solid (a half-space of permittivity `eta`) at incidence `cos_theta` from
+/// air: the Fresnel reflection `r`, and a transmission `sqrt(1 - r^2)` per crossing, so that
+/// entering and leaving through parallel faces gives `1 - r^2`, the single-pass term of the
+/// slab formula (P.2040 eq. 44 without its multiple internal reflections, which a lossy
+/// volume damps), and a path through two faces at different angles stays reciprocal. Leaving
+/// the medium, the same coefficient applies, taken at the angle outside.
+pub fn interface_coefficients(eta: Complex64, cos_theta: f64) -> SlabCoefficients {
+    let (r_te, r_tm) = fresnel_half_space(eta, cos_theta);
+    let one = Complex64::new(1.0, 0.0);
+    SlabCoefficients {
+        r_te,
+        r_tm,
+        t_te: (one - r_te * r_te).sqrt(),
+        t_tm: (one - r_tm * r_tm).sqrt(),
+    }
+}
+
+/// The medium's propagation over a straight chord of `chord_m` inside a solid, relative to
+/// free space over the same length: `exp(-j k0 d g)` with `g = cos theta (A - cos theta)`,
+/// `A = sqrt(eta - sin^2 theta)`, the mean of g at the entry and the exit face. For a plane
+/// wave refracted at a face this is exact at the point where the straight line leaves (the
+/// wave inside varies as `exp(-j k0 (sin theta x + A z))`, z the depth below the face, and
+/// the chord reaches depth `d cos theta`); the mean over both faces keeps the path
+/// reciprocal, and at normal incidence the amplitude is `exp(-alpha d)`,
+/// `alpha = k0 |Im sqrt(eta)|`. Refraction does not bend the path (as for slabs, the
+/// geometry stays straight).
+pub fn chord_factor(
+    eta: Complex64,
+    freq_hz: f64,
+    chord_m: f64,
+    cos_entry: f64,
+    cos_exit: f64,
+) -> Complex64 {
+    let k0 = 2.0 * std::f64::consts::PI * freq_hz / C0;
+    let g = |c: f64| {
+        let c = c.clamp(0.0, 1.0);
+        ((eta - (1.0 - c * c)).sqrt() - c) * c
+    };
+    let g = (g(cos_entry) + g(cos_exit)) * 0.5;
+    (Complex64::new(0.0, -k0 * chord_m) * g).exp()
+}
+
 impl RadioMaterial {
+    /// A slab material (not solid) with its kind's default scattering.
     pub fn new(name: impl Into<String>, kind: MaterialKind, thickness_m: f64) -> Self {
         Self {
             name: name.into(),
             kind,
             thickness_m,
+            solid: false,
+            scattering: Scattering::default_for(&kind),
         }
     }
 
@@ -294,11 +490,29 @@ impl RadioMaterial {
         }
     }
 
-    /// Slab coefficients at `freq_hz` and incidence `cos_theta`; the absorber is opaque.
+    /// Coefficients of one face at `freq_hz` and incidence `cos_theta`: the slab's, or for a
+    /// solid the interface's ([`interface_coefficients`]); the absorber is opaque.
     pub fn slab(&self, freq_hz: f64, cos_theta: f64) -> Result<SlabCoefficients, RoomsError> {
         Ok(match self.permittivity(freq_hz)? {
+            Some(eta) if self.solid => interface_coefficients(eta, cos_theta),
             Some(eta) => slab_coefficients(eta, self.thickness_m, freq_hz, cos_theta),
             None => SlabCoefficients::OPAQUE,
+        })
+    }
+
+    /// What the medium does to a path that travels `chord_m` inside a solid of this material
+    /// between an entry face and an exit face (incidence cosines from outside), relative to
+    /// the same length of free space ([`chord_factor`]); zero for the absorber.
+    pub fn chord_factor(
+        &self,
+        freq_hz: f64,
+        chord_m: f64,
+        cos_entry: f64,
+        cos_exit: f64,
+    ) -> Result<Complex64, RoomsError> {
+        Ok(match self.permittivity(freq_hz)? {
+            Some(eta) => chord_factor(eta, freq_hz, chord_m, cos_entry, cos_exit),
+            None => Complex64::new(0.0, 0.0),
         })
     }
 
@@ -386,6 +600,100 @@ mod tests {
 
     fn cos_grid() -> impl Iterator<Item = f64> {
         (0..=20).map(|i| i as f64 / 20.0)
+    }
+
+    /// Midpoint quadrature of a lobe over the hemisphere (300 x 600 cells).
+    fn hemisphere_integral(s: &Scattering, theta_i: f64) -> f64 {
+        let k_i = [theta_i.sin(), 0.0, -theta_i.cos()];
+        let (nt, np) = (300, 600);
+        let (dt, dp) = (
+            std::f64::consts::FRAC_PI_2 / nt as f64,
+            std::f64::consts::TAU / np as f64,
+        );
+        let mut sum = 0.0;
+        for i in 0..nt {
+            let t = (i as f64 + 0.5) * dt;
+            for j in 0..np {
+                let p = (j as f64 + 0.5) * dp;
+                let k_s = [t.sin() * p.cos(), t.sin() * p.sin(), t.cos()];
+                sum += s.lobe(k_i, k_s, [0.0, 0.0, 1.0]) * t.sin() * dt * dp;
+            }
+        }
+        sum
+    }
+
+    #[test]
+    fn every_scattering_lobe_integrates_to_one_over_the_hemisphere() {
+        let patterns = [
+            ScatteringPattern::Lambertian,
+            ScatteringPattern::Directive { alpha_r: 1 },
+            ScatteringPattern::Directive { alpha_r: 4 },
+            ScatteringPattern::Directive { alpha_r: 10 },
+            ScatteringPattern::Backscattering {
+                alpha_r: 4,
+                alpha_i: 4,
+                lambda: 0.75,
+            },
+            ScatteringPattern::Backscattering {
+                alpha_r: 7,
+                alpha_i: 2,
+                lambda: 0.3,
+            },
+        ];
+        for pattern in patterns {
+            let s = Scattering {
+                coefficient: 1.0,
+                pattern,
+                cross_pol: 0.0,
+            };
+            for deg in [0.0, 30.0, 60.0, 85.0] {
+                let v = hemisphere_integral(&s, f64::to_radians(deg));
+                assert!((v - 1.0).abs() < 2e-4, "{pattern:?} at {deg} deg: {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn lobes_vanish_behind_the_surface_and_peak_where_they_point() {
+        let s = Scattering {
+            coefficient: 0.5,
+            pattern: ScatteringPattern::Directive { alpha_r: 6 },
+            cross_pol: 0.0,
+        };
+        let t = 0.5f64;
+        let k_i = [t.sin(), 0.0, -t.cos()];
+        let spec = [t.sin(), 0.0, t.cos()];
+        let off = [0.0, t.sin(), t.cos()];
+        let n = [0.0, 0.0, 1.0];
+        assert_eq!(s.lobe(k_i, [0.0, 0.0, -1.0], n), 0.0);
+        assert!(s.lobe(k_i, spec, n) > s.lobe(k_i, off, n));
+        // Either sign of the normal.
+        assert_eq!(s.lobe(k_i, spec, n), s.lobe(k_i, spec, [0.0, 0.0, -1.0]));
+    }
+
+    #[test]
+    fn a_solid_face_and_chord_are_the_half_space_and_the_plane_wave() {
+        let f = 5.19e9;
+        let e = eta("concrete", f);
+        for c in [1.0, 0.6, 0.2] {
+            let i = interface_coefficients(e, c);
+            let (r_te, r_tm) = fresnel_half_space(e, c);
+            assert_eq!((i.r_te, i.r_tm), (r_te, r_tm));
+            // Two faces at the same angle: the slab formula's single pass.
+            assert!((i.t_te * i.t_te - (1.0 - r_te * r_te)).norm() < IDENTITY_TOL);
+            assert!((i.t_tm * i.t_tm - (1.0 - r_tm * r_tm)).norm() < IDENTITY_TOL);
+        }
+        // At normal incidence the chord is exp(-j k0 (n - 1) d).
+        let d = 0.3;
+        let k0 = 2.0 * std::f64::consts::PI * f / C0;
+        let n = e.sqrt();
+        let want = (Complex64::new(0.0, -k0 * d) * (n - 1.0)).exp();
+        assert!((chord_factor(e, f, d, 1.0, 1.0) - want).norm() < IDENTITY_TOL);
+        // Symmetric in its two faces (a path and its reverse).
+        assert_eq!(
+            chord_factor(e, f, d, 0.3, 0.8),
+            chord_factor(e, f, d, 0.8, 0.3)
+        );
     }
 
     #[test]

@@ -249,6 +249,10 @@ pub struct Scenario {
     /// ITU material (`itu_glass`: every glass material of the scene).
     #[serde(default)]
     pub thickness_overrides_m: BTreeMap<String, f64>,
+    /// Solid overrides, by scene material name or ITU material as for the thickness:
+    /// `true` makes the material's meshes lossy volumes, `false` slabs again.
+    #[serde(default)]
+    pub solid_overrides: BTreeMap<String, bool>,
     pub ap: Vec<Ap>,
     #[serde(default)]
     pub person: Vec<Person>,
@@ -338,6 +342,7 @@ impl Scenario {
                 description: String::new(),
                 scene: String::new(),
                 thickness_overrides_m: BTreeMap::new(),
+                solid_overrides: BTreeMap::new(),
                 ap: Vec::new(),
                 person: Vec::new(),
                 origin: origin.clone(),
@@ -597,6 +602,33 @@ impl Scenario {
                     format!("thickness_overrides_m.{key}"),
                     "matches no material of the scene",
                 ));
+            }
+        }
+        // Kinds first, then exact names (which win).
+        for exact in [false, true] {
+            for (key, &on) in &self.solid_overrides {
+                let mut matched = false;
+                for m in &mut scene.materials {
+                    let fits = if exact {
+                        m.name == *key
+                    } else {
+                        m.kind_name() == *key && !self.solid_overrides.contains_key(&m.name)
+                    };
+                    if fits {
+                        m.solid = on;
+                        matched = true;
+                    }
+                }
+                let known = scene
+                    .materials
+                    .iter()
+                    .any(|m| m.name == *key || m.kind_name() == *key);
+                if exact && !matched && !known {
+                    return Err(self.err(
+                        format!("solid_overrides.{key}"),
+                        "matches no material of the scene",
+                    ));
+                }
             }
         }
         Ok(())

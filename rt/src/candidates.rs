@@ -93,6 +93,7 @@ fn kind_code(kind: Interaction) -> u32 {
         Interaction::Reflection => 0,
         Interaction::Transmission => 1,
         Interaction::Diffraction => 2,
+        Interaction::Diffuse => 3,
     }
 }
 
@@ -100,7 +101,8 @@ fn decode(v: u32) -> (u32, Interaction) {
     let kind = match v & 3 {
         0 => Interaction::Reflection,
         1 => Interaction::Transmission,
-        _ => Interaction::Diffraction,
+        2 => Interaction::Diffraction,
+        _ => Interaction::Diffuse,
     };
     (v >> 2, kind)
 }

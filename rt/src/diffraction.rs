@@ -65,6 +65,21 @@
 //! parity of the UTD term, not a formula of Andersen or Tzaras-Saunders; the faces' reflection
 //! boundaries get no such term. Two absorbing knife edges: no jump at either boundary (0.00 dB),
 //! and within 0.3 dB of Vogler's integral 1 to 6 cm either side of them (2.0 dB without the term).
+//!
+//! **Penetrable wedges.** Kouyoumjian-Pathak's wedge is opaque: on the shadow side the field
+//! is the diffracted one alone, and its incident shadow boundary term jumps by the whole
+//! incident wave. A half-plane of a slab material (a board's free edge) and the corner of a
+//! solid ([`rooms::RadioMaterial::solid`]) let a wave through: on the shadow side there is
+//! also the path through the sheet or across the corner, which next to the boundary carries
+//! `M0 E_i` (`M0` the sheet's transmission, or the two faces' with a vanishing chord). For the
+//! total field to stay continuous the term must jump by `(I - M0) E_i`: single-edge paths get
+//! `D - M T_isb` ([`through_wedge`]: `M` the transfer of the straight line from the source
+//! image to the receiver image through the wedge, with its chord, so that deep in a solid's
+//! shadow, where the chord is long, the opaque coefficient returns), in the symmetrised product
+//! that keeps the path reciprocal. A heuristic in the spirit of the penetrable-wedge
+//! coefficients that add transmission terms (El-Sallabi and Vainikainen's, among others),
+//! built here from the continuity requirement; two-edge paths keep opaque wedges (their line
+//! through a pillar crosses all of it). Without transmission every wedge is opaque.
 
 use glam::DVec3;
 use num_complex::Complex64;
@@ -75,7 +90,7 @@ use crate::bvh::{HitFilter, Query, RayCaster, NO_PLANE};
 use crate::candidates::Chain;
 use crate::cmat::CMat3;
 use crate::edges::Edge;
-use crate::field::{specular_matrix, Interaction};
+use crate::field::{cos_incidence, interaction_matrix, Interaction, Medium};
 use crate::geometry::Plane;
 use crate::paths::Path;
 use crate::refine::refine_chain;
@@ -176,6 +191,11 @@ pub struct Context<'a> {
     pub materials: &'a [RadioMaterial],
     pub freq_hz: f64,
     pub tol_m: f64,
+    /// Walls transmit ([`crate::TraceParams::transmission`]): penetrable wedges are opaque
+    /// without it.
+    pub transmission: bool,
+    /// Diffuse scattering is on: the side chains' reflections keep `sqrt(1 - S^2)`.
+    pub diffuse: bool,
 }
 
 /// One diffracted candidate: the side chains and the edges' points (axial positions).
@@ -552,6 +572,89 @@ impl DiffractionPoint<'_> {
     }
 }
 
+/// The geometrical-optics transfer of the straight line from `s_m` (the source, or its image
+/// through the reflections before the edge) to `r_m` (the receiver's image) through a
+/// penetrable wedge at `edge`: a half-plane of a slab material (its transmission at the
+/// line's incidence, on the sheet or, past the edge, continued), or the corner of a solid
+/// (entering through one face and leaving through the other, with the medium's chord
+/// factor; a chord of zero where the line passes outside the corner). `None` for an opaque
+/// wedge, a corner of two materials, or a line that does not pass the corner across both
+/// faces.
+fn through_wedge(ctx: &Context<'_>, edge: &Edge, s_m: DVec3, r_m: DVec3) -> Option<CMat3> {
+    if !ctx.transmission {
+        return None;
+    }
+    let u = (r_m - s_m).normalize();
+    let transmission = |material: u32, normal: DVec3| -> Option<CMat3> {
+        let m = &ctx.materials[material as usize];
+        let c = m.slab(ctx.freq_hz, cos_incidence(u, normal)).ok()?;
+        Some(interaction_matrix(
+            Interaction::Transmission,
+            u,
+            normal,
+            u,
+            &c,
+        ))
+    };
+    let e = edge.dir;
+    let n0 = e.cross(edge.face0.dir);
+    let nn = -e.cross(edge.facen.dir);
+    if (edge.n - 2.0).abs() < 1e-9 {
+        let m = &ctx.materials[edge.face0.material as usize];
+        if m.solid {
+            return None;
+        }
+        let go = transmission(edge.face0.material, n0)?;
+        return (!go.is_zero()).then_some(go);
+    }
+    let material = edge.face0.material;
+    if material != edge.facen.material || !ctx.materials[material as usize].solid {
+        return None;
+    }
+    // Where the line crosses each face's plane, and whether on the face itself.
+    let cross = |normal: DVec3, dir: DVec3| -> Option<(f64, bool)> {
+        let den = (r_m - s_m).dot(normal);
+        if den.abs() < 1e-12 {
+            return None;
+        }
+        let t = (edge.start_m - s_m).dot(normal) / den;
+        let p = s_m + (r_m - s_m) * t;
+        Some((
+            t,
+            (p - edge.start_m).dot(dir) >= 0.0 && (0.0..=1.0).contains(&t),
+        ))
+    };
+    let (t0, on0) = cross(n0, edge.face0.dir)?;
+    let (tn, onn) = cross(nn, edge.facen.dir)?;
+    let (entry, exit, chord_m) = if on0 && onn {
+        let chord = (tn - t0).abs() * (r_m - s_m).length();
+        if t0 < tn {
+            (n0, nn, chord)
+        } else {
+            (nn, n0, chord)
+        }
+    } else {
+        match (u.dot(n0) < 0.0, u.dot(nn) < 0.0) {
+            (true, false) => (n0, nn, 0.0),
+            (false, true) => (nn, n0, 0.0),
+            _ => return None,
+        }
+    };
+    let m = &ctx.materials[material as usize];
+    let f = m
+        .chord_factor(
+            ctx.freq_hz,
+            chord_m,
+            cos_incidence(u, entry),
+            cos_incidence(u, exit),
+        )
+        .ok()?;
+    let go = transmission(material, exit)?
+        .mul(&transmission(material, entry)?)
+        .scale(f);
+    (!go.is_zero()).then_some(go)
+}
+
 /// `(phi', phi)` of the rays `k_in` into and `k_out` out of `edge`, from face 0 in `[0, n pi]`
 /// (a hair outside snaps to the nearer face).
 fn wedge_angles(edge: &Edge, k_in: DVec3, k_out: DVec3) -> (f64, f64) {
@@ -751,11 +854,15 @@ fn exact(
     let mut unfolded = 0.0;
     let mut since_source = 0.0;
     let mut edges_seen = 0;
+    let mut medium = Medium::new(ctx.diffuse);
     for (j, &(id, kind)) in kinds.iter().enumerate() {
         unfolded += seg[j];
         since_source += seg[j];
         let (k_in, k_out) = (dirs[j], dirs[j + 1]);
         let (m, m_parts) = if kind == Interaction::Diffraction {
+            if !medium.is_outside() {
+                return None;
+            }
             let e = &ctx.edges[id as usize];
             // Unfolded length to the next edge or the receiver: segments j+1 ..= that vertex.
             let next = (j + 1..kinds.len())
@@ -793,11 +900,32 @@ fn exact(
                     part_if(lit[1], &point, Part::ShadowTerm),
                 ]
             };
-            (point.matrix(Part::Coefficient), m_parts)
+            let mut m = point.matrix(Part::Coefficient);
+            if count == 1 {
+                let s_m = tx_sides[c.pre as usize].image_m;
+                let r_m = rx_sides[c.post as usize].image_m;
+                if let Some(go) = through_wedge(ctx, e, s_m, r_m) {
+                    // Penetrable wedge (module doc): the incident shadow boundary's term
+                    // jumps by the incident wave less what the wedge lets through. The
+                    // product in both orders keeps the path reciprocal.
+                    let isb = point.matrix(Part::ShadowTerm);
+                    let both = go.mul(&isb).add(&isb.mul(&go));
+                    m = m.add(&both.scale(Complex64::new(-0.25, 0.0)));
+                }
+            }
+            (m, m_parts)
         } else {
             let normal = ctx.planes[id as usize].normal;
-            let material = &ctx.materials[materials[j] as usize];
-            let m = specular_matrix(kind, k_in, normal, k_out, material, ctx.freq_hz)?;
+            let m = medium.interact(
+                kind,
+                k_in,
+                normal,
+                k_out,
+                materials[j],
+                ctx.materials,
+                points[j + 1],
+                ctx.freq_hz,
+            )?;
             (m, [m; 4])
         };
         transfer = m.mul(&transfer);
@@ -817,7 +945,7 @@ fn exact(
             }
         }
     }
-    if transfer.is_zero() {
+    if !medium.is_outside() || transfer.is_zero() {
         return None;
     }
     let mut chain = Chain::LOS;

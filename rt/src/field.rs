@@ -24,15 +24,19 @@ pub enum Interaction {
     Transmission,
     /// Diffraction at an edge (UTD, [`crate::diffraction`]); the vertex is the point on the edge.
     Diffraction,
+    /// Diffuse scattering by a surface element ([`crate::diffuse`]); the vertex is the
+    /// element's centre (where a ray hit the surface).
+    Diffuse,
 }
 
 impl Interaction {
-    /// The name used in JSON output: `reflection`, `transmission`, `diffraction`.
+    /// The name used in JSON output: `reflection`, `transmission`, `diffraction`, `diffuse`.
     pub fn name(&self) -> &'static str {
         match self {
             Interaction::Reflection => "reflection",
             Interaction::Transmission => "transmission",
             Interaction::Diffraction => "diffraction",
+            Interaction::Diffuse => "diffuse",
         }
     }
 }
@@ -91,6 +95,84 @@ pub fn interaction_matrix(
         Interaction::Transmission => {
             CMat3::outer(c.t_te, s, s).add(&CMat3::outer(c.t_tm, p_i, p_i))
         }
-        Interaction::Diffraction => unreachable!("a diffraction is not a slab interaction"),
+        Interaction::Diffraction | Interaction::Diffuse => {
+            unreachable!("{} is not a slab interaction", kind.name())
+        }
+    }
+}
+
+/// Where a path is with respect to the scene's solids ([`rooms::RadioMaterial::solid`]),
+/// followed interaction by interaction from the transmitter: a transmission through a solid's
+/// face enters it, the next one leaves it, and the medium in between attenuates the path
+/// along its chord ([`rooms::RadioMaterial::chord_factor`]). Slab materials pass through.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Medium {
+    /// Inside a solid: its material, the entry point and the incidence cosine there.
+    inside: Option<(u32, DVec3, f64)>,
+    /// Diffuse scattering is on: reflections keep `sqrt(1 - S^2)` of the field.
+    scatter: bool,
+}
+
+impl Medium {
+    /// A path leaving the transmitter; with `diffuse`, reflections are scaled by
+    /// `sqrt(1 - S^2)` (the rest of the power is scattered, [`crate::diffuse`]).
+    pub fn new(diffuse: bool) -> Medium {
+        Medium {
+            inside: None,
+            scatter: diffuse,
+        }
+    }
+
+    /// [`Medium::new`] with diffuse scattering on.
+    pub fn scattering() -> Medium {
+        Medium::new(true)
+    }
+
+    /// The transfer matrix of the specular interaction `kind` at `point` on a face of
+    /// `materials[material]` ([`specular_matrix`]), times the chord factor where the path
+    /// leaves a solid. `None` when the material has no coefficients at `freq_hz`, or the path
+    /// cannot be followed: a reflection inside a solid (internal reflections are not traced;
+    /// a lossy volume damps them), or a face of another material while inside one.
+    #[allow(clippy::too_many_arguments)]
+    pub fn interact(
+        &mut self,
+        kind: Interaction,
+        k_in: DVec3,
+        normal: DVec3,
+        k_out: DVec3,
+        material: u32,
+        materials: &[rooms::RadioMaterial],
+        point: DVec3,
+        freq_hz: f64,
+    ) -> Option<CMat3> {
+        let mat = &materials[material as usize];
+        let mut m = specular_matrix(kind, k_in, normal, k_out, mat, freq_hz)?;
+        if self.scatter && kind == Interaction::Reflection && mat.scattering.coefficient > 0.0 {
+            let s = mat.scattering.coefficient;
+            m = m.scale(num_complex::Complex64::new((1.0 - s * s).sqrt(), 0.0));
+        }
+        match self.inside {
+            None if mat.solid && kind == Interaction::Transmission => {
+                self.inside = Some((material, point, cos_incidence(k_in, normal)));
+                Some(m)
+            }
+            None => Some(m),
+            Some((id, entry, cos_entry)) => {
+                if id != material || kind != Interaction::Transmission {
+                    return None;
+                }
+                self.inside = None;
+                let chord = (point - entry).length();
+                let f = mat
+                    .chord_factor(freq_hz, chord, cos_entry, cos_incidence(k_in, normal))
+                    .ok()?;
+                Some(m.scale(f))
+            }
+        }
+    }
+
+    /// Whether the path is outside every solid (where a diffraction or the receiver may be).
+    pub fn is_outside(&self) -> bool {
+        self.inside.is_none()
     }
 }

@@ -16,7 +16,9 @@
 //! 5. [`field`]: per-interaction TE/TM transfer matrices from the slab coefficients.
 //!    With [`TraceParams::max_edges`] > 0, [`diffraction`] adds paths round one or two of the
 //!    mesh's [`edges`] (UTD coefficients in [`utd`]), with reflections and transmissions
-//!    before and after them.
+//!    before and after them. With [`TraceParams::diffuse_rays`] > 0, [`diffuse`] adds the
+//!    field scattered by the surface elements the transmitter's rays light. Solid materials
+//!    are lossy volumes along the path's chord ([`field::Medium`]).
 //! 6. [`Paths`]: the result; it owns the conversions to path coefficients `a_i`, `H(f)`
 //!    and gains with any [`antennas::Antenna`]s, cheap to re-weight for many antenna states.
 //!
@@ -44,6 +46,7 @@ pub mod bvh;
 pub mod candidates;
 pub mod cmat;
 pub mod diffraction;
+pub mod diffuse;
 pub mod edges;
 pub mod error;
 pub mod field;
@@ -66,7 +69,8 @@ pub use error::RtError;
 pub use field::Interaction;
 pub use geometry::{Geometry, Plane};
 pub use params::{
-    CandidateSearch, TraceParams, TraceParamsBuilder, DEFAULT_FREQ_HZ, IMAGE_TREE_CHAIN_BUDGET,
+    CandidateSearch, TraceParams, TraceParamsBuilder, DEFAULT_DIFFUSE_DEPTH, DEFAULT_DIFFUSE_RAYS,
+    DEFAULT_FREQ_HZ, DIFFUSE_CLUSTER_CELL, DIFFUSE_CLUSTER_DELAY_S, IMAGE_TREE_CHAIN_BUDGET,
     MAX_DEPTH_LIMIT, MAX_EDGES_LIMIT,
 };
 pub use paths::{Path, Paths};

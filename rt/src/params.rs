@@ -27,6 +27,21 @@ pub enum CandidateSearch {
 /// Largest number of chains [`CandidateSearch::Auto`] enumerates exhaustively.
 pub const IMAGE_TREE_CHAIN_BUDGET: f64 = 2_000_000.0;
 
+/// Interactions of a diffuse path by default: the scattering and one specular interaction
+/// before it ([`TraceParams::diffuse_depth`]).
+pub const DEFAULT_DIFFUSE_DEPTH: u32 = 2;
+/// Rays of `--diffuse` by default: the received diffuse power of a hall link is within
+/// about 1 % of its converged value (`rt` tests).
+pub const DEFAULT_DIFFUSE_RAYS: usize = 20_000;
+
+/// Direction cell (unit-vector components quantised by it, about 14 deg) of
+/// [`crate::Paths::with_diffuse_clustered`] where a channel is re-weighted for many antenna
+/// states: in a concrete room it keeps the total channel within 1 % across 40 MHz (`rt`
+/// tests) with a tenth of the diffuse paths.
+pub const DIFFUSE_CLUSTER_CELL: f64 = 0.25;
+/// Delay bin of the same clustering, s (phases within 0.2 rad at 20 MHz from the carrier).
+pub const DIFFUSE_CLUSTER_DELAY_S: f64 = 3e-9;
+
 /// Most edges one path may diffract at ([`TraceParams::max_edges`]).
 pub const MAX_EDGES_LIMIT: u32 = 2;
 
@@ -52,6 +67,12 @@ pub struct TraceParams {
     /// A diffraction followed by several reflections is weak and there are many of them:
     /// a smaller depth for diffracted paths keeps the specular depth at a fraction of the cost.
     pub diffraction_depth: Option<u32>,
+    /// Diffuse scattering ([`crate::diffuse`]): rays launched to find the lit surface
+    /// elements, 0 (off). With it, specular reflections are scaled by `sqrt(1 - S^2)`.
+    pub diffuse_rays: usize,
+    /// Most interactions of a diffuse path, the scattering one included (capped by
+    /// `max_depth`).
+    pub diffuse_depth: u32,
 }
 
 impl TraceParams {
@@ -66,6 +87,8 @@ impl TraceParams {
             search: CandidateSearch::Auto,
             max_edges: 0,
             diffraction_depth: None,
+            diffuse_rays: 0,
+            diffuse_depth: DEFAULT_DIFFUSE_DEPTH,
         }
     }
 
@@ -80,6 +103,8 @@ impl TraceParams {
             search: CandidateSearch::Auto,
             max_edges: 0,
             diffraction_depth: None,
+            diffuse_rays: 0,
+            diffuse_depth: DEFAULT_DIFFUSE_DEPTH,
         }
     }
 
@@ -110,6 +135,18 @@ impl TraceParams {
                 message: format!("{} exceeds the limit {MAX_EDGES_LIMIT}", self.max_edges),
             });
         }
+        if self.diffuse_rays > u32::MAX as usize {
+            return Err(RtError::InvalidParam {
+                field: "diffuse_rays",
+                message: format!("{} is not in 0..=2^32-1", self.diffuse_rays),
+            });
+        }
+        if self.diffuse_depth == 0 || self.diffuse_depth > MAX_DEPTH_LIMIT {
+            return Err(RtError::InvalidParam {
+                field: "diffuse_depth",
+                message: format!("{} is not in 1..={MAX_DEPTH_LIMIT}", self.diffuse_depth),
+            });
+        }
         if self.num_rays == 0 || self.num_rays > u32::MAX as usize {
             return Err(RtError::InvalidParam {
                 field: "num_rays",
@@ -121,6 +158,11 @@ impl TraceParams {
 }
 
 impl TraceParams {
+    /// The interaction budget of a diffuse path: `diffuse_depth` capped by `max_depth`.
+    pub fn diffuse_path_depth(&self) -> u32 {
+        self.diffuse_depth.min(self.max_depth)
+    }
+
     /// The interaction budget of a diffracted path: `diffraction_depth` capped by `max_depth`.
     pub fn diffracted_depth(&self) -> u32 {
         self.diffraction_depth
@@ -165,6 +207,16 @@ impl TraceParamsBuilder {
     /// Edge diffraction with at most `max_edges` edges per path (0 turns it off).
     pub fn max_edges(mut self, max_edges: u32) -> Self {
         self.params.max_edges = max_edges;
+        self
+    }
+    /// Diffuse scattering from `rays` rays (0 turns it off).
+    pub fn diffuse_rays(mut self, rays: usize) -> Self {
+        self.params.diffuse_rays = rays;
+        self
+    }
+    /// At most `depth` interactions on a diffuse path, the scattering one included.
+    pub fn diffuse_depth(mut self, depth: u32) -> Self {
+        self.params.diffuse_depth = depth;
         self
     }
     pub fn search(mut self, search: CandidateSearch) -> Self {

@@ -54,6 +54,9 @@ impl Path {
     }
 }
 
+/// A diffuse cluster's cell: departure and arrival direction cells, delay bin.
+type ClusterKey = ([i64; 3], [i64; 3], i64);
+
 /// All paths of one link at one trace frequency. Sorted by number of interactions, then
 /// delay, then plane sequence: the order does not depend on ray count or thread count.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,6 +92,74 @@ impl Paths {
                 .collect(),
             ..*self
         }
+    }
+
+    /// These paths with the diffuse ones ([`crate::diffuse`]) merged into clusters: paths
+    /// whose departure and arrival directions fall in the same cell (components of the unit
+    /// vectors quantised by `cell`) and whose delays fall in the same `delay_bin_s` become one
+    /// path with the summed transfer, phase-aligned at the trace frequency:
+    /// `T_c = sum T_i (L_c / L_i) exp(-j 2 pi f (tau_i - tau_c))`, at the cluster's
+    /// power-weighted mean delay and directions (the strongest member's vertices). Exact at
+    /// the trace frequency for antennas whose patterns do not change within a cell; at an
+    /// offset `df` a member's phase is off by at most `pi df delay_bin_s`. The other paths
+    /// are kept as they are, in their order, with the clusters after them (in cell order).
+    pub fn with_diffuse_clustered(&self, cell: f64, delay_bin_s: f64) -> Paths {
+        let is_diffuse = |p: &Path| p.interactions.last() == Some(&Interaction::Diffuse);
+        let q = |v: DVec3| (v / cell).round().as_i64vec3().to_array();
+        let mut clusters: std::collections::BTreeMap<ClusterKey, Vec<&Path>> =
+            std::collections::BTreeMap::new();
+        let mut paths: Vec<Path> = Vec::with_capacity(self.paths.len());
+        for p in &self.paths {
+            if is_diffuse(p) {
+                let key = (
+                    q(p.k_dep),
+                    q(p.k_arr),
+                    (p.delay_s / delay_bin_s).floor() as i64,
+                );
+                clusters.entry(key).or_default().push(p);
+            } else {
+                paths.push(p.clone());
+            }
+        }
+        let omega = 2.0 * std::f64::consts::PI * self.freq_hz;
+        for members in clusters.values() {
+            let weight = |p: &Path| p.transfer.max_abs().powi(2) / (p.length_m * p.length_m);
+            let total: f64 = members.iter().map(|p| weight(p)).sum();
+            if total <= 0.0 {
+                continue;
+            }
+            let mean = |f: &dyn Fn(&Path) -> DVec3| {
+                members
+                    .iter()
+                    .map(|p| f(p) * weight(p))
+                    .sum::<DVec3>()
+                    .normalize_or_zero()
+            };
+            let k_dep = mean(&|p| p.k_dep);
+            let k_arr = mean(&|p| p.k_arr);
+            let delay_s = members.iter().map(|p| p.delay_s * weight(p)).sum::<f64>() / total;
+            let length_m = delay_s * C0;
+            let mut transfer = CMat3::ZERO;
+            for p in members {
+                let phase =
+                    Complex64::from_polar(length_m / p.length_m, -omega * (p.delay_s - delay_s));
+                transfer = transfer.add(&p.transfer.scale(phase));
+            }
+            let strongest = members
+                .iter()
+                .copied()
+                .max_by(|a, b| weight(a).total_cmp(&weight(b)))
+                .unwrap_or(members[0]);
+            paths.push(Path {
+                length_m,
+                delay_s,
+                k_dep,
+                k_arr,
+                transfer,
+                ..strongest.clone()
+            });
+        }
+        Paths { paths, ..*self }
     }
 
     /// `lambda = c / freq_hz`, metres.

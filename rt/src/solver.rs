@@ -9,8 +9,9 @@ use crate::bvh::RayCaster;
 use crate::candidates::{collect_chains, Chain, MaterialFlags};
 use crate::cmat::CMat3;
 use crate::diffraction;
+use crate::diffuse;
 use crate::edges::{extract_edges, Edge};
-use crate::field::{specular_matrix, Interaction};
+use crate::field::{Interaction, Medium};
 use crate::geometry::{Geometry, TriangleSet};
 use crate::image_tree::{chain_count, image_tree_chains, interaction_options, PlaneOptions};
 use crate::params::{CandidateSearch, TraceParams, IMAGE_TREE_CHAIN_BUDGET};
@@ -37,7 +38,20 @@ pub struct Tracer<C: RayCaster = Bvh8Caster> {
     edges: std::sync::OnceLock<Vec<Edge>>,
     /// Ordered pairs of edges that can see each other ([`Tracer::edge_pairs`]).
     edge_pairs: std::sync::OnceLock<Vec<(u32, u32)>>,
+    /// The lit surface elements per transmitter and parameters traced with diffuse
+    /// scattering (every receiver of a radio map or a scan shares them).
+    diffuse_cache: std::sync::Arc<std::sync::Mutex<DiffuseCache>>,
 }
+
+/// What a transmitter's lit elements were computed for: its position, the frequency (bits),
+/// the rays, the depth and whether walls transmit.
+type DiffuseKey = ([u64; 4], usize, u32, bool);
+
+/// Lit elements by [`DiffuseKey`]; emptied when it holds [`DIFFUSE_CACHE_ENTRIES`].
+type DiffuseCache = std::collections::HashMap<DiffuseKey, std::sync::Arc<diffuse::Elements>>;
+
+/// Transmitters whose lit elements the tracer keeps (an evaluation's AP antennas fit).
+const DIFFUSE_CACHE_ENTRIES: usize = 256;
 
 impl Tracer<Bvh8Caster> {
     /// Prepares `scene` with the 8-wide BVH (the fastest caster here; every caster answers
@@ -90,6 +104,7 @@ impl<C: RayCaster> Tracer<C> {
             plane_materials,
             edges: std::sync::OnceLock::new(),
             edge_pairs: std::sync::OnceLock::new(),
+            diffuse_cache: Default::default(),
         })
     }
 
@@ -250,9 +265,10 @@ impl<C: RayCaster> Tracer<C> {
                     && (params.transmission || c.iter().all(|(_, k)| k == Interaction::Reflection))
             })
             .collect();
+        let diffuse = params.diffuse_rays > 0;
         let found: Vec<Option<Path>> = allowed
             .par_iter()
-            .map(|c| self.exact_path(c, tx_m, rx_m, params.freq_hz))
+            .map(|c| self.exact_path(c, tx_m, rx_m, params.freq_hz, diffuse))
             .collect();
         let mut paths: Vec<(Chain, Path)> = allowed
             .iter()
@@ -261,6 +277,15 @@ impl<C: RayCaster> Tracer<C> {
             .collect();
         if params.max_edges > 0 && params.diffracted_depth() > 0 {
             paths.extend(self.diffracted(chains, tx_m, rx_m, params)?);
+        }
+        if diffuse {
+            let elements = self.diffuse_elements(tx_m, params)?;
+            paths.extend(diffuse::diffuse_paths(
+                &self.caster,
+                &elements,
+                rx_m,
+                self.tol_m(),
+            ));
         }
         paths.sort_by(|(ca, a), (cb, b)| {
             a.interactions
@@ -275,6 +300,53 @@ impl<C: RayCaster> Tracer<C> {
             rx_m,
             paths: paths.into_iter().map(|(_, p)| p).collect(),
         })
+    }
+
+    /// The surface elements the rays from `tx_m` light ([`diffuse::illuminate`]), computed
+    /// once per transmitter and parameters (the last ones are kept).
+    pub fn diffuse_elements(
+        &self,
+        tx_m: DVec3,
+        params: &TraceParams,
+    ) -> Result<std::sync::Arc<diffuse::Elements>, RtError> {
+        params.validate()?;
+        check_point("tx", tx_m)?;
+        self.check_frequency(params.freq_hz)?;
+        let rays = params.diffuse_rays.max(1);
+        let depth = params.diffuse_path_depth();
+        let [x, y, z] = tx_m.to_array().map(|v| (v + 0.0).to_bits());
+        let key = (
+            [x, y, z, params.freq_hz.to_bits()],
+            rays,
+            depth,
+            params.transmission,
+        );
+        // A poisoned lock only means another thread panicked while holding it: recompute.
+        if let Some(e) = self
+            .diffuse_cache
+            .lock()
+            .ok()
+            .and_then(|c| c.get(&key).cloned())
+        {
+            return Ok(e);
+        }
+        let elements = std::sync::Arc::new(diffuse::illuminate(
+            &self.caster,
+            &self.geometry.planes,
+            &self.materials,
+            tx_m,
+            rays,
+            depth,
+            params.transmission,
+            params.freq_hz,
+        ));
+        if let Ok(mut cache) = self.diffuse_cache.lock() {
+            if cache.len() >= DIFFUSE_CACHE_ENTRIES {
+                cache.clear();
+            }
+            cache.entry(key).or_insert_with(|| elements.clone());
+        }
+        Ok(elements)
     }
 
     /// The specular chains that may lead to or from an edge: every chain of the image tree
@@ -348,6 +420,8 @@ impl<C: RayCaster> Tracer<C> {
             materials: &self.materials,
             freq_hz: params.freq_hz,
             tol_m: self.tol_m(),
+            transmission: params.transmission,
+            diffuse: params.diffuse_rays > 0,
         };
         Ok(diffraction::diffracted_paths(
             &ctx,
@@ -360,7 +434,14 @@ impl<C: RayCaster> Tracer<C> {
         ))
     }
 
-    fn exact_path(&self, chain: &Chain, tx_m: DVec3, rx_m: DVec3, freq_hz: f64) -> Option<Path> {
+    fn exact_path(
+        &self,
+        chain: &Chain,
+        tx_m: DVec3,
+        rx_m: DVec3,
+        freq_hz: f64,
+        diffuse: bool,
+    ) -> Option<Path> {
         let planes = &self.geometry.planes;
         let exact = refine_chain(chain, planes, &self.caster, tx_m, rx_m, self.tol_m())?;
         let mut points = Vec::with_capacity(exact.vertices_m.len() + 2);
@@ -375,17 +456,26 @@ impl<C: RayCaster> Tracer<C> {
         let mut transfer = CMat3::IDENTITY;
         let mut interactions = Vec::with_capacity(chain.len());
         let mut plane_ids = Vec::with_capacity(chain.len());
+        let mut medium = Medium::new(diffuse);
         for (j, (p, kind)) in chain.iter().enumerate() {
             let normal = planes[p as usize].normal;
             let (k_in, k_out) = (dirs[j], dirs[j + 1]);
-            let material = &self.materials[exact.materials[j] as usize];
             // The frequency was checked for every material in use before tracing.
-            let m = specular_matrix(kind, k_in, normal, k_out, material, freq_hz)?;
+            let m = medium.interact(
+                kind,
+                k_in,
+                normal,
+                k_out,
+                exact.materials[j],
+                &self.materials,
+                points[j + 1],
+                freq_hz,
+            )?;
             transfer = m.mul(&transfer);
             interactions.push(kind);
             plane_ids.push(p);
         }
-        if transfer.is_zero() {
+        if !medium.is_outside() || transfer.is_zero() {
             return None;
         }
         Some(Path {

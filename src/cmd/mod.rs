@@ -22,12 +22,30 @@ pub struct Mechanisms {
     /// (default: --max-depth).
     #[arg(long, requires = "diffraction")]
     pub diffraction_depth: Option<u32>,
+    /// Add diffuse scattering (effective roughness: each surface element the transmitter's
+    /// rays light scatters S^2 |Gamma|^2 of its power towards the receiver; specular
+    /// reflections keep sqrt(1 - S^2); S and the lobe per material).
+    #[arg(long)]
+    pub diffuse: bool,
+    /// With --diffuse: rays that find the lit surface elements (each one a diffuse path).
+    #[arg(long, default_value_t = rt::DEFAULT_DIFFUSE_RAYS as u64, requires = "diffuse", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    pub diffuse_rays: u64,
+    /// With --diffuse: most interactions of a diffuse path, the scattering one included.
+    #[arg(long, default_value_t = rt::DEFAULT_DIFFUSE_DEPTH, requires = "diffuse", value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub diffuse_depth: u32,
 }
 
 impl Mechanisms {
     /// These mechanisms set on `builder`.
     pub fn apply(&self, builder: rt::TraceParamsBuilder) -> rt::TraceParamsBuilder {
-        let b = builder.max_edges(self.max_edges());
+        let b = builder
+            .max_edges(self.max_edges())
+            .diffuse_rays(if self.diffuse {
+                self.diffuse_rays as usize
+            } else {
+                0
+            })
+            .diffuse_depth(self.diffuse_depth);
         match self.diffraction_depth {
             Some(d) => b.diffraction_depth(d),
             None => b,

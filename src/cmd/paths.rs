@@ -235,13 +235,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         _ => "image tree".to_string(),
     };
     outln!(
-        "max_depth         {}  candidates {}  transmission {}  diffraction {}",
+        "max_depth         {}  candidates {}  transmission {}  diffraction {}  diffuse {}",
         params.max_depth,
         search_text,
         params.transmission,
         match params.max_edges {
             0 => "off".to_string(),
             n => format!("up to {n} edges"),
+        },
+        match params.diffuse_rays {
+            0 => "off".to_string(),
+            n => format!("{n} rays, depth {}", params.diffuse_path_depth()),
         }
     );
     outln!("num_paths         {}", report.num_paths);
@@ -267,6 +271,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                     rt::Interaction::Reflection => 'R',
                     rt::Interaction::Transmission => 'T',
                     rt::Interaction::Diffraction => 'D',
+                    rt::Interaction::Diffuse => 'S',
                 })
                 .collect()
         };
