@@ -212,8 +212,19 @@ fn subcarrier_grid(freqs_hz: &[f64]) -> Option<(f64, Vec<u32>)> {
 
 impl LinkPaths {
     /// Prepares `paths` (traced to the local antenna's reference point) for the fixed AP
-    /// antenna `tx`, the band's subcarriers and the box.
+    /// antenna `tx`, the band's subcarriers and the box. Diffuse paths are merged into
+    /// clusters first ([`rt::Paths::with_diffuse_clustered`] with the evaluation's cells):
+    /// a scan re-weights every path for every motor state and packet.
     pub fn new(paths: rt::Paths, tx: &Antenna, freqs_hz: &[f64], shielding: &ShieldingBox) -> Self {
+        let has_diffuse = paths
+            .paths
+            .iter()
+            .any(|p| p.interactions.last() == Some(&rt::Interaction::Diffuse));
+        let paths = if has_diffuse {
+            paths.with_diffuse_clustered(rt::DIFFUSE_CLUSTER_CELL, rt::DIFFUSE_CLUSTER_DELAY_S)
+        } else {
+            paths
+        };
         let lambda = paths.wavelength_m();
         let mut v = Vec::with_capacity(paths.len());
         let mut polylines = Vec::with_capacity(paths.len());

@@ -10,6 +10,7 @@ use anyhow::Context as _;
 use estimator::experiments::{self, Context, Progress, RunConfig, REGISTRY};
 use estimator::hardware::HardwareConfig;
 use indicatif::{ProgressBar, ProgressStyle};
+use reports::evaluation::{Baseline, Contrast};
 use reports::OutputDir;
 
 #[derive(Debug, clap::Args)]
@@ -44,16 +45,36 @@ pub struct Args {
     /// three times faster.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=2))]
     pub max_edges: u32,
-    /// With diffraction on: these experiments also run without it (`--max-edges 0`, same
-    /// seed), their numbers beside this run's in report.md and in
-    /// results-without-diffraction.json, and the radio maps are drawn both ways. `none` for
-    /// no side-by-side.
+    /// These experiments also run without the mechanism `--without` names (same seed), their
+    /// numbers beside this run's in report.md and in results-without-<mechanism>.json, and
+    /// the radio maps are drawn both ways. `none` for no side-by-side.
     #[arg(long, value_delimiter = ',', default_value = "R1,R4,R6")]
     pub side_by_side: Vec<String>,
+    /// The mechanism the side-by-side runs leave out: `diffraction` (as `--max-edges 0`),
+    /// `solids` (as `--no-solids`) or `diffuse` (needs `--diffuse`).
+    #[arg(long, value_enum, default_value_t = Without::Diffraction)]
+    pub without: Without,
+    /// Diffuse scattering (effective roughness, S and the lobe per material; 5000 rays per AP
+    /// antenna, the diffuse paths merged into clusters for the scans). Off by default: it
+    /// makes the run several times slower.
+    #[arg(long)]
+    pub diffuse: bool,
+    /// Trace the scenes' solid objects (the hall's pillars, the office's cabinets) as slabs,
+    /// one per face, instead of lossy volumes (the model before solids).
+    #[arg(long)]
+    pub no_solids: bool,
     /// Another run's output folder: its numbers go beside this run's in report.md (e.g. the
     /// same seed with --max-edges 0, to see what diffraction changes).
     #[arg(long)]
     pub compare: Option<PathBuf>,
+}
+
+/// The mechanism a side-by-side baseline leaves out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Without {
+    Diffraction,
+    Solids,
+    Diffuse,
 }
 
 /// Progress bars on stderr (hidden when stderr is not a terminal).
@@ -113,6 +134,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         hw,
         scenarios,
         max_edges: args.max_edges,
+        diffuse_rays: if args.diffuse {
+            experiments::EVAL_DIFFUSE_RAYS
+        } else {
+            0
+        },
+        solids: !args.no_solids,
     };
     let side_by_side: Vec<String> = match args.side_by_side.as_slice() {
         [one] if one.eq_ignore_ascii_case("none") => Vec::new(),
@@ -134,10 +161,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     known("--only", &args.only)?;
     known("--side-by-side", &side_by_side)?;
     let selected = |ids: &[String], id: &str| ids.iter().any(|s| s.eq_ignore_ascii_case(id));
-    // The specular baseline: the side-by-side experiments this run also runs.
-    let baseline_config = (args.max_edges > 0 && !side_by_side.is_empty()).then(|| RunConfig {
-        max_edges: 0,
-        ..config.clone()
+    // The baseline: the side-by-side experiments again, without the mechanism.
+    let (contrast, has) = match args.without {
+        Without::Diffraction => (Contrast::Diffraction, args.max_edges > 0),
+        Without::Solids => (Contrast::Solids, !args.no_solids),
+        Without::Diffuse => (Contrast::Diffuse, args.diffuse),
+    };
+    if !has && args.without != Without::Diffraction && !side_by_side.is_empty() {
+        anyhow::bail!(
+            "--without {}: this run has no {} to leave out",
+            contrast.name(),
+            contrast.words()
+        );
+    }
+    let baseline_config = (has && !side_by_side.is_empty()).then(|| match contrast {
+        Contrast::Diffraction => RunConfig {
+            max_edges: 0,
+            ..config.clone()
+        },
+        Contrast::Solids => RunConfig {
+            solids: false,
+            ..config.clone()
+        },
+        Contrast::Diffuse => RunConfig {
+            diffuse_rays: 0,
+            ..config.clone()
+        },
     });
     let ctx = Context::new(config, &bars)?;
     let compare = match &args.compare {
@@ -177,18 +226,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .copied()
                 .filter(|s| selected(&side_by_side, s.id))
                 .collect();
-            Some(run_all(b, &specs, " (without diffraction)")?)
+            Some(run_all(
+                b,
+                &specs,
+                &format!(" (without {})", contrast.name()),
+            )?)
         }
         None => None,
     };
     let run_s = t0.elapsed().as_secs_f64();
+    let base = match (&baseline, &baseline_ctx) {
+        (Some(outputs), Some(ctx)) => Some(Baseline {
+            contrast,
+            ctx,
+            outputs,
+        }),
+        _ => None,
+    };
     let report = OutputDir::write(&args.out, |dir| {
         reports::evaluation::write_report_full(
             dir,
             &ctx,
             &outputs,
             run_s,
-            baseline.as_deref(),
+            base.as_ref(),
             compare.as_ref().map(|(l, r)| (l.as_str(), r)),
         )
     })?;

@@ -325,8 +325,22 @@ impl Bench {
         scenario: rooms::scenario::Scenario,
         trace: rt::TraceParams,
     ) -> Result<Self, EstimatorError> {
+        Self::with_solids(scenario, trace, true)
+    }
+
+    /// [`Bench::new`]; with `solids` false, every solid material is traced as a slab.
+    pub fn with_solids(
+        scenario: rooms::scenario::Scenario,
+        trace: rt::TraceParams,
+        solids: bool,
+    ) -> Result<Self, EstimatorError> {
         trace.validate()?;
-        let scene = scenario.scene()?;
+        let mut scene = scenario.scene()?;
+        if !solids {
+            for m in &mut scene.materials {
+                m.solid = false;
+            }
+        }
         let tracer = rt::Tracer::new(&scene)?;
         Ok(Self {
             scenario,
@@ -441,7 +455,16 @@ pub struct RunConfig {
     pub scenarios: Vec<rooms::scenario::Scenario>,
     /// Most edges a traced path may diffract at ([`rt::TraceParams::max_edges`]; 0: off).
     pub max_edges: u32,
+    /// Diffuse scattering: rays per transmitter ([`rt::TraceParams::diffuse_rays`]; 0: off).
+    pub diffuse_rays: usize,
+    /// The scenes' solid materials are lossy volumes (their scene files say so); `false`
+    /// traces them as slabs, one per face.
+    pub solids: bool,
 }
+
+/// Rays per AP antenna for diffuse scattering in an evaluation with `--diffuse` (the
+/// received diffuse power of a hall link within 0.1 dB of its converged value).
+pub const EVAL_DIFFUSE_RAYS: usize = 5_000;
 
 impl<'a> Context<'a> {
     /// Prepares the benches (scene, tracer) of every scenario. A quick run uses
@@ -479,11 +502,13 @@ impl<'a> Context<'a> {
             .num_rays(if config.quick { QUICK_RAYS } else { FULL_RAYS })
             .max_edges(config.max_edges)
             .diffraction_depth(EVAL_DIFFRACTION_DEPTH)
+            .diffuse_rays(config.diffuse_rays)
             .build()?;
+        let solids = config.solids;
         let benches = config
             .scenarios
             .into_iter()
-            .map(|s| Bench::new(s, trace))
+            .map(|s| Bench::with_solids(s, trace, solids))
             .collect::<Result<Vec<_>, _>>()?;
         let mut patterns = HashMap::new();
         for band in &hw.bands {

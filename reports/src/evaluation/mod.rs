@@ -42,40 +42,94 @@ pub fn write_report(
 /// What `results-without-diffraction.json` is called in the output folder.
 pub const WITHOUT_DIFFRACTION_JSON: &str = "results-without-diffraction.json";
 
+/// The mechanism a side-by-side baseline leaves out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contrast {
+    /// Edge diffraction (`--max-edges 0`).
+    Diffraction,
+    /// Solid objects (their materials traced as slabs, one per face).
+    Solids,
+    /// Diffuse scattering.
+    Diffuse,
+}
+
+impl Contrast {
+    /// The word in file names and flags: `diffraction`, `solids`, `diffuse`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Contrast::Diffraction => "diffraction",
+            Contrast::Solids => "solids",
+            Contrast::Diffuse => "diffuse",
+        }
+    }
+
+    /// The results file of the baseline, `results-without-<name>.json`.
+    pub fn json_name(self) -> String {
+        format!("results-without-{}.json", self.name())
+    }
+
+    /// The mechanism in words, for headings.
+    pub fn words(self) -> &'static str {
+        match self {
+            Contrast::Diffraction => "edge diffraction",
+            Contrast::Solids => "solid objects",
+            Contrast::Diffuse => "diffuse scattering",
+        }
+    }
+
+    /// How the baseline was run, for the comparison's label.
+    fn how(self) -> &'static str {
+        match self {
+            Contrast::Diffraction => {
+                "the same experiment without diffraction (`--max-edges 0`, same seed)"
+            }
+            Contrast::Solids => {
+                "the same experiment with the solids as slabs (`--no-solids`, same seed)"
+            }
+            Contrast::Diffuse => "the same experiment without diffuse scattering (same seed)",
+        }
+    }
+}
+
+/// A side-by-side baseline: the same experiments run without one mechanism.
+pub struct Baseline<'a, 'b> {
+    pub contrast: Contrast,
+    pub ctx: &'a Context<'b>,
+    pub outputs: &'a [(&'a ExperimentSpec, ExperimentOutput)],
+}
+
 /// [`write_report`], with `compare` (a label and another run's `results.json`) shown beside
 /// this run's numbers after the preamble ([`compare::comparison_markdown`]), and with
-/// `baseline` (outputs of some of the same experiments traced without diffraction): its rows
-/// beside this run's in report.md and in [`WITHOUT_DIFFRACTION_JSON`], and each radio map
-/// drawn with and without the diffracted paths.
+/// `baseline` (some of the same experiments without one mechanism, [`Contrast`]): its rows
+/// beside this run's in report.md and in `results-without-<mechanism>.json`, and each radio
+/// map drawn with and without the mechanism.
 pub fn write_report_full(
     dir: &OutputDir,
     ctx: &Context<'_>,
     outputs: &[(&ExperimentSpec, ExperimentOutput)],
     run_s: f64,
-    baseline: Option<&[(&ExperimentSpec, ExperimentOutput)]>,
+    baseline: Option<&Baseline<'_, '_>>,
     compare: Option<(&str, &crate::Results)>,
 ) -> Result<Report> {
     let mut report = Report::new("Anteumbler bench: evaluation", ctx.seed, ctx.quick);
     report.preamble = preamble(ctx, outputs, baseline, run_s);
-    report
-        .preamble
-        .push_str(&radio_maps(dir, ctx, baseline.is_some())?);
+    report.preamble.push_str(&radio_maps(dir, ctx, baseline)?);
     for (spec, out) in outputs {
         let section = section(dir, spec.id, spec.title, out)?;
         write_raw_csv(dir, spec.id, out)?;
         report.push(section)?;
     }
     if let Some(base) = baseline {
-        let other = results_of(ctx.seed, ctx.quick, base)?;
-        let path = dir.path().join(WITHOUT_DIFFRACTION_JSON);
+        let other = results_of(ctx.seed, ctx.quick, base.outputs)?;
+        let path = dir.path().join(base.contrast.json_name());
         std::fs::write(&path, other.to_json_string())
             .map_err(|e| ReportsError::io("write", &path, e))?;
         report.preamble.push('\n');
         report.preamble.push_str(&compare::comparison_markdown(
             &report.results(),
             &other,
-            "With and without edge diffraction",
-            "the same experiment without diffraction (`--max-edges 0`, same seed)",
+            &format!("With and without {}", base.contrast.words()),
+            base.contrast.how(),
         ));
     }
     if let Some((label, other)) = compare {
@@ -113,7 +167,7 @@ pub fn results_of(
 fn preamble(
     ctx: &Context<'_>,
     outputs: &[(&ExperimentSpec, ExperimentOutput)],
-    without: Option<&[(&ExperimentSpec, ExperimentOutput)]>,
+    without: Option<&Baseline<'_, '_>>,
     run_s: f64,
 ) -> String {
     let names: Vec<String> = ctx
@@ -124,8 +178,8 @@ fn preamble(
     let mut s = format!(
         "Scenarios: {}. Hardware: {} NIC, {} states of {} deg, {} packets per state, SLAM \
          median {} m, shielding box {} (aperture {} m, depth {} m, leakage {} dB). Tracing: \
-         depth {}, edge diffraction {}, candidate search {:?} ({} rays when rays are used), \
-         candidate chains \
+         depth {}, edge diffraction {}, diffuse scattering {}, solid objects ({}), candidate \
+         search {:?} ({} rays when rays are used), candidate chains \
          cached per transmitter, image method per pose at the drawn (SLAM) position. \
          Repeats: {}. Run time {:.1} s.\n\n",
         names.join(", "),
@@ -148,17 +202,26 @@ fn preamble(
             .map_or_else(|| "off".to_string(), |b| diffraction_text(&b.trace)),
         ctx.benches
             .first()
+            .map_or_else(|| "off".to_string(), |b| diffuse_text(&b.trace)),
+        ctx.benches
+            .iter()
+            .map(|b| format!("{}: {}", b.scenario.name, solids_text(b)))
+            .collect::<Vec<_>>()
+            .join("; "),
+        ctx.benches
+            .first()
             .map_or(rt::params::CandidateSearch::Auto, |b| b.trace.search),
         ctx.benches.first().map_or(0, |b| b.trace.num_rays),
         ctx.repeats,
         run_s
     );
     s.push_str("| experiment | wall (s) | tracing (thread-s) | CSI synthesis (thread-s) | pipeline (thread-s) |\n|---|---|---|---|---|\n");
+    let tag = without.map_or(String::new(), |b| format!(" without {}", b.contrast.name()));
     let tagged = outputs.iter().map(|o| (o, "")).chain(
         without
-            .unwrap_or_default()
+            .map_or(&[][..], |b| b.outputs)
             .iter()
-            .map(|o| (o, " without diffraction")),
+            .map(|o| (o, tag.as_str())),
     );
     for ((spec, o), tag) in tagged {
         s.push_str(&format!(
@@ -184,6 +247,39 @@ fn diffraction_text(trace: &rt::TraceParams) -> String {
             "on (UTD: up to {n} edges per path, diffracted paths up to {} interactions)",
             trace.diffracted_depth()
         ),
+    }
+}
+
+/// How a run's tracing scatters, for the setup line.
+fn diffuse_text(trace: &rt::TraceParams) -> String {
+    match trace.diffuse_rays {
+        0 => "off (`--diffuse` turns it on)".to_string(),
+        n => format!(
+            "on (effective roughness: {n} rays per AP antenna, diffuse paths up to {} \
+             interactions, merged into clusters of {:.0}° x {:.0} ns for the scans)",
+            trace.diffuse_path_depth(),
+            (rt::DIFFUSE_CLUSTER_CELL).asin().to_degrees(),
+            rt::DIFFUSE_CLUSTER_DELAY_S * 1e9
+        ),
+    }
+}
+
+/// Which materials of a bench's scene are lossy volumes, for the setup line.
+fn solids_text(bench: &estimator::experiments::Bench) -> String {
+    let names: Vec<&str> = bench
+        .scene
+        .materials
+        .iter()
+        .filter(|m| m.solid)
+        .map(|m| m.name.as_str())
+        .collect();
+    if names.is_empty() {
+        "none (every mesh a slab per face)".to_string()
+    } else {
+        format!(
+            "{} as lossy volumes (attenuated along the chord inside)",
+            names.join(", ")
+        )
     }
 }
 
@@ -468,13 +564,21 @@ fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Resul
 /// that links them (radio maps are figures of the report, not rows of `results.json`).
 /// The preamble's radio maps; with `side_by_side` (and a run that diffracts), each drawn with
 /// and without the diffracted paths of one trace, and their difference.
-fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<String> {
+fn radio_maps(
+    dir: &OutputDir,
+    ctx: &Context<'_>,
+    baseline: Option<&Baseline<'_, '_>>,
+) -> Result<String> {
     let mut md = String::from("\n### Radio maps\n\n");
     let cell = if ctx.quick { 1.0 } else { 0.25 };
-    for bench in &ctx.benches {
-        let both = side_by_side && bench.trace.max_edges > 0;
-        // Beside the map without diffraction: an AP behind an obstacle, where the edges matter.
-        let ap = if both {
+    for (i, bench) in ctx.benches.iter().enumerate() {
+        // The same scenario traced without the mechanism (diffraction: the same trace).
+        let pair = baseline.and_then(|b| match b.contrast {
+            Contrast::Diffraction => (bench.trace.max_edges > 0).then_some((b.contrast, None)),
+            _ => b.ctx.benches.get(i).map(|o| (b.contrast, Some(o))),
+        });
+        // Beside the map without the mechanism: an AP behind an obstacle, where it matters.
+        let ap = if pair.is_some() {
             bench
                 .scenario
                 .ap
@@ -493,15 +597,18 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<
              cells), walls, obstacles, APs and {}'s robot positions",
             ap.position_m[2], ap.id, cell, ap.id
         );
-        if both {
+        if let Some((contrast, other)) = pair {
+            let what = contrast.name();
             let files = [
                 format!("radiomap_{name}.png"),
-                format!("radiomap_{name}_without_diffraction.png"),
-                format!("radiomap_{name}_diffraction_gain.png"),
+                format!("radiomap_{name}_without_{what}.png"),
+                format!("radiomap_{name}_{what}_gain.png"),
             ];
             let paths = files.clone().map(|f| dir.figure(&f));
             draw_radio_map_pair(
                 bench,
+                other,
+                contrast,
                 &ctx.hw,
                 "5g40",
                 &ap.id,
@@ -509,19 +616,26 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<
                 cell,
                 [&paths[0], &paths[1], &paths[2]],
             )?;
+            let setup = match contrast {
+                Contrast::Diffraction => {
+                    format!("edge diffraction {}", diffraction_text(&bench.trace))
+                }
+                Contrast::Diffuse => format!("diffuse scattering {}", diffuse_text(&bench.trace)),
+                Contrast::Solids => format!("solid objects: {}", solids_text(bench)),
+            };
             md.push_str(&format!(
-                    "| {name}: with diffraction | {name}: without | what the edges add |\n\
-                     |---|---|---|\n\
-                     | ![{name} radio map](figures/{0}) | ![{name} radio map without diffraction](figures/{1}) | ![{name}: with - without diffraction, dB](figures/{2}) |\n\n\
-                     *{name}: {caption}. Left as traced (edge diffraction {3}), middle the \
-                     specular and transmission model alone, on the same colour scale; right \
-                     the difference in dB (colours saturate at ±{4} dB).*\n\n",
-                    files[0],
-                    files[1],
-                    files[2],
-                    diffraction_text(&bench.trace),
-                    GAIN_RANGE_DB
-                ));
+                "| {name}: with {what} | {name}: without | what {what} adds |\n\
+                 |---|---|---|\n\
+                 | ![{name} radio map](figures/{0}) | ![{name} radio map without {what}](figures/{1}) | ![{name}: with - without {what}, dB](figures/{2}) |\n\n\
+                 *{name}: {caption}. Left as traced ({3}), middle without {4}, on the same \
+                 colour scale; right the difference in dB (colours saturate at ±{5} dB).*\n\n",
+                files[0],
+                files[1],
+                files[2],
+                setup,
+                contrast.words(),
+                GAIN_RANGE_DB
+            ));
         } else {
             let file = format!("radiomap_{name}.png");
             draw_radio_map(

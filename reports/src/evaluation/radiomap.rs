@@ -41,11 +41,16 @@ pub fn draw_radio_map(
     )
 }
 
-/// The radio map of `bench` (which diffracts) with all its paths and without the diffracted
-/// ones, from one trace per point, drawn on one colour scale into `out[0]` and `out[1]`, and
-/// what the edges add, `with - without` in dB, into `out[2]`.
+/// The radio map of `bench` with and without one mechanism (`contrast`), drawn on one
+/// colour scale into `out[0]` and `out[1]`, and what the mechanism adds, `with - without` in
+/// dB, into `out[2]`. Without diffraction comes from the same trace (its paths without the
+/// diffracted ones); the other mechanisms from `without`, the same scenario traced without
+/// them.
+#[allow(clippy::too_many_arguments)]
 pub fn draw_radio_map_pair(
     bench: &Bench,
+    without: Option<&Bench>,
+    contrast: super::Contrast,
     hw: &HardwareConfig,
     band: &str,
     ap_id: &str,
@@ -53,11 +58,29 @@ pub fn draw_radio_map_pair(
     cell_m: f64,
     out: [&Path; 3],
 ) -> Result<(), ReportsError> {
-    let layers = [Layer::All, Layer::WithoutDiffraction];
-    let [a, b]: [RadioMapGrid; 2] =
-        radio_map_grids(bench, hw, band, ap_id, 0, height_m, cell_m, &layers)?
-            .try_into()
-            .map_err(|_| ReportsError::invalid("radio map", "one grid per layer expected"))?;
+    let one = "one grid per layer expected";
+    let [a, b]: [RadioMapGrid; 2] = match (contrast, without) {
+        (super::Contrast::Diffraction, _) => {
+            let layers = [Layer::All, Layer::WithoutDiffraction];
+            radio_map_grids(bench, hw, band, ap_id, 0, height_m, cell_m, &layers)?
+                .try_into()
+                .map_err(|_| ReportsError::invalid("radio map", one))?
+        }
+        (_, Some(other)) => {
+            let grid = |b: &Bench| -> Result<RadioMapGrid, ReportsError> {
+                radio_map_grids(b, hw, band, ap_id, 0, height_m, cell_m, &[Layer::All])?
+                    .pop()
+                    .ok_or_else(|| ReportsError::invalid("radio map", one))
+            };
+            [grid(bench)?, grid(other)?]
+        }
+        (_, None) => {
+            return Err(ReportsError::invalid(
+                "radio map",
+                format!("no bench without {} to compare with", contrast.words()),
+            ))
+        }
+    };
     let range = power_range(&[&a.power_dbm, &b.power_dbm]);
     let label = "received power (dBm)";
     draw(
@@ -77,7 +100,7 @@ pub fn draw_radio_map_pair(
         0,
         &b,
         &b.power_dbm,
-        "received power without diffraction",
+        &format!("received power without {}", contrast.words()),
         range,
         label,
         out[1],
@@ -100,9 +123,9 @@ pub fn draw_radio_map_pair(
         0,
         &a,
         &gain,
-        "power the edges add",
+        &format!("power {} adds", contrast.words()),
         gain_range,
-        "with - without diffraction (dB)",
+        &format!("with - without {} (dB)", contrast.words()),
         out[2],
     )
 }
