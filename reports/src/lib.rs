@@ -22,6 +22,10 @@
 //!   judged), the radio maps and the raw-error CSV files, from the estimator's
 //!   `ExperimentOutput`s.
 //!
+//! - [`view`]: the 3-D view page of `anteumbler view` and `evaluate`'s `view/*.html`
+//!   ([`view::ViewData`]: scene meshes by material, APs and antenna axes, robot positions,
+//!   paths, radio map; three.js embedded, offline from `file://`).
+//!
 //! Every file is written atomically (temporary sibling + rename): [`write_atomic`].
 //! `cargo run --release -p reports --example gallery -- DIR` writes an example output folder
 //! with every figure type, the way `anteumbler evaluate` uses this crate.
@@ -57,6 +61,7 @@ mod fsutil;
 pub mod report;
 pub mod stats;
 mod style;
+pub mod view;
 
 pub use error::ReportsError;
 pub use figures::{
