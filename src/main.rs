@@ -34,6 +34,9 @@ enum Command {
     Estimate(cmd::estimate::Args),
     /// Simulate one plane's scan of an AP (all motor states) and write it as a CSI Tool .dat.
     Csi(cmd::csi::Args),
+    /// Write one self-contained HTML page (3-D, offline): the scene by material, a
+    /// scenario's APs and robot positions, a link's paths, a radio map.
+    View(cmd::view::Args),
 }
 
 fn main() {
@@ -46,6 +49,7 @@ fn main() {
         Command::Paths(args) => cmd::paths::run(args),
         Command::Estimate(args) => cmd::estimate::run(args),
         Command::Csi(args) => cmd::csi::run(args),
+        Command::View(args) => cmd::view::run(args),
     };
     if let Err(err) = result {
         // A reader that closed the pipe (`| head`) has all it wanted: exit quietly.

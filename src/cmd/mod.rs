@@ -6,6 +6,7 @@ pub mod evaluate;
 pub mod paths;
 pub mod radiomap;
 pub mod scene;
+pub mod view;
 
 /// The propagation mechanisms beyond specular reflection and slab transmission, shared by
 /// `paths`, `radiomap` and `csi`.

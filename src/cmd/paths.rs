@@ -18,6 +18,17 @@ pub struct Args {
     /// Receiver position X,Y,Z in metres.
     #[arg(long, allow_hyphen_values = true)]
     pub rx: String,
+    #[command(flatten)]
+    pub link: LinkArgs,
+    /// Print one JSON document on stdout and nothing else.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How one link is traced: frequency, depth, candidate search, antennas and mechanisms (the
+/// flags `paths` and `view` share).
+#[derive(Debug, clap::Args)]
+pub struct LinkArgs {
     /// Carrier frequency in Hz.
     #[arg(long, default_value_t = rt::DEFAULT_FREQ_HZ, allow_hyphen_values = true)]
     pub freq_hz: f64,
@@ -46,9 +57,6 @@ pub struct Args {
     pub no_transmission: bool,
     #[command(flatten)]
     pub mechanisms: super::Mechanisms,
-    /// Print one JSON document on stdout and nothing else.
-    #[arg(long)]
-    pub json: bool,
 }
 
 #[derive(Debug, serde::Serialize)]
@@ -112,7 +120,7 @@ fn antenna(
     Ok(ant.with_tilt(alpha_deg.to_radians(), beta_deg.to_radians()))
 }
 
-fn load_scene(path: &std::path::Path) -> anyhow::Result<rooms::Scene> {
+pub fn load_scene(path: &std::path::Path) -> anyhow::Result<rooms::Scene> {
     let builtin = path.extension().is_none()
         && !path.exists()
         && rooms::BUILTIN_SCENES
@@ -136,53 +144,102 @@ fn warn_outside(what: &str, p: DVec3, bounds: (DVec3, DVec3)) {
     }
 }
 
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let tx_m = DVec3::from_array(parse_numbers::<3>("--tx", &args.tx)?);
-    let rx_m = DVec3::from_array(parse_numbers::<3>("--rx", &args.rx)?);
-    let mut builder = args.mechanisms.apply(
-        TraceParams::builder()
-            .freq_hz(args.freq_hz)
-            .max_depth(args.max_depth)
-            .transmission(!args.no_transmission),
-    );
-    if let Some(n) = args.samples {
-        builder = builder.num_rays(n).search(rt::CandidateSearch::Rays);
-    }
-    let params = builder.build()?;
-    let tx_ant = antenna(
-        "--tx-antenna",
-        &args.tx_antenna,
-        "--tx-tilt",
-        &args.tx_tilt,
-        args.freq_hz,
-    )?;
-    let rx_ant = antenna(
-        "--rx-antenna",
-        &args.rx_antenna,
-        "--rx-tilt",
-        &args.rx_tilt,
-        args.freq_hz,
-    )?;
+/// One traced link: the parameters, the antennas and the exact paths.
+pub struct Traced {
+    pub params: TraceParams,
+    pub search: rt::CandidateSearch,
+    pub tx_ant: Antenna,
+    pub rx_ant: Antenna,
+    pub paths: rt::Paths,
+    /// Seconds to build the tracer and to find the paths.
+    pub build_s: f64,
+    pub solve_s: f64,
+}
 
+/// `X,Y,Z` of `--tx` / `--rx`.
+pub fn parse_point(flag: &str, text: &str) -> anyhow::Result<DVec3> {
+    Ok(DVec3::from_array(parse_numbers::<3>(flag, text)?))
+}
+
+impl LinkArgs {
+    /// The trace parameters and antennas these flags ask for, checked before any tracing.
+    fn setup(&self) -> anyhow::Result<(TraceParams, Antenna, Antenna)> {
+        let mut builder = self.mechanisms.apply(
+            TraceParams::builder()
+                .freq_hz(self.freq_hz)
+                .max_depth(self.max_depth)
+                .transmission(!self.no_transmission),
+        );
+        if let Some(n) = self.samples {
+            builder = builder.num_rays(n).search(rt::CandidateSearch::Rays);
+        }
+        let params = builder.build()?;
+        let tx_ant = antenna(
+            "--tx-antenna",
+            &self.tx_antenna,
+            "--tx-tilt",
+            &self.tx_tilt,
+            self.freq_hz,
+        )?;
+        let rx_ant = antenna(
+            "--rx-antenna",
+            &self.rx_antenna,
+            "--rx-tilt",
+            &self.rx_tilt,
+            self.freq_hz,
+        )?;
+        Ok((params, tx_ant, rx_ant))
+    }
+
+    /// Traces `tx_m` -> `rx_m` in `scene` (warnings on stderr for points outside the scene
+    /// and for a link with no paths).
+    pub fn trace(&self, scene: &rooms::Scene, tx_m: DVec3, rx_m: DVec3) -> anyhow::Result<Traced> {
+        let (params, tx_ant, rx_ant) = self.setup()?;
+        let t1 = Instant::now();
+        let tracer = Tracer::new(scene)?;
+        let build_s = t1.elapsed().as_secs_f64();
+        if !scene.is_empty() {
+            warn_outside("tx", tx_m, tracer.geometry().bounds_m);
+            warn_outside("rx", rx_m, tracer.geometry().bounds_m);
+        }
+        let t2 = Instant::now();
+        let search = tracer.resolved_search(&params)?;
+        let paths = tracer.trace(tx_m, rx_m, &params)?;
+        let solve_s = t2.elapsed().as_secs_f64();
+        if paths.is_empty() {
+            eprintln!(
+                "warning: no paths from tx to rx (is one of them inside a closed object or a wall?)"
+            );
+        }
+        Ok(Traced {
+            params,
+            search,
+            tx_ant,
+            rx_ant,
+            paths,
+            build_s,
+            solve_s,
+        })
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let tx_m = parse_point("--tx", &args.tx)?;
+    let rx_m = parse_point("--rx", &args.rx)?;
+    // Bad flags fail before the scene is read.
+    args.link.setup()?;
     let t0 = Instant::now();
     let scene = load_scene(&args.scene)?;
     let load = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let tracer = Tracer::new(&scene)?;
-    let build = t1.elapsed().as_secs_f64();
-    if !scene.is_empty() {
-        warn_outside("tx", tx_m, tracer.geometry().bounds_m);
-        warn_outside("rx", rx_m, tracer.geometry().bounds_m);
-    }
-    let t2 = Instant::now();
-    let search = tracer.resolved_search(&params)?;
-    let paths = tracer.trace(tx_m, rx_m, &params)?;
-    let solve = t2.elapsed().as_secs_f64();
-    if paths.is_empty() {
-        eprintln!(
-            "warning: no paths from tx to rx (is one of them inside a closed object or a wall?)"
-        );
-    }
+    let Traced {
+        params,
+        search,
+        tx_ant,
+        rx_ant,
+        paths,
+        build_s: build,
+        solve_s: solve,
+    } = args.link.trace(&scene, tx_m, rx_m)?;
 
     let a = paths.coefficients(&tx_ant, &rx_ant);
     let path_gain_db = paths.path_gain_db(&tx_ant, &rx_ant);
@@ -218,16 +275,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         tx_m.x,
         tx_m.y,
         tx_m.z,
-        args.tx_antenna,
-        args.tx_tilt
+        args.link.tx_antenna,
+        args.link.tx_tilt
     );
     outln!(
         "rx                ({}, {}, {}) m  {} tilt {}",
         rx_m.x,
         rx_m.y,
         rx_m.z,
-        args.rx_antenna,
-        args.rx_tilt
+        args.link.rx_antenna,
+        args.link.rx_tilt
     );
     outln!("frequency_hz      {}", params.freq_hz);
     let search_text = match search {
