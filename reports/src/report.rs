@@ -39,6 +39,8 @@ pub const RESULTS_JSON: &str = "results.json";
 pub const FIGURES_DIR: &str = "figures";
 /// Sub-folder for raw-error CSV files.
 pub const CSV_DIR: &str = "csv";
+/// Sub-folder of the 3-D view pages.
+pub const VIEW_DIR: &str = "view";
 /// Marker file written into every output folder; an existing folder is replaced only if it
 /// is empty or holds this marker, so `--out` pointed at a folder of other files never
 /// deletes them.
@@ -643,6 +645,14 @@ impl OutputDir {
     /// Path of a figure file `figures/<name>` in the staging folder.
     pub fn figure(&self, name: &str) -> PathBuf {
         self.staging.join(FIGURES_DIR).join(name)
+    }
+
+    /// Path of a 3-D view page `view/<name>` in the staging folder (the folder is made on
+    /// first use: not every report has views).
+    pub fn view(&self, name: &str) -> Result<PathBuf, ReportsError> {
+        let d = self.staging.join(VIEW_DIR);
+        std::fs::create_dir_all(&d).map_err(|e| ReportsError::io("create directory", &d, e))?;
+        Ok(d.join(name))
     }
 
     /// Path of a CSV file `csv/<name>` in the staging folder.

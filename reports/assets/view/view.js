@@ -218,6 +218,8 @@
     }
 
     // --- Paths ---------------------------------------------------------------------------
+    // At first the strongest few: a few hundred weak paths hide the strong ones.
+    var DEFAULT_STRONGEST = 50;
     var pathGroup = new T.Group();
     var pathLines = [];
     var info = document.getElementById('view-info');
@@ -260,7 +262,7 @@
       toggle('traced paths (colour: gain)', null, String(link.num_paths), pathGroup, 'layer-paths');
       colorbar(link.gain_range_db[0], link.gain_range_db[1], 'dB');
       var sliderLabel = el('div', { 'class': 'note' });
-      var slider = el('input', { type: 'range', min: String(Math.min(1, link.num_paths)), max: String(link.num_paths), value: String(link.num_paths), id: 'strongest' });
+      var slider = el('input', { type: 'range', min: String(Math.min(1, link.num_paths)), max: String(link.num_paths), value: String(Math.min(link.num_paths, DEFAULT_STRONGEST)), id: 'strongest' });
       function applySlider() {
         var n = Number(slider.value);
         pathLines.forEach(function (l) { l.visible = l.userData.rank < n; });

@@ -8,7 +8,9 @@
 //! [`environments`]: R6; [`timecost`]: R7; [`casestudies`]: R8-R10; [`sensitivity`]: R11),
 //! with the paper's numbers as constants and its claims as [`Claim`]s judged by
 //! [`judge_all`] ([`claims`]).
-use estimator::experiments::{Cell, CellParams, Context, ExperimentOutput, ExperimentSpec, Param};
+use estimator::experiments::{
+    Cell, CellParams, Context, ExperimentOutput, ExperimentSpec, Param, RadioMapGrid,
+};
 use serde_json::{Map, Value};
 
 use crate::{ErrorSummary, FigureRef, LineOverlay, OutputDir, Report, ReportsError, Section};
@@ -57,9 +59,9 @@ pub fn write_report_full(
 ) -> Result<Report> {
     let mut report = Report::new("Anteumbler bench: evaluation", ctx.seed, ctx.quick);
     report.preamble = preamble(ctx, outputs, baseline, run_s);
-    report
-        .preamble
-        .push_str(&radio_maps(dir, ctx, baseline.is_some())?);
+    let (md, maps) = radio_maps(dir, ctx, baseline.is_some())?;
+    report.preamble.push_str(&md);
+    report.preamble.push_str(&views(dir, ctx, &maps)?);
     for (spec, out) in outputs {
         let section = section(dir, spec.id, spec.title, out)?;
         write_raw_csv(dir, spec.id, out)?;
@@ -468,10 +470,16 @@ fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Resul
 /// that links them (radio maps are figures of the report, not rows of `results.json`).
 /// The preamble's radio maps; with `side_by_side` (and a run that diffracts), each drawn with
 /// and without the diffracted paths of one trace, and their difference.
-fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<String> {
+/// Also returns each scenario's map (as traced, all paths) with its AP, for the 3-D views.
+fn radio_maps(
+    dir: &OutputDir,
+    ctx: &Context<'_>,
+    side_by_side: bool,
+) -> Result<(String, Vec<(usize, String, RadioMapGrid)>)> {
     let mut md = String::from("\n### Radio maps\n\n");
+    let mut maps = Vec::new();
     let cell = if ctx.quick { 1.0 } else { 0.25 };
-    for bench in &ctx.benches {
+    for (b, bench) in ctx.benches.iter().enumerate() {
         let both = side_by_side && bench.trace.max_edges > 0;
         // Beside the map without diffraction: an AP behind an obstacle, where the edges matter.
         let ap = if both {
@@ -500,7 +508,7 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<
                 format!("radiomap_{name}_diffraction_gain.png"),
             ];
             let paths = files.clone().map(|f| dir.figure(&f));
-            draw_radio_map_pair(
+            let grid = draw_radio_map_pair(
                 bench,
                 &ctx.hw,
                 "5g40",
@@ -509,6 +517,7 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<
                 cell,
                 [&paths[0], &paths[1], &paths[2]],
             )?;
+            maps.push((b, ap.id.clone(), grid));
             md.push_str(&format!(
                     "| {name}: with diffraction | {name}: without | what the edges add |\n\
                      |---|---|---|\n\
@@ -524,7 +533,7 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<
                 ));
         } else {
             let file = format!("radiomap_{name}.png");
-            draw_radio_map(
+            let grid = draw_radio_map(
                 bench,
                 &ctx.hw,
                 "5g40",
@@ -534,10 +543,78 @@ fn radio_maps(dir: &OutputDir, ctx: &Context<'_>, side_by_side: bool) -> Result<
                 cell,
                 &dir.figure(&file),
             )?;
+            maps.push((b, ap.id.clone(), grid));
             md.push_str(&format!(
                 "![{name} radio map](figures/{file})\n\n*{name}: {caption}.*\n\n"
             ));
         }
     }
+    Ok((md, maps))
+}
+
+/// A 3-D view of every scenario, `view/<scenario>.html` ([`crate::view`]): the scene, all
+/// APs and robot positions, obstacles and walkers, the radio map of the preamble and the
+/// paths from its AP's antenna 1 to that AP's first robot position (one more trace per
+/// scenario). Returns the Markdown that links them.
+fn views(
+    dir: &OutputDir,
+    ctx: &Context<'_>,
+    maps: &[(usize, String, RadioMapGrid)],
+) -> Result<String> {
+    let mut md = String::from("### 3-D views\n\n");
+    let freq_hz = ctx.hw.band("5g40")?.center_freq_hz;
+    for (b, bench) in ctx.benches.iter().enumerate() {
+        let name = bench.scenario.name.as_str();
+        let mut data =
+            crate::view::ViewData::new(&format!("Anteumbler evaluation: {name}"), &bench.scene)?;
+        data.add_scenario(&bench.scenario, &bench.scene, None, freq_hz)?;
+        let map = maps.iter().find(|(i, _, _)| *i == b);
+        let ap = match map {
+            Some((_, id, _)) => bench.scenario.ap_by_id(id),
+            None => bench.scenario.ap.first(),
+        };
+        let mut what = Vec::new();
+        if let Some(ap) = ap {
+            let ants = estimator::experiments::ap_antennas(ap, freq_hz)?;
+            let robot = ap.robot_positions().into_iter().next();
+            if let (Some(tx), Some(robot)) = (ants.first(), robot) {
+                let rx_ant = antennas::Antenna::new(
+                    antennas::pattern_by_name(&ctx.hw.local_antennas.antenna, freq_hz)
+                        .map_err(estimator::EstimatorError::from)?,
+                );
+                let paths = bench.trace_link(tx.position_m, robot.position_m, freq_hz)?;
+                let a = paths.coefficients(&tx.antenna, &rx_ant);
+                let label = format!(
+                    "{} antenna 1 -> robot at {} deg, {} m (vertical local dipole)",
+                    ap.id,
+                    crate::fmt_value(robot.plane_azimuth_deg),
+                    crate::fmt_value(robot.distance_m)
+                );
+                data.set_link(&label, &paths, &a, &bench.scene)?;
+                what.push(format!("the {} paths of {label}", paths.len()));
+            }
+        }
+        if let Some((_, id, grid)) = map {
+            data.set_radio_map(
+                &format!(
+                    "received power from {id} antenna 1 at {} m (5g40)",
+                    crate::fmt_value(grid.height_m)
+                ),
+                grid,
+            )?;
+            what.push(format!("{id}'s radio map"));
+        }
+        let file = format!("{name}.html");
+        crate::view::write_view(&dir.view(&file)?, &data)?;
+        md.push_str(&format!(
+            "- [{name}](view/{file}): the scene by material, {} APs with their antennas' axes, \
+             the robot positions and their vertical planes{}{} (open in a browser, works \
+             offline).\n",
+            bench.scenario.ap.len(),
+            if what.is_empty() { "" } else { ", " },
+            what.join(" and ")
+        ));
+    }
+    md.push('\n');
     Ok(md)
 }

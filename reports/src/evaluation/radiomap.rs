@@ -15,7 +15,7 @@ use crate::{Grid, Marker, MarkerKind, RadioMapSpec, ReportsError, Segment, Segme
 pub const RADIO_MAP_RANGE_DB: f64 = 60.0;
 
 /// Traces the radio map of `bench` from `ap_id`'s antenna `antenna` (0-based) on `band` at
-/// `height_m` with `cell_m` cells and draws it into `out` (PNG).
+/// `height_m` with `cell_m` cells, draws it into `out` (PNG) and returns it.
 pub fn draw_radio_map(
     bench: &Bench,
     hw: &HardwareConfig,
@@ -25,7 +25,7 @@ pub fn draw_radio_map(
     height_m: f64,
     cell_m: f64,
     out: &Path,
-) -> Result<(), ReportsError> {
+) -> Result<RadioMapGrid, ReportsError> {
     let grid = radio_map_grid(bench, hw, band, ap_id, antenna, height_m, cell_m)?;
     let range = power_range(&[&grid.power_dbm]);
     draw(
@@ -38,12 +38,13 @@ pub fn draw_radio_map(
         range,
         "received power (dBm)",
         out,
-    )
+    )?;
+    Ok(grid)
 }
 
 /// The radio map of `bench` (which diffracts) with all its paths and without the diffracted
 /// ones, from one trace per point, drawn on one colour scale into `out[0]` and `out[1]`, and
-/// what the edges add, `with - without` in dB, into `out[2]`.
+/// what the edges add, `with - without` in dB, into `out[2]`; returns the map with all paths.
 pub fn draw_radio_map_pair(
     bench: &Bench,
     hw: &HardwareConfig,
@@ -52,7 +53,7 @@ pub fn draw_radio_map_pair(
     height_m: f64,
     cell_m: f64,
     out: [&Path; 3],
-) -> Result<(), ReportsError> {
+) -> Result<RadioMapGrid, ReportsError> {
     let layers = [Layer::All, Layer::WithoutDiffraction];
     let [a, b]: [RadioMapGrid; 2] =
         radio_map_grids(bench, hw, band, ap_id, 0, height_m, cell_m, &layers)?
@@ -104,7 +105,8 @@ pub fn draw_radio_map_pair(
         gain_range,
         "with - without diffraction (dB)",
         out[2],
-    )
+    )?;
+    Ok(a)
 }
 
 /// The widest difference the gain map's colours resolve, dB (beyond it they saturate).
