@@ -235,6 +235,30 @@ fn check_outputs(out: &Path, seed: u64) {
     ] {
         assert!(out.join("figures").join(name).exists(), "missing {name}");
     }
+    // view/: one 3-D page per scenario, linked from report.md, with the scenario's APs, a
+    // link's paths and the radio map.
+    let mut views = std::collections::BTreeSet::new();
+    for part in md.split("](view/").skip(1) {
+        views.insert(part.split(')').next().unwrap().to_string());
+    }
+    let pages: std::collections::BTreeSet<String> = std::fs::read_dir(out.join("view"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(views, pages);
+    for name in ["hall", "office"] {
+        let html = std::fs::read_to_string(out.join("view").join(format!("{name}.html"))).unwrap();
+        let data = crate::support::view_data(&html);
+        let scenario = rooms::scenario::Scenario::builtin(name).unwrap();
+        assert_eq!(data["aps"].as_array().unwrap().len(), scenario.ap.len());
+        let link = &data["link"];
+        assert!(link["num_paths"].as_u64().unwrap() > 0, "{name}");
+        assert_eq!(
+            link["paths"].as_array().unwrap().len() as u64,
+            link["num_paths"].as_u64().unwrap()
+        );
+        assert!(data["radio_map"]["nx"].as_u64().unwrap() > 0, "{name}");
+    }
     // csv/: one raw-error file per experiment, every record as wide as the header.
     for id in EXPERIMENT_IDS {
         let p = out
@@ -264,6 +288,14 @@ fn quick_evaluate_writes_every_output_and_ignores_the_thread_count() {
         ra == rb,
         "results.json differs between 2 threads and 1 thread"
     );
+    for page in ["hall.html", "office.html"] {
+        let pa = std::fs::read(a.join("view").join(page)).unwrap();
+        let pb = std::fs::read(b.join("view").join(page)).unwrap();
+        assert!(
+            pa == pb,
+            "view/{page} differs between 2 threads and 1 thread"
+        );
+    }
 }
 
 #[test]

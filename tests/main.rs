@@ -8,3 +8,5 @@ mod paths_cli;
 mod scene_bad_input;
 mod scene_load;
 mod support;
+mod view_browser;
+mod view_cli;

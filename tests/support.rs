@@ -38,3 +38,15 @@ pub fn scratch_dir(name: &str) -> Scratch {
             .expect("create a scratch directory"),
     )
 }
+
+/// The JSON a page of `anteumbler view` embeds (`<script id="view-data">`), parsed.
+pub fn view_data(html: &str) -> serde_json::Value {
+    let start = html
+        .find("id=\"view-data\">")
+        .expect("the page has a view-data element")
+        + "id=\"view-data\">".len();
+    let len = html[start..]
+        .find("</script>")
+        .expect("view-data is closed");
+    serde_json::from_str(&html[start..start + len]).expect("view-data is JSON")
+}
