@@ -84,10 +84,11 @@ fn estimate_overlay_measures_the_axis_error() {
     let [a0, b0] = ap.orientations_deg[0];
     let e0 = antennas::axis_from_tilt(a0.to_radians(), b0.to_radians());
     let [a1, b1] = ap.orientations_deg[1];
-    let tilted = (a1 + 10.0).min(80.0).max(10.0);
+    let tilted = if a1 < 45.0 { a1 + 10.0 } else { a1 - 10.0 };
     let e1 = antennas::axis_from_tilt(tilted.to_radians(), b1.to_radians());
     let truth1 = antennas::axis_from_tilt(a1.to_radians(), b1.to_radians());
     let expected1 = e1.dot(truth1).abs().min(1.0).acos().to_degrees();
+    assert!(expected1 > 5.0, "{expected1}");
     let est = serde_json::json!({
         "antennas": [
             { "tx": 0, "fitted": { "axis": (-e0).to_array() } },

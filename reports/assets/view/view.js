@@ -148,7 +148,9 @@
       geom.computeVertexNormals();
       var see = g.opacity < 1;
       var mat = new T.MeshLambertMaterial({ color: g.color, side: T.DoubleSide, transparent: see,
-        opacity: g.opacity, depthWrite: !see, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
+        opacity: g.opacity, depthWrite: !see, forceSinglePass: true, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 });
+      // One pass per see-through face (three.js draws double-sided transparency twice
+      // otherwise): each triangle is drawn once, which the browser tests count.
       var mesh = new T.Mesh(geom, mat);
       if (see) mesh.renderOrder = 1;
       var group = new T.Group();

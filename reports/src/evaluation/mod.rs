@@ -470,12 +470,20 @@ fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Resul
 /// that links them (radio maps are figures of the report, not rows of `results.json`).
 /// The preamble's radio maps; with `side_by_side` (and a run that diffracts), each drawn with
 /// and without the diffracted paths of one trace, and their difference.
-/// Also returns each scenario's map (as traced, all paths) with its AP, for the 3-D views.
+/// A radio map of the preamble, kept for the 3-D views: `ctx.benches[bench]`'s, from
+/// `ap_id`'s antenna 1, as traced (all paths).
+struct DrawnMap {
+    bench: usize,
+    ap_id: String,
+    grid: RadioMapGrid,
+}
+
+/// Also returns each scenario's map, for the 3-D views.
 fn radio_maps(
     dir: &OutputDir,
     ctx: &Context<'_>,
     side_by_side: bool,
-) -> Result<(String, Vec<(usize, String, RadioMapGrid)>)> {
+) -> Result<(String, Vec<DrawnMap>)> {
     let mut md = String::from("\n### Radio maps\n\n");
     let mut maps = Vec::new();
     let cell = if ctx.quick { 1.0 } else { 0.25 };
@@ -517,7 +525,11 @@ fn radio_maps(
                 cell,
                 [&paths[0], &paths[1], &paths[2]],
             )?;
-            maps.push((b, ap.id.clone(), grid));
+            maps.push(DrawnMap {
+                bench: b,
+                ap_id: ap.id.clone(),
+                grid,
+            });
             md.push_str(&format!(
                     "| {name}: with diffraction | {name}: without | what the edges add |\n\
                      |---|---|---|\n\
@@ -543,7 +555,11 @@ fn radio_maps(
                 cell,
                 &dir.figure(&file),
             )?;
-            maps.push((b, ap.id.clone(), grid));
+            maps.push(DrawnMap {
+                bench: b,
+                ap_id: ap.id.clone(),
+                grid,
+            });
             md.push_str(&format!(
                 "![{name} radio map](figures/{file})\n\n*{name}: {caption}.*\n\n"
             ));
@@ -556,11 +572,7 @@ fn radio_maps(
 /// APs and robot positions, obstacles and walkers, the radio map of the preamble and the
 /// paths from its AP's antenna 1 to that AP's first robot position (one more trace per
 /// scenario). Returns the Markdown that links them.
-fn views(
-    dir: &OutputDir,
-    ctx: &Context<'_>,
-    maps: &[(usize, String, RadioMapGrid)],
-) -> Result<String> {
+fn views(dir: &OutputDir, ctx: &Context<'_>, maps: &[DrawnMap]) -> Result<String> {
     let mut md = String::from("### 3-D views\n\n");
     let freq_hz = ctx.hw.band("5g40")?.center_freq_hz;
     for (b, bench) in ctx.benches.iter().enumerate() {
@@ -568,9 +580,9 @@ fn views(
         let mut data =
             crate::view::ViewData::new(&format!("Anteumbler evaluation: {name}"), &bench.scene)?;
         data.add_scenario(&bench.scenario, &bench.scene, None, freq_hz)?;
-        let map = maps.iter().find(|(i, _, _)| *i == b);
+        let map = maps.iter().find(|m| m.bench == b);
         let ap = match map {
-            Some((_, id, _)) => bench.scenario.ap_by_id(id),
+            Some(m) => bench.scenario.ap_by_id(&m.ap_id),
             None => bench.scenario.ap.first(),
         };
         let mut what = Vec::new();
@@ -594,7 +606,10 @@ fn views(
                 what.push(format!("the {} paths of {label}", paths.len()));
             }
         }
-        if let Some((_, id, grid)) = map {
+        if let Some(DrawnMap {
+            ap_id: id, grid, ..
+        }) = map
+        {
             data.set_radio_map(
                 &format!(
                     "received power from {id} antenna 1 at {} m (5g40)",
