@@ -345,7 +345,14 @@
     status.estimated_axes = nEstimated;
     fitWindow();
     status.canvas = { width: renderer.domElement.width, height: renderer.domElement.height };
+    var t0 = performance.now();
     render();
+    status.first_frame_ms = performance.now() - t0;
+    // A redraw as orbiting makes one (shaders compiled): how responsive the page is.
+    t0 = performance.now();
+    render();
+    renderer.getContext().finish();
+    status.redraw_ms = performance.now() - t0;
 
     // The browser tests (#selftest): each material toggle, clicked as a user would, must
     // change the drawn triangles by that material's count.
