@@ -102,10 +102,11 @@
       labels.appendChild(el('span', {}, hi.toFixed(1) + ' ' + unit));
       controlsDiv.appendChild(labels);
     }
+    // `dashed`: the dash length, m (none: a solid line).
     function line(points, color, dashed) {
       var g = new T.BufferGeometry().setFromPoints(points.map(function (p) { return new T.Vector3().fromArray(p); }));
       var m = dashed
-        ? new T.LineDashedMaterial({ color: color, dashSize: span / 150, gapSize: span / 200 })
+        ? new T.LineDashedMaterial({ color: color, dashSize: dashed, gapSize: 0.7 * dashed })
         : new T.LineBasicMaterial({ color: color });
       var l = new T.Line(g, m);
       if (dashed) l.computeLineDistances();
@@ -130,8 +131,9 @@
       ctx.fillText(text, 8, 40);
       var tex = new T.CanvasTexture(c);
       tex.colorSpace = T.SRGBColorSpace;
-      var s = new T.Sprite(new T.SpriteMaterial({ map: tex, depthTest: false }));
-      var h = span / 60;
+      // Constant size on screen, whether the whole hall or one AP fills the view.
+      var s = new T.Sprite(new T.SpriteMaterial({ map: tex, depthTest: false, sizeAttenuation: false }));
+      var h = 0.03;
       s.scale.set(h * c.width / c.height, h, 1);
       s.position.fromArray(p);
       s.renderOrder = 10;
@@ -168,15 +170,16 @@
     var nRobots = 0, nAntennas = 0, nEstimated = 0;
     var estimateNotes = [];
     data.aps.forEach(function (ap) {
-      apGroup.add(sphere(ap.position_m, span / 250, 0xe41a1c));
-      apGroup.add(label(ap.id, [ap.position_m[0], ap.position_m[1], ap.position_m[2] + span / 40], '#ff8080'));
+      // Smaller than the antennas' spacing (a few cm), so it hides none of their pivots.
+      apGroup.add(sphere(ap.position_m, 0.01, 0xe41a1c));
+      apGroup.add(label(ap.id, [ap.position_m[0], ap.position_m[1], ap.position_m[2] + 1.2 * data.axis_length_m], '#ff8080'));
       ap.antennas.forEach(function (a) {
         nAntennas++;
         var end = function (axis) { return [0, 1, 2].map(function (k) { return a.pivot_m[k] + data.axis_length_m * axis[k]; }); };
         apGroup.add(line([a.pivot_m, end(a.true_axis)], 0xff3030));
         if (a.estimated_axis) {
           nEstimated++;
-          apGroup.add(line([a.pivot_m, end(a.estimated_axis)], 0xffb000, true));
+          apGroup.add(line([a.pivot_m, end(a.estimated_axis)], 0xffb000, data.axis_length_m / 10));
           estimateNotes.push(ap.id + ' antenna ' + a.number + ': ' + a.axis_error_deg.toFixed(1) + '\u00b0 axis error');
         }
       });
@@ -208,6 +211,21 @@
       walkerGroup.add(body);
       walkerGroup.add(label(w.id + ' (walks across ' + w.crosses_ap + ')', [p[0], p[1], p[2] + w.height_m + span / 60], '#ffff99'));
     });
+    var home = { position: camera.position.clone(), target: controls.target.clone() };
+    function focusOn(id) {
+      var ap = data.aps.filter(function (a) { return a.id === id; })[0];
+      if (ap) {
+        // Aimed at the middle of the antennas, which stand up from the AP.
+        var p = new T.Vector3().fromArray(ap.position_m).add(new T.Vector3(0, 0, 0.5 * data.axis_length_m));
+        controls.target.copy(p);
+        camera.position.copy(p).add(new T.Vector3(-0.6, -1.2, 0.5).multiplyScalar(2.2 * data.axis_length_m));
+      } else {
+        controls.target.copy(home.target);
+        camera.position.copy(home.position);
+      }
+      controls.update();
+      requestRender();
+    }
     [apGroup, robotGroup, obstacleGroup, walkerGroup].forEach(function (g) { scene.add(g); });
     if (data.aps.length) {
       heading('Scenario');
@@ -215,6 +233,14 @@
       toggle('robot positions and their vertical planes', '#4daf4a', String(nRobots), robotGroup, 'layer-robots');
       if (data.obstacles.length) toggle('obstacles (magenta) and reflectors (cyan)', '#ff00ff', String(data.obstacles.length), obstacleGroup, 'layer-obstacles');
       if (data.walkers.length) toggle('walkers and their paths', '#ffff33', String(data.walkers.length), walkerGroup, 'layer-walkers');
+      // Focus: orbit around one AP from close by, where its antennas' tilt reads.
+      var focus = el('select', { id: 'focus' });
+      focus.appendChild(el('option', { value: '' }, 'view: whole scene'));
+      data.aps.forEach(function (ap) { focus.appendChild(el('option', { value: ap.id }, 'view: close to ' + ap.id)); });
+      focus.addEventListener('change', function () { focusOn(focus.value); });
+      controlsDiv.appendChild(focus);
+      var m = /focus=([^&]+)/.exec(location.hash);
+      if (m) { focus.value = decodeURIComponent(m[1]); focusOn(focus.value); }
       note('Antenna axes drawn ' + data.axis_length_m + ' m long from each pivot; planes ' + data.plane_side_m + ' m wide.');
       estimateNotes.forEach(note);
     }
@@ -248,7 +274,7 @@
         pathLines.push(l);
         if (p.los) {
           // The LoS marked: a white dashed twin and a label at its middle.
-          var los = line(pts, 0xffffff, true);
+          var los = line(pts, 0xffffff, span / 150);
           los.userData = { losMark: true, rank: p.rank };
           scene.add(los);
           var mid = [0, 1, 2].map(function (k) { return (link.tx_m[k] + link.rx_m[k]) / 2; });
