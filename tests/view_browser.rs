@@ -194,6 +194,28 @@ fn check_scenario(scenario: &str, tx: &str, rx: &str) {
         assert_eq!(t["drawn_restored"].as_i64().unwrap(), before, "{t}");
     }
 
+    // Hovering the strongest path shows its details; clicking pins them; the slider at 1
+    // leaves one path drawn.
+    let hover = status["hover"]
+        .as_str()
+        .unwrap_or_else(|| panic!("no tooltip: {status}"));
+    assert!(
+        hover.starts_with("path ") && hover.contains("delay") && hover.contains("gain"),
+        "{hover}"
+    );
+    assert!(
+        status["click"]
+            .as_str()
+            .is_some_and(|c| c.starts_with("path ")),
+        "{status}"
+    );
+    assert_eq!(status["paths_visible_at_1"], 1, "{status}");
+    assert_eq!(
+        status["paths_visible"].as_u64(),
+        Some(num_paths.min(50)),
+        "the page starts with the strongest 50: {status}"
+    );
+
     let shot = dir.join(format!("{scenario}.png"));
     browse(
         &dir.join("profile-shot"),

@@ -66,6 +66,8 @@
     }
     window.addEventListener('resize', function () { fitWindow(); requestRender(); });
 
+    // Numbers the JSON could not hold (a path of zero gain: -inf dB) arrive as null.
+    function fmt(x, digits) { return typeof x === 'number' ? x.toFixed(digits) : '-inf'; }
     var controlsDiv = document.getElementById('view-controls');
     // The title folds the panel away, for more room on a small screen.
     var titleEl = document.querySelector('#view-panel h1');
@@ -98,8 +100,8 @@
       bar.style.background = 'linear-gradient(to right, ' + data.colormap.join(', ') + ')';
       controlsDiv.appendChild(bar);
       var labels = el('div', { 'class': 'colorbar-labels' });
-      labels.appendChild(el('span', {}, lo.toFixed(1) + ' ' + unit));
-      labels.appendChild(el('span', {}, hi.toFixed(1) + ' ' + unit));
+      labels.appendChild(el('span', {}, fmt(lo, 1) + ' ' + unit));
+      labels.appendChild(el('span', {}, fmt(hi, 1) + ' ' + unit));
       controlsDiv.appendChild(labels);
     }
     // `dashed`: the dash length, m (none: a solid line).
@@ -180,7 +182,7 @@
         if (a.estimated_axis) {
           nEstimated++;
           apGroup.add(line([a.pivot_m, end(a.estimated_axis)], 0xffb000, data.axis_length_m / 10));
-          estimateNotes.push(ap.id + ' antenna ' + a.number + ': ' + a.axis_error_deg.toFixed(1) + '\u00b0 axis error');
+          estimateNotes.push(ap.id + ' antenna ' + a.number + ': ' + fmt(a.axis_error_deg, 1) + '\u00b0 axis error');
         }
       });
       ap.robots.forEach(function (r) {
@@ -255,7 +257,7 @@
     function describe(p, i) {
       var chain = p.los ? 'line of sight' : p.interactions.map(function (k, j) { return k + ' (' + p.materials[j] + ')'; }).join(', ');
       var lines = ['path ' + i + ' (rank ' + (p.rank + 1) + ' by gain)', chain,
-        'delay ' + (p.delay_s * 1e9).toFixed(3) + ' ns, gain ' + p.gain_db.toFixed(2) + ' dB',
+        'delay ' + fmt(p.delay_s * 1e9, 3) + ' ns, gain ' + fmt(p.gain_db, 2) + ' dB',
         'vertices (m):'];
       p.vertices.forEach(function (v) { lines.push('  ' + v.map(function (x) { return x.toFixed(3); }).join(', ')); });
       return lines.join('\n');
@@ -286,7 +288,7 @@
       });
       scene.add(pathGroup);
       heading('Paths');
-      note(link.label + ': ' + link.num_paths + ' paths at ' + (link.freq_hz / 1e9).toFixed(3) + ' GHz, total path gain ' + link.path_gain_db.toFixed(1) + ' dB');
+      note(link.label + ': ' + link.num_paths + ' paths at ' + (link.freq_hz / 1e9).toFixed(3) + ' GHz, total path gain ' + fmt(link.path_gain_db, 1) + ' dB');
       toggle('traced paths (colour: gain)', null, String(link.num_paths), pathGroup, 'layer-paths');
       colorbar(link.gain_range_db[0], link.gain_range_db[1], 'dB');
       var sliderLabel = el('div', { 'class': 'note' });
@@ -392,6 +394,27 @@
         render();
         status.toggles.push({ label: g.label, triangles: g.triangles, drawn_before: before, drawn_after: after, drawn_restored: status.drawn_triangles });
       });
+    }
+    if (location.hash === '#selftest' && data.link && pathLines.length) {
+      // Hover and click the strongest path half-way along its first segment, as a mouse would.
+      var best = pathGroup.children.filter(function (l) { return l.userData.rank === 0; })[0];
+      var pos = best.geometry.attributes.position;
+      var q = new T.Vector3().fromBufferAttribute(pos, 0).lerp(new T.Vector3().fromBufferAttribute(pos, 1), 0.5).project(camera);
+      var r = renderer.domElement.getBoundingClientRect();
+      var at = { clientX: r.left + (q.x + 1) / 2 * r.width, clientY: r.top + (1 - q.y) / 2 * r.height, bubbles: true };
+      renderer.domElement.dispatchEvent(new PointerEvent('pointermove', at));
+      status.hover = tooltip.hidden ? null : tooltip.textContent;
+      renderer.domElement.dispatchEvent(new MouseEvent('click', at));
+      status.click = info.hidden ? null : info.textContent;
+      renderer.domElement.dispatchEvent(new PointerEvent('pointermove', { clientX: r.left + 1, clientY: r.bottom - 1, bubbles: true }));
+      // The slider at 1: only the strongest path is drawn.
+      var slider1 = document.getElementById('strongest');
+      var was = slider1.value;
+      slider1.value = '1';
+      slider1.dispatchEvent(new Event('input'));
+      status.paths_visible_at_1 = status.paths_visible;
+      slider1.value = was;
+      slider1.dispatchEvent(new Event('input'));
     }
     status.ok = status.errors.length === 0;
     writeStatus();
