@@ -8,7 +8,9 @@
 //! [`environments`]: R6; [`timecost`]: R7; [`casestudies`]: R8-R10; [`sensitivity`]: R11),
 //! with the paper's numbers as constants and its claims as [`Claim`]s judged by
 //! [`judge_all`] ([`claims`]).
-use estimator::experiments::{Cell, CellParams, Context, ExperimentOutput, ExperimentSpec, Param};
+use estimator::experiments::{
+    Cell, CellParams, Context, ExperimentOutput, ExperimentSpec, Param, RadioMapGrid,
+};
 use serde_json::{Map, Value};
 
 use crate::{ErrorSummary, FigureRef, LineOverlay, OutputDir, Report, ReportsError, Section};
@@ -113,7 +115,9 @@ pub fn write_report_full(
 ) -> Result<Report> {
     let mut report = Report::new("Anteumbler bench: evaluation", ctx.seed, ctx.quick);
     report.preamble = preamble(ctx, outputs, baseline, run_s);
-    report.preamble.push_str(&radio_maps(dir, ctx, baseline)?);
+    let (md, maps) = radio_maps(dir, ctx, baseline)?;
+    report.preamble.push_str(&md);
+    report.preamble.push_str(&views(dir, ctx, &maps)?);
     for (spec, out) in outputs {
         let section = section(dir, spec.id, spec.title, out)?;
         write_raw_csv(dir, spec.id, out)?;
@@ -560,22 +564,31 @@ fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Resul
     )
 }
 
+/// A radio map of the preamble, kept for the 3-D views: `ctx.benches[bench]`'s, from
+/// `ap_id`'s antenna 1, as traced (all paths).
+struct DrawnMap {
+    bench: usize,
+    ap_id: String,
+    grid: RadioMapGrid,
+}
+
 /// Radio maps of every scenario from its first AP's first antenna; returns the Markdown
-/// that links them (radio maps are figures of the report, not rows of `results.json`).
-/// The preamble's radio maps; with `side_by_side` (and a run that diffracts), each drawn with
-/// and without the diffracted paths of one trace, and their difference.
+/// that links them (radio maps are figures of the report, not rows of `results.json`) and
+/// each scenario's map, for the 3-D views. With a `baseline` (and a run that has its
+/// mechanism), each is drawn with and without the mechanism, and their difference.
 fn radio_maps(
     dir: &OutputDir,
     ctx: &Context<'_>,
     baseline: Option<&Baseline<'_, '_>>,
-) -> Result<String> {
+) -> Result<(String, Vec<DrawnMap>)> {
     let mut md = String::from("\n### Radio maps\n\n");
+    let mut maps = Vec::new();
     let cell = if ctx.quick { 1.0 } else { 0.25 };
-    for (i, bench) in ctx.benches.iter().enumerate() {
+    for (b, bench) in ctx.benches.iter().enumerate() {
         // The same scenario traced without the mechanism (diffraction: the same trace).
-        let pair = baseline.and_then(|b| match b.contrast {
-            Contrast::Diffraction => (bench.trace.max_edges > 0).then_some((b.contrast, None)),
-            _ => b.ctx.benches.get(i).map(|o| (b.contrast, Some(o))),
+        let pair = baseline.and_then(|base| match base.contrast {
+            Contrast::Diffraction => (bench.trace.max_edges > 0).then_some((base.contrast, None)),
+            _ => base.ctx.benches.get(b).map(|o| (base.contrast, Some(o))),
         });
         // Beside the map without the mechanism: an AP behind an obstacle, where it matters.
         let ap = if pair.is_some() {
@@ -605,7 +618,7 @@ fn radio_maps(
                 format!("radiomap_{name}_{what}_gain.png"),
             ];
             let paths = files.clone().map(|f| dir.figure(&f));
-            draw_radio_map_pair(
+            let grid = draw_radio_map_pair(
                 bench,
                 other,
                 contrast,
@@ -623,6 +636,11 @@ fn radio_maps(
                 Contrast::Diffuse => format!("diffuse scattering {}", diffuse_text(&bench.trace)),
                 Contrast::Solids => format!("solid objects: {}", solids_text(bench)),
             };
+            maps.push(DrawnMap {
+                bench: b,
+                ap_id: ap.id.clone(),
+                grid,
+            });
             md.push_str(&format!(
                 "| {name}: with {what} | {name}: without | what {what} adds |\n\
                  |---|---|---|\n\
@@ -638,7 +656,7 @@ fn radio_maps(
             ));
         } else {
             let file = format!("radiomap_{name}.png");
-            draw_radio_map(
+            let grid = draw_radio_map(
                 bench,
                 &ctx.hw,
                 "5g40",
@@ -648,10 +666,81 @@ fn radio_maps(
                 cell,
                 &dir.figure(&file),
             )?;
+            maps.push(DrawnMap {
+                bench: b,
+                ap_id: ap.id.clone(),
+                grid,
+            });
             md.push_str(&format!(
                 "![{name} radio map](figures/{file})\n\n*{name}: {caption}.*\n\n"
             ));
         }
     }
+    Ok((md, maps))
+}
+
+/// A 3-D view of every scenario, `view/<scenario>.html` ([`crate::view`]): the scene, all
+/// APs and robot positions, obstacles and walkers, the radio map of the preamble and the
+/// paths from its AP's antenna 1 to that AP's first robot position (one more trace per
+/// scenario). Returns the Markdown that links them.
+fn views(dir: &OutputDir, ctx: &Context<'_>, maps: &[DrawnMap]) -> Result<String> {
+    let mut md = String::from("### 3-D views\n\n");
+    let freq_hz = ctx.hw.band("5g40")?.center_freq_hz;
+    for (b, bench) in ctx.benches.iter().enumerate() {
+        let name = bench.scenario.name.as_str();
+        let mut data =
+            crate::view::ViewData::new(&format!("Anteumbler evaluation: {name}"), &bench.scene)?;
+        data.add_scenario(&bench.scenario, &bench.scene, None, freq_hz)?;
+        let map = maps.iter().find(|m| m.bench == b);
+        let ap = match map {
+            Some(m) => bench.scenario.ap_by_id(&m.ap_id),
+            None => bench.scenario.ap.first(),
+        };
+        let mut what = Vec::new();
+        if let Some(ap) = ap {
+            let ants = estimator::experiments::ap_antennas(ap, freq_hz)?;
+            let robot = ap.robot_positions().into_iter().next();
+            if let (Some(tx), Some(robot)) = (ants.first(), robot) {
+                let rx_ant = antennas::Antenna::new(
+                    antennas::pattern_by_name(&ctx.hw.local_antennas.antenna, freq_hz)
+                        .map_err(estimator::EstimatorError::from)?,
+                );
+                let paths = bench.trace_link(tx.position_m, robot.position_m, freq_hz)?;
+                let a = paths.coefficients(&tx.antenna, &rx_ant);
+                let label = format!(
+                    "{} antenna 1 -> robot at {} deg, {} m (vertical local dipole)",
+                    ap.id,
+                    crate::fmt_value(robot.plane_azimuth_deg),
+                    crate::fmt_value(robot.distance_m)
+                );
+                data.set_link(&label, &paths, &a, &bench.scene)?;
+                what.push(format!("the {} paths of {label}", paths.len()));
+            }
+        }
+        if let Some(DrawnMap {
+            ap_id: id, grid, ..
+        }) = map
+        {
+            data.set_radio_map(
+                &format!(
+                    "received power from {id} antenna 1 at {} m (5g40)",
+                    crate::fmt_value(grid.height_m)
+                ),
+                grid,
+            )?;
+            what.push(format!("{id}'s radio map"));
+        }
+        let file = format!("{name}.html");
+        crate::view::write_view(&dir.view(&file)?, &data)?;
+        md.push_str(&format!(
+            "- [{name}](view/{file}): the scene by material, {} APs with their antennas' axes, \
+             the robot positions and their vertical planes{}{} (open in a browser, works \
+             offline).\n",
+            bench.scenario.ap.len(),
+            if what.is_empty() { "" } else { ", " },
+            what.join(" and ")
+        ));
+    }
+    md.push('\n');
     Ok(md)
 }

@@ -15,7 +15,7 @@ use crate::{Grid, Marker, MarkerKind, RadioMapSpec, ReportsError, Segment, Segme
 pub const RADIO_MAP_RANGE_DB: f64 = 60.0;
 
 /// Traces the radio map of `bench` from `ap_id`'s antenna `antenna` (0-based) on `band` at
-/// `height_m` with `cell_m` cells and draws it into `out` (PNG).
+/// `height_m` with `cell_m` cells, draws it into `out` (PNG) and returns it.
 pub fn draw_radio_map(
     bench: &Bench,
     hw: &HardwareConfig,
@@ -25,7 +25,7 @@ pub fn draw_radio_map(
     height_m: f64,
     cell_m: f64,
     out: &Path,
-) -> Result<(), ReportsError> {
+) -> Result<RadioMapGrid, ReportsError> {
     let grid = radio_map_grid(bench, hw, band, ap_id, antenna, height_m, cell_m)?;
     let range = power_range(&[&grid.power_dbm]);
     draw(
@@ -38,14 +38,15 @@ pub fn draw_radio_map(
         range,
         "received power (dBm)",
         out,
-    )
+    )?;
+    Ok(grid)
 }
 
 /// The radio map of `bench` with and without one mechanism (`contrast`), drawn on one
 /// colour scale into `out[0]` and `out[1]`, and what the mechanism adds, `with - without` in
 /// dB, into `out[2]`. Without diffraction comes from the same trace (its paths without the
 /// diffracted ones); the other mechanisms from `without`, the same scenario traced without
-/// them.
+/// them. Returns the map with the mechanism.
 #[allow(clippy::too_many_arguments)]
 pub fn draw_radio_map_pair(
     bench: &Bench,
@@ -57,7 +58,7 @@ pub fn draw_radio_map_pair(
     height_m: f64,
     cell_m: f64,
     out: [&Path; 3],
-) -> Result<(), ReportsError> {
+) -> Result<RadioMapGrid, ReportsError> {
     let one = "one grid per layer expected";
     let [a, b]: [RadioMapGrid; 2] = match (contrast, without) {
         (super::Contrast::Diffraction, _) => {
@@ -127,7 +128,8 @@ pub fn draw_radio_map_pair(
         gain_range,
         &format!("with - without {} (dB)", contrast.words()),
         out[2],
-    )
+    )?;
+    Ok(a)
 }
 
 /// The widest difference the gain map's colours resolve, dB (beyond it they saturate).
