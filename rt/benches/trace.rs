@@ -175,5 +175,43 @@ fn paths_big_room(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, closest_hit, paths, paths_big_room);
+/// A hall link with diffuse scattering: the whole trace for a new transmitter (rays lighting
+/// the surface elements, then the receiver's pass over them) and for another receiver of the
+/// same transmitter (the elements cached, as in a radio map or a scan).
+fn paths_diffuse(c: &mut Criterion) {
+    let mut g = c.benchmark_group("paths_diffuse");
+    g.sample_size(10);
+    let scene = rooms::builtin_scene("hall").unwrap();
+    let tracer = Tracer::new(&scene).unwrap();
+    let (tx, rx) = (DVec3::new(2.0, 3.0, 2.0), DVec3::new(10.0, 8.0, 1.2));
+    for rays in [5_000, 20_000] {
+        let p = TraceParams::builder().diffuse_rays(rays).build().unwrap();
+        let mut k = 0u32;
+        g.bench_function(
+            BenchmarkId::new(
+                "hall",
+                format!("depth3_diffuse_{rays}_rays_new_tx_2threads"),
+            ),
+            |b| {
+                b.iter(|| {
+                    // A new transmitter each time (1 um apart): nothing cached.
+                    k += 1;
+                    let t = tx + DVec3::new(1e-6 * k as f64, 0.0, 0.0);
+                    tracer.trace(t, rx, &p).unwrap().len()
+                })
+            },
+        );
+        tracer.trace(tx, rx, &p).unwrap();
+        g.bench_function(
+            BenchmarkId::new(
+                "hall",
+                format!("depth3_diffuse_{rays}_rays_same_tx_2threads"),
+            ),
+            |b| b.iter(|| tracer.trace(tx, rx, &p).unwrap().len()),
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, closest_hit, paths, paths_big_room, paths_diffuse);
 criterion_main!(benches);
