@@ -22,6 +22,8 @@ struct Cli {
 enum Command {
     /// Run the paper's experiments and write report.md, results.json, figures and CSVs.
     Evaluate(cmd::evaluate::Args),
+    /// Merge the shard folders of `evaluate --shard K/N` into one report.
+    Merge(cmd::merge::Args),
     /// Draw the received power over a room from one AP antenna (PNG).
     Radiomap(cmd::radiomap::Args),
     /// Show an antenna pattern: integrated directivity, beamwidth, XPD; plot its cuts.
@@ -40,6 +42,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Evaluate(args) => cmd::evaluate::run(args),
+        Command::Merge(args) => cmd::merge::run(args),
         Command::Radiomap(args) => cmd::radiomap::run(args),
         Command::Antenna(args) => cmd::antenna::run(args),
         Command::Scene(args) => cmd::scene::run(args),

@@ -8,3 +8,4 @@ mod paths_cli;
 mod scene_bad_input;
 mod scene_load;
 mod support;
+mod sweep;

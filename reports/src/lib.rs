@@ -22,6 +22,9 @@
 //!   judged), the radio maps and the raw-error CSV files, from the estimator's
 //!   `ExperimentOutput`s.
 //!
+//! - [`sweep`]: sharded and resumable evaluations ([`sweep::Sweep`], [`sweep::merge`]): each
+//!   experiment's output stored as it finishes, shards merged into the same report.
+//!
 //! Every file is written atomically (temporary sibling + rename): [`write_atomic`].
 //! `cargo run --release -p reports --example gallery -- DIR` writes an example output folder
 //! with every figure type, the way `anteumbler evaluate` uses this crate.
@@ -57,6 +60,7 @@ mod fsutil;
 pub mod report;
 pub mod stats;
 mod style;
+pub mod sweep;
 
 pub use error::ReportsError;
 pub use figures::{

@@ -618,6 +618,12 @@ impl OutputDir {
         Ok(out)
     }
 
+    /// Checks that `final_dir` is missing, empty or an earlier output folder (one that a
+    /// later [`OutputDir::write`] may replace), without touching it.
+    pub fn check(final_dir: &Path) -> Result<(), ReportsError> {
+        check_replaceable(final_dir)
+    }
+
     /// Builds the output folder with `f` and commits it when `f` succeeds. On an error (or a
     /// panic) in `f` the staging folder is removed and `final_dir` is left as it was.
     pub fn write<T, E>(final_dir: &Path, f: impl FnOnce(&OutputDir) -> Result<T, E>) -> Result<T, E>

@@ -1,16 +1,18 @@
 //! `anteumbler evaluate [--scenario all|hall|office|FILE.toml] [--out DIR] [--seed N]
 //! [--quick] [--repeats N]`: the paper's experiments (`estimator::experiments::REGISTRY`),
 //! then `report.md`, `results.json`, `figures/*.png` and `csv/*.csv` under one output folder
-//! written atomically (`reports::OutputDir`). What the report says about each experiment
+//! written atomically (`reports::OutputDir`). Each experiment's output is kept in
+//! `--out`'s `units/` as it finishes, so a killed run restarted with the same `--out` goes
+//! on where it stopped; `--shard K/N` runs a slice of them for `anteumbler merge`
+//! (`reports::sweep`). What the report says about each experiment
 //! (tables, figures, the paper's claims and how they are judged) is `reports::evaluation`.
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use estimator::experiments::{self, Context, Progress, RunConfig, REGISTRY};
-use estimator::hardware::HardwareConfig;
+use estimator::experiments::{self, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
-use reports::OutputDir;
+use reports::sweep::{Settings, Shard, Sweep};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -54,6 +56,19 @@ pub struct Args {
     /// same seed with --max-edges 0, to see what diffraction changes).
     #[arg(long)]
     pub compare: Option<PathBuf>,
+    /// Run only the K-th of N disjoint slices of the work units (1 <= K <= N) and write a
+    /// shard folder for `anteumbler merge`. Without it, a Slurm job array
+    /// (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes indexed job
+    /// (JOB_COMPLETION_INDEX with --shard-count or ANTEUMBLER_SHARD_COUNT) picks the slice.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// The shard count N where the scheduler gives only the index.
+    #[arg(long)]
+    pub shard_count: Option<usize>,
+    /// Print the number of work units (experiments, and those also run without
+    /// diffraction) and exit: the most shards worth asking for.
+    #[arg(long)]
+    pub list_cells: bool,
 }
 
 /// Progress bars on stderr (hidden when stderr is not a terminal).
@@ -92,54 +107,45 @@ impl Progress for Bars {
     }
 }
 
+impl Args {
+    /// The sweep these options describe.
+    fn settings(&self) -> Settings {
+        Settings {
+            scenario: self.scenario.clone(),
+            hardware: self.hardware.clone(),
+            seed: self.seed,
+            quick: self.quick,
+            repeats: self.repeats,
+            packets_per_state: self.packets_per_state,
+            max_edges: self.max_edges,
+            only: self.only.clone(),
+            side_by_side: self.side_by_side.clone(),
+        }
+    }
+
+    /// `--shard`, else the batch scheduler's array index (Slurm, Kubernetes), else none.
+    fn shard(&self) -> anyhow::Result<Option<Shard>> {
+        if let Some(s) = &self.shard {
+            return Ok(Some(Shard::parse(s)?));
+        }
+        Ok(Shard::from_env(
+            |k| std::env::var(k).ok(),
+            self.shard_count,
+        )?)
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let scenarios = rooms::scenario::Scenario::all_or_one(&args.scenario)?;
-    let hw = match &args.hardware {
-        Some(p) => HardwareConfig::load(p)?,
-        None => HardwareConfig::paper(),
-    };
-    if args.repeats == Some(0) {
-        anyhow::bail!("--repeats must be at least 1");
+    let sweep = Sweep::new(args.settings())?;
+    if args.list_cells {
+        outln!("{}", sweep.units().len());
+        return Ok(());
     }
-    let bars = Bars {
-        bar: std::sync::Mutex::new(None),
-    };
-    let config = RunConfig {
-        seed: args.seed,
-        quick: args.quick,
-        repeats: args.repeats,
-        packets_per_state: args.packets_per_state,
-        hw,
-        scenarios,
-        max_edges: args.max_edges,
-    };
-    let side_by_side: Vec<String> = match args.side_by_side.as_slice() {
-        [one] if one.eq_ignore_ascii_case("none") => Vec::new(),
-        ids => ids.to_vec(),
-    };
-    let known = |flag: &str, ids: &[String]| -> anyhow::Result<()> {
-        if let Some(bad) = ids
-            .iter()
-            .find(|id| !REGISTRY.iter().any(|s| s.id.eq_ignore_ascii_case(id)))
-        {
-            let ids: Vec<&str> = REGISTRY.iter().map(|s| s.id).collect();
-            anyhow::bail!(
-                "{flag}: unknown experiment {bad} (known: {})",
-                ids.join(", ")
-            );
-        }
-        Ok(())
-    };
-    known("--only", &args.only)?;
-    known("--side-by-side", &side_by_side)?;
-    let selected = |ids: &[String], id: &str| ids.iter().any(|s| s.eq_ignore_ascii_case(id));
-    // The specular baseline: the side-by-side experiments this run also runs.
-    let baseline_config = (args.max_edges > 0 && !side_by_side.is_empty()).then(|| RunConfig {
-        max_edges: 0,
-        ..config.clone()
-    });
-    let ctx = Context::new(config, &bars)?;
+    let shard = args.shard()?;
+    if shard.is_some() && args.compare.is_some() {
+        anyhow::bail!("--compare: give it to `anteumbler merge`, not to a shard");
+    }
     let compare = match &args.compare {
         Some(d) => {
             let path = d.join("results.json");
@@ -149,56 +155,55 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let chosen: Vec<_> = REGISTRY
-        .iter()
-        .filter(|s| args.only.is_empty() || selected(&args.only, s.id))
-        .collect();
-    let run_all = |ctx: &Context<'_>, specs: &[&'static experiments::ExperimentSpec], tag: &str| {
-        let mut outputs = Vec::new();
-        for &spec in specs {
-            let out = experiments::run_experiment(spec, ctx)
-                .with_context(|| format!("experiment {}{tag}", spec.id))?;
-            eprintln!(
-                "{:<4} {:<40} {:>7.1} s (thread-s: tracing {:.1}, CSI synthesis {:.1}, pipeline {:.1}){tag}",
-                spec.id, spec.title, out.wall_s, out.trace_s, out.synth_s, out.pipeline_s
-            );
-            outputs.push((spec, out));
-        }
-        anyhow::Ok(outputs)
+    let bars = Bars {
+        bar: std::sync::Mutex::new(None),
     };
-    let outputs = run_all(&ctx, &chosen, "")?;
-    let baseline_ctx = baseline_config
-        .map(|c| Context::new(c, &bars))
-        .transpose()?;
-    let baseline = match &baseline_ctx {
-        Some(b) => {
-            let specs: Vec<_> = chosen
-                .iter()
-                .copied()
-                .filter(|s| selected(&side_by_side, s.id))
-                .collect();
-            Some(run_all(b, &specs, " (without diffraction)")?)
-        }
-        None => None,
-    };
-    let run_s = t0.elapsed().as_secs_f64();
-    let report = OutputDir::write(&args.out, |dir| {
-        reports::evaluation::write_report_full(
-            dir,
-            &ctx,
-            &outputs,
-            run_s,
-            baseline.as_deref(),
-            compare.as_ref().map(|(l, r)| (l.as_str(), r)),
-        )
+    let outputs = sweep.run_units(&args.out, shard, &bars, &mut |unit, out, resumed| {
+        let tag = if unit.without_diffraction {
+            " (without diffraction)"
+        } else {
+            ""
+        };
+        let how = if resumed { ", from an earlier run" } else { "" };
+        eprintln!(
+            "{:<4} {:<40} {:>7.1} s (thread-s: tracing {:.1}, CSI synthesis {:.1}, pipeline {:.1}{how}){tag}",
+            unit.spec.id, unit.spec.title, out.wall_s, out.trace_s, out.synth_s, out.pipeline_s
+        );
     })?;
+    if let Some(shard) = shard {
+        outln!(
+            "wrote shard {shard} ({} of {} units) to {} in {:.1} s; `anteumbler merge` the shard folders",
+            outputs.len(),
+            sweep.units().len(),
+            args.out.display(),
+            t0.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    }
+    let run_s = t0.elapsed().as_secs_f64();
+    let report = sweep.write_report(
+        &args.out,
+        outputs,
+        run_s,
+        compare.as_ref().map(|(l, r)| (l.as_str(), r)),
+    )?;
     outln!("{}", report.summary_table());
     outln!(
         "wrote {} in {:.1} s ({} repeats{})",
         args.out.display(),
         t0.elapsed().as_secs_f64(),
-        ctx.repeats,
+        report_repeats(&sweep),
         if args.quick { ", quick" } else { "" }
     );
     Ok(())
+}
+
+/// Repeats per cell of `sweep`.
+fn report_repeats(sweep: &Sweep) -> usize {
+    let s = &sweep.settings;
+    s.repeats.unwrap_or(if s.quick {
+        experiments::QUICK_REPEATS
+    } else {
+        experiments::FULL_REPEATS
+    })
 }

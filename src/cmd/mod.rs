@@ -3,6 +3,7 @@ pub mod antenna;
 pub mod csi;
 pub mod estimate;
 pub mod evaluate;
+pub mod merge;
 pub mod paths;
 pub mod radiomap;
 pub mod scene;

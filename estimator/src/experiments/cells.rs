@@ -6,7 +6,7 @@
 //! Each struct lists its *parameters* (what identifies the cell, in display order: the
 //! report's tables, bar labels and the CSV `params` column use [`CellParams::params`]) and
 //! its *measures* (numbers the experiment computed for the cell, in the row only).
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::Param;
 
@@ -14,6 +14,26 @@ use super::Param;
 /// these counts as floating-point numbers since its first schema, and its bytes stay stable.
 fn count_as_float<S: Serializer>(v: &usize, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_f64(*v as f64)
+}
+
+/// Reads a count written by [`count_as_float`] (shard files, `reports::sweep`).
+fn count_from_float<'de, D: Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    let v = f64::deserialize(d)?;
+    float_to_count(v).ok_or_else(|| serde::de::Error::custom(format!("{v} is not a count")))
+}
+
+/// [`count_from_float`] for an optional count.
+fn opt_count_from_float<'de, D: Deserializer<'de>>(d: D) -> Result<Option<usize>, D::Error> {
+    match Option::<f64>::deserialize(d)? {
+        None => Ok(None),
+        Some(v) => float_to_count(v)
+            .map(Some)
+            .ok_or_else(|| serde::de::Error::custom(format!("{v} is not a count"))),
+    }
+}
+
+fn float_to_count(v: f64) -> Option<usize> {
+    (v >= 0.0 && v.fract() == 0.0 && v <= usize::MAX as f64).then_some(v as usize)
 }
 
 /// [`count_as_float`] for an optional count.
@@ -35,7 +55,7 @@ macro_rules! cell_struct {
         }
     ) => {
         $(#[$doc])*
-        #[derive(Debug, Clone, PartialEq, Serialize)]
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         pub struct $name {
             $($(#[$pattr])* pub $p: $pty,)*
             $($(#[$mattr])* pub $m: $mty,)*
@@ -138,11 +158,16 @@ cell_struct! {
             /// States the strategy plans before measuring, where it plans ahead.
             #[serde(
                 serialize_with = "opt_count_as_float",
+                deserialize_with = "opt_count_from_float",
+                default,
                 skip_serializing_if = "Option::is_none"
             )]
             planned_states: Option<usize>,
             /// Runs, successful or not.
-            #[serde(serialize_with = "count_as_float")]
+            #[serde(
+                serialize_with = "count_as_float",
+                deserialize_with = "count_from_float"
+            )]
             runs: usize,
         }
     }
@@ -216,6 +241,8 @@ cell_struct! {
             /// Poses drawn.
             #[serde(
                 serialize_with = "opt_count_as_float",
+                deserialize_with = "opt_count_from_float",
+                default,
                 skip_serializing_if = "Option::is_none"
             )]
             draws: Option<usize>,
@@ -234,6 +261,40 @@ macro_rules! cell_params {
             #[default]
             None,
             $($variant($ty),)*
+        }
+
+        /// [`CellParams`] with its variant named, for `#[serde(with = "cells::tagged")]`:
+        /// the untagged row form of `results.json` cannot be read back unambiguously, the
+        /// shard files (`reports::sweep`) need it read back.
+        pub(crate) mod tagged {
+            use super::*;
+
+            #[derive(Serialize)]
+            enum Ref<'a> {
+                None,
+                $($variant(&'a $ty),)*
+            }
+
+            #[derive(Deserialize)]
+            enum Owned {
+                None,
+                $($variant($ty),)*
+            }
+
+            pub fn serialize<S: Serializer>(p: &CellParams, s: S) -> Result<S::Ok, S::Error> {
+                match p {
+                    CellParams::None => Ref::None,
+                    $(CellParams::$variant(c) => Ref::$variant(c),)*
+                }
+                .serialize(s)
+            }
+
+            pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<CellParams, D::Error> {
+                Ok(match Owned::deserialize(d)? {
+                    Owned::None => CellParams::None,
+                    $(Owned::$variant(c) => CellParams::$variant(c),)*
+                })
+            }
         }
 
         impl CellParams {

@@ -40,6 +40,7 @@ use std::time::Instant;
 
 use antennas::FieldPattern;
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 
 use crate::error::EstimatorError;
 use crate::hardware::{BandConfig, HardwareConfig};
@@ -131,10 +132,11 @@ impl From<Option<f64>> for Param {
 
 /// One cell of an experiment: its typed parameters and measures ([`CellParams`]) and the
 /// raw errors of its trials (degrees).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
     /// What the cell is (e.g. band, distance, alpha for R1) and what it measured besides
     /// the raw errors.
+    #[serde(with = "cells::tagged")]
     pub params: CellParams,
     /// E_angle errors (or projection E_angle errors for single-plane cells), degrees.
     pub e_errors_deg: Vec<f64>,
@@ -226,7 +228,7 @@ pub struct Trial {
 }
 
 /// One received-power-ratio curve of a plane, for the figures.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CurveData {
     pub label: String,
     pub state_deg: Vec<f64>,
@@ -239,7 +241,7 @@ pub struct CurveData {
 }
 
 /// Received power over the local antenna's axis `e(alpha, beta)` at one robot position.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OrientationHeatmap {
     pub title: String,
     pub alpha_deg: Vec<f64>,
@@ -251,7 +253,7 @@ pub struct OrientationHeatmap {
 }
 
 /// A raw sample of one condition, e.g. the localization errors of `corrected` (R9).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Condition, e.g. `corrected`.
     pub label: String,
@@ -260,9 +262,11 @@ pub struct Sample {
     pub values: Vec<f64>,
 }
 
-/// What an experiment returns.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// What an experiment returns (serde: the shard files of `reports::sweep`; the id is the
+/// registry's and is not stored).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ExperimentOutput {
+    #[serde(skip)]
     pub id: &'static str,
     /// One sentence (Markdown) on what was run, with the numbers of this run.
     pub setup: String,
