@@ -178,12 +178,14 @@ impl Shard {
         if let Some(id) = num("JOB_COMPLETION_INDEX")? {
             let n = match count.map_or_else(|| num(SHARD_COUNT_ENV), |n| Ok(Some(n)))? {
                 Some(n) => n,
-                None => return Err(ReportsError::invalid(
-                    "environment JOB_COMPLETION_INDEX",
-                    format!(
+                None => {
+                    return Err(ReportsError::invalid(
+                        "environment JOB_COMPLETION_INDEX",
+                        format!(
                         "set, but not the shard count (give --shard-count or {SHARD_COUNT_ENV})"
                     ),
-                )),
+                    ))
+                }
             };
             return Self::new(id, n).map(Some);
         }
@@ -432,6 +434,41 @@ impl Sweep {
             write_atomic(&manifest, format!("{text}\n").as_bytes())?;
         }
         Ok(outputs)
+    }
+
+    /// The whole of `anteumbler evaluate`: [`Sweep::run_units`], then, without a shard,
+    /// [`Sweep::write_report`] with the elapsed time as the run time (`None`: a shard
+    /// folder was written instead).
+    pub fn evaluate(
+        &self,
+        out: &Path,
+        shard: Option<Shard>,
+        progress: &dyn Progress,
+        log: &mut dyn FnMut(&Unit, &ExperimentOutput, bool),
+        compare: Option<(&str, &Results)>,
+    ) -> Result<Option<Report>> {
+        if shard.is_some() && compare.is_some() {
+            return Err(ReportsError::invalid(
+                "--compare",
+                "give it to `anteumbler merge`, not to a shard",
+            ));
+        }
+        let t0 = std::time::Instant::now();
+        let outputs = self.run_units(out, shard, progress, log)?;
+        if shard.is_some() {
+            return Ok(None);
+        }
+        let run_s = t0.elapsed().as_secs_f64();
+        self.write_report(out, outputs, run_s, compare).map(Some)
+    }
+
+    /// Repeats per cell.
+    pub fn repeats(&self) -> usize {
+        self.settings.repeats.unwrap_or(if self.settings.quick {
+            experiments::QUICK_REPEATS
+        } else {
+            experiments::FULL_REPEATS
+        })
     }
 
     /// The unit at `path` if it is there and from this sweep; `None` if it is missing or

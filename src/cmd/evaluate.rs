@@ -10,9 +10,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use estimator::experiments::{self, Progress};
+use estimator::experiments::{ExperimentOutput, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
-use reports::sweep::{Settings, Shard, Sweep};
+use reports::sweep::{Settings, Shard, Sweep, Unit};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -143,9 +143,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let shard = args.shard()?;
-    if shard.is_some() && args.compare.is_some() {
-        anyhow::bail!("--compare: give it to `anteumbler merge`, not to a shard");
-    }
     let compare = match &args.compare {
         Some(d) => {
             let path = d.join("results.json");
@@ -158,7 +155,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let bars = Bars {
         bar: std::sync::Mutex::new(None),
     };
-    let outputs = sweep.run_units(&args.out, shard, &bars, &mut |unit, out, resumed| {
+    let mut log = |unit: &Unit, out: &ExperimentOutput, resumed: bool| {
         let tag = if unit.without_diffraction {
             " (without diffraction)"
         } else {
@@ -169,41 +166,32 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "{:<4} {:<40} {:>7.1} s (thread-s: tracing {:.1}, CSI synthesis {:.1}, pipeline {:.1}{how}){tag}",
             unit.spec.id, unit.spec.title, out.wall_s, out.trace_s, out.synth_s, out.pipeline_s
         );
-    })?;
-    if let Some(shard) = shard {
-        outln!(
-            "wrote shard {shard} ({} of {} units) to {} in {:.1} s; `anteumbler merge` the shard folders",
-            outputs.len(),
+    };
+    let report = sweep.evaluate(
+        &args.out,
+        shard,
+        &bars,
+        &mut log,
+        compare.as_ref().map(|(l, r)| (l.as_str(), r)),
+    )?;
+    match (report, shard) {
+        (Some(report), _) => {
+            outln!("{}", report.summary_table());
+            outln!(
+                "wrote {} in {:.1} s ({} repeats{})",
+                args.out.display(),
+                t0.elapsed().as_secs_f64(),
+                sweep.repeats(),
+                if args.quick { ", quick" } else { "" }
+            );
+        }
+        (None, shard) => outln!(
+            "wrote shard {} of {} units to {} in {:.1} s; `anteumbler merge` the shard folders",
+            shard.map_or_else(|| "?".to_string(), |s| s.to_string()),
             sweep.units().len(),
             args.out.display(),
             t0.elapsed().as_secs_f64()
-        );
-        return Ok(());
+        ),
     }
-    let run_s = t0.elapsed().as_secs_f64();
-    let report = sweep.write_report(
-        &args.out,
-        outputs,
-        run_s,
-        compare.as_ref().map(|(l, r)| (l.as_str(), r)),
-    )?;
-    outln!("{}", report.summary_table());
-    outln!(
-        "wrote {} in {:.1} s ({} repeats{})",
-        args.out.display(),
-        t0.elapsed().as_secs_f64(),
-        report_repeats(&sweep),
-        if args.quick { ", quick" } else { "" }
-    );
     Ok(())
-}
-
-/// Repeats per cell of `sweep`.
-fn report_repeats(sweep: &Sweep) -> usize {
-    let s = &sweep.settings;
-    s.repeats.unwrap_or(if s.quick {
-        experiments::QUICK_REPEATS
-    } else {
-        experiments::FULL_REPEATS
-    })
 }
