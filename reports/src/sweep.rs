@@ -310,18 +310,14 @@ impl Sweep {
                     }),
             );
         }
-        // Debug output of f64 round-trips, and the configuration types hold no hash maps:
-        // this text is the configuration, byte for byte.
+        // The whole run configuration (so a field added to it later counts too): Debug
+        // output of f64 round-trips, and the configuration types hold no hash maps, so this
+        // text is the configuration byte for byte.
         let fingerprint = format!(
             "{:016x}",
             fnv1a64(
                 format!(
-                    "{CODE_VERSION}\n{}\n{}\n{:?}\n{:?}\n{:?}\n{}",
-                    settings.seed,
-                    settings.max_edges,
-                    (settings.quick, settings.repeats, settings.packets_per_state),
-                    config.scenarios,
-                    config.hw,
+                    "{CODE_VERSION}\n{config:?}\n{}",
                     units.iter().map(Unit::key).collect::<Vec<_>>().join(",")
                 )
                 .as_bytes()
