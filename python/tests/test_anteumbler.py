@@ -275,3 +275,29 @@ def test_the_dask_example_merges_its_shards(cli, tmp_path):
     )
     cli("evaluate", *args, "--out", tmp_path / "cli")
     assert (out / "results.json").read_bytes() == (tmp_path / "cli" / "results.json").read_bytes()
+
+
+def test_long_calls_release_the_gil():
+    # While a radio map is computed in one thread, this one keeps running Python code: the
+    # call does not hold the interpreter lock.
+    import threading
+    import time
+
+    span = {}
+
+    def work():
+        span["start"] = time.perf_counter()
+        au.radiomap("hall", "AP1", cell_m=0.25)
+        span["end"] = time.perf_counter()
+
+    t = threading.Thread(target=work)
+    ticks = []
+    t.start()
+    while t.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(0.001)
+    t.join()
+    margin = 0.05
+    inside = [x for x in ticks if span["start"] + margin < x < span["end"] - margin]
+    assert span["end"] - span["start"] > 4 * margin
+    assert len(inside) > 10, (span, len(ticks))
