@@ -1303,6 +1303,7 @@ fn code_version() -> &'static str {
     reports::sweep::CODE_VERSION
 }
 
+/// The bench's library functions on numpy arrays (re-exported by `anteumbler`).
 #[pymodule]
 fn _anteumbler(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("AnteumblerError", m.py().get_type::<AnteumblerError>())?;

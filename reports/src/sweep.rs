@@ -361,6 +361,15 @@ impl Sweep {
         let units_dir = out.join(UNITS_DIR);
         std::fs::create_dir_all(&units_dir)
             .map_err(|e| ReportsError::io("create directory", &units_dir, e))?;
+        // A run killed in the middle of a write leaves its hidden temporary sibling behind.
+        let entries = std::fs::read_dir(&units_dir)
+            .map_err(|e| ReportsError::io("read directory", &units_dir, e))?;
+        for entry in entries.filter_map(std::result::Result::ok) {
+            if entry.file_name().to_string_lossy().starts_with('.') {
+                let p = entry.path();
+                std::fs::remove_file(&p).map_err(|e| ReportsError::io("remove", &p, e))?;
+            }
+        }
         write_atomic(
             &out.join(crate::report::REPORT_MARKER_FILE),
             b"Written by anteumbler; this folder is replaced by the next run.\n",
