@@ -143,7 +143,7 @@ def paths(
     tx: _Vec3,
     rx: _Vec3,
     *,
-    freq_hz: float = ...,
+    freq_hz: float = 5.19e9,
     max_depth: int = 3,
     samples: Optional[int] = None,
     tx_antenna: str = "half_wave_dipole",

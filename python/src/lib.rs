@@ -503,7 +503,10 @@ impl PyPaths {
     tx_antenna = "half_wave_dipole", tx_tilt_deg = (0.0, 0.0),
     rx_antenna = "half_wave_dipole", rx_tilt_deg = (0.0, 0.0),
     transmission = true, diffraction = false, max_edges = 2, diffraction_depth = None
-))]
+), text_signature = "(scene, tx, rx, *, freq_hz=5.19e9, max_depth=3, samples=None, \
+    tx_antenna='half_wave_dipole', tx_tilt_deg=(0.0, 0.0), rx_antenna='half_wave_dipole', \
+    rx_tilt_deg=(0.0, 0.0), transmission=True, diffraction=False, max_edges=2, \
+    diffraction_depth=None)")]
 fn paths(
     py: Python<'_>,
     scene: &PyScene,
