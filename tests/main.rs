@@ -8,5 +8,6 @@ mod paths_cli;
 mod scene_bad_input;
 mod scene_load;
 mod support;
+mod sweep;
 mod view_browser;
 mod view_cli;

@@ -25,6 +25,8 @@
 //! - [`view`]: the 3-D view page of `anteumbler view` and `evaluate`'s `view/*.html`
 //!   ([`view::ViewData`]: scene meshes by material, APs and antenna axes, robot positions,
 //!   paths, radio map; three.js embedded, offline from `file://`).
+//! - [`sweep`]: sharded and resumable evaluations ([`sweep::Sweep`], [`sweep::merge`]): each
+//!   experiment's output stored as it finishes, shards merged into the same report.
 //!
 //! Every file is written atomically (temporary sibling + rename): [`write_atomic`].
 //! `cargo run --release -p reports --example gallery -- DIR` writes an example output folder
@@ -61,6 +63,7 @@ mod fsutil;
 pub mod report;
 pub mod stats;
 mod style;
+pub mod sweep;
 pub mod view;
 
 pub use error::ReportsError;

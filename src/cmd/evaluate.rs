@@ -1,17 +1,19 @@
 //! `anteumbler evaluate [--scenario all|hall|office|FILE.toml] [--out DIR] [--seed N]
 //! [--quick] [--repeats N]`: the paper's experiments (`estimator::experiments::REGISTRY`),
 //! then `report.md`, `results.json`, `figures/*.png` and `csv/*.csv` under one output folder
-//! written atomically (`reports::OutputDir`). What the report says about each experiment
+//! written atomically (`reports::OutputDir`). Each experiment's output is kept in
+//! `--out`'s `units/` as it finishes, so a killed run restarted with the same `--out` goes
+//! on where it stopped; `--shard K/N` runs a slice of them for `anteumbler merge`
+//! (`reports::sweep`). What the report says about each experiment
 //! (tables, figures, the paper's claims and how they are judged) is `reports::evaluation`.
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use estimator::experiments::{self, Context, Progress, RunConfig, REGISTRY};
-use estimator::hardware::HardwareConfig;
+use estimator::experiments::{ExperimentOutput, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
-use reports::evaluation::{Baseline, Contrast};
-use reports::OutputDir;
+use reports::evaluation::Contrast;
+use reports::sweep::{Settings, Shard, Sweep, Unit};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -45,36 +47,61 @@ pub struct Args {
     /// three times faster.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=2))]
     pub max_edges: u32,
-    /// These experiments also run without the mechanism `--without` names (same seed), their
-    /// numbers beside this run's in report.md and in results-without-<mechanism>.json, and
-    /// the radio maps are drawn both ways. `none` for no side-by-side.
+    /// With diffraction on: these experiments also run without it (`--max-edges 0`, same
+    /// seed), their numbers beside this run's in report.md and in
+    /// results-without-diffraction.json, and the radio maps are drawn both ways. `none` for
+    /// no side-by-side.
     #[arg(long, value_delimiter = ',', default_value = "R1,R4,R6")]
     pub side_by_side: Vec<String>,
-    /// The mechanism the side-by-side runs leave out: `diffraction` (as `--max-edges 0`),
-    /// `solids` (as `--no-solids`) or `diffuse` (needs `--diffuse`).
-    #[arg(long, value_enum, default_value_t = Without::Diffraction)]
-    pub without: Without,
+    /// Another run's output folder: its numbers go beside this run's in report.md (e.g. the
+    /// same seed with --max-edges 0, to see what diffraction changes).
+    #[arg(long)]
+    pub compare: Option<PathBuf>,
+    /// The mechanisms the side-by-side runs leave out, one baseline each (comma-separated):
+    /// `diffraction` (as `--max-edges 0`), `solids` (as `--no-solids`), `diffuse` (needs
+    /// `--diffuse`).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "diffraction")]
+    pub without: Vec<Without>,
     /// Diffuse scattering (effective roughness, S and the lobe per material; 5000 rays per AP
     /// antenna, the diffuse paths merged into clusters for the scans). Off by default: it
-    /// makes the run several times slower.
+    /// makes the run about three times slower.
     #[arg(long)]
     pub diffuse: bool,
     /// Trace the scenes' solid objects (the hall's pillars, the office's cabinets) as slabs,
     /// one per face, instead of lossy volumes (the model before solids).
     #[arg(long)]
     pub no_solids: bool,
-    /// Another run's output folder: its numbers go beside this run's in report.md (e.g. the
-    /// same seed with --max-edges 0, to see what diffraction changes).
+    /// Run only the K-th of N disjoint slices of the work units (1 <= K <= N) and write a
+    /// shard folder for `anteumbler merge`. Without it, a Slurm job array
+    /// (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes indexed job
+    /// (JOB_COMPLETION_INDEX with --shard-count or ANTEUMBLER_SHARD_COUNT) picks the slice.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// The shard count N where the scheduler gives only the index.
     #[arg(long)]
-    pub compare: Option<PathBuf>,
+    pub shard_count: Option<usize>,
+    /// Print the number of work units (experiments, and those also run without
+    /// diffraction) and exit: the most shards worth asking for.
+    #[arg(long)]
+    pub list_cells: bool,
 }
 
-/// The mechanism a side-by-side baseline leaves out.
+/// A mechanism a side-by-side baseline leaves out (`reports::evaluation::Contrast`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Without {
     Diffraction,
     Solids,
     Diffuse,
+}
+
+impl Without {
+    fn contrast(self) -> Contrast {
+        match self {
+            Without::Diffraction => Contrast::Diffraction,
+            Without::Solids => Contrast::Solids,
+            Without::Diffuse => Contrast::Diffuse,
+        }
+    }
 }
 
 /// Progress bars on stderr (hidden when stderr is not a terminal).
@@ -113,82 +140,45 @@ impl Progress for Bars {
     }
 }
 
+impl Args {
+    /// The sweep these options describe.
+    fn settings(&self) -> Settings {
+        Settings {
+            scenario: self.scenario.clone(),
+            hardware: self.hardware.clone(),
+            seed: self.seed,
+            quick: self.quick,
+            repeats: self.repeats,
+            packets_per_state: self.packets_per_state,
+            max_edges: self.max_edges,
+            only: self.only.clone(),
+            side_by_side: self.side_by_side.clone(),
+            without: self.without.iter().map(|w| w.contrast()).collect(),
+            diffuse: self.diffuse,
+            solids: !self.no_solids,
+        }
+    }
+
+    /// `--shard`, else the batch scheduler's array index (Slurm, Kubernetes), else none.
+    fn shard(&self) -> anyhow::Result<Option<Shard>> {
+        if let Some(s) = &self.shard {
+            return Ok(Some(Shard::parse(s)?));
+        }
+        Ok(Shard::from_env(
+            |k| std::env::var(k).ok(),
+            self.shard_count,
+        )?)
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let scenarios = rooms::scenario::Scenario::all_or_one(&args.scenario)?;
-    let hw = match &args.hardware {
-        Some(p) => HardwareConfig::load(p)?,
-        None => HardwareConfig::paper(),
-    };
-    if args.repeats == Some(0) {
-        anyhow::bail!("--repeats must be at least 1");
+    let sweep = Sweep::new(args.settings())?;
+    if args.list_cells {
+        outln!("{}", sweep.units().len());
+        return Ok(());
     }
-    let bars = Bars {
-        bar: std::sync::Mutex::new(None),
-    };
-    let config = RunConfig {
-        seed: args.seed,
-        quick: args.quick,
-        repeats: args.repeats,
-        packets_per_state: args.packets_per_state,
-        hw,
-        scenarios,
-        max_edges: args.max_edges,
-        diffuse_rays: if args.diffuse {
-            experiments::EVAL_DIFFUSE_RAYS
-        } else {
-            0
-        },
-        solids: !args.no_solids,
-    };
-    let side_by_side: Vec<String> = match args.side_by_side.as_slice() {
-        [one] if one.eq_ignore_ascii_case("none") => Vec::new(),
-        ids => ids.to_vec(),
-    };
-    let known = |flag: &str, ids: &[String]| -> anyhow::Result<()> {
-        if let Some(bad) = ids
-            .iter()
-            .find(|id| !REGISTRY.iter().any(|s| s.id.eq_ignore_ascii_case(id)))
-        {
-            let ids: Vec<&str> = REGISTRY.iter().map(|s| s.id).collect();
-            anyhow::bail!(
-                "{flag}: unknown experiment {bad} (known: {})",
-                ids.join(", ")
-            );
-        }
-        Ok(())
-    };
-    known("--only", &args.only)?;
-    known("--side-by-side", &side_by_side)?;
-    let selected = |ids: &[String], id: &str| ids.iter().any(|s| s.eq_ignore_ascii_case(id));
-    // The baseline: the side-by-side experiments again, without the mechanism.
-    let (contrast, has) = match args.without {
-        Without::Diffraction => (Contrast::Diffraction, args.max_edges > 0),
-        Without::Solids => (Contrast::Solids, !args.no_solids),
-        Without::Diffuse => (Contrast::Diffuse, args.diffuse),
-    };
-    if !has && args.without != Without::Diffraction && !side_by_side.is_empty() {
-        anyhow::bail!(
-            "--without {}: this run has no {} to leave out",
-            contrast.name(),
-            contrast.words()
-        );
-    }
-    let baseline_config = (has && !side_by_side.is_empty()).then(|| match contrast {
-        Contrast::Diffraction => RunConfig {
-            max_edges: 0,
-            ..config.clone()
-        },
-        Contrast::Solids => RunConfig {
-            solids: false,
-            ..config.clone()
-        },
-        Contrast::Diffuse => RunConfig {
-            diffuse_rays: 0,
-            ..config.clone()
-        },
-    });
-    let ctx = Context::new(config, &bars)?;
+    let shard = args.shard()?;
     let compare = match &args.compare {
         Some(d) => {
             let path = d.join("results.json");
@@ -198,68 +188,44 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let chosen: Vec<_> = REGISTRY
-        .iter()
-        .filter(|s| args.only.is_empty() || selected(&args.only, s.id))
-        .collect();
-    let run_all = |ctx: &Context<'_>, specs: &[&'static experiments::ExperimentSpec], tag: &str| {
-        let mut outputs = Vec::new();
-        for &spec in specs {
-            let out = experiments::run_experiment(spec, ctx)
-                .with_context(|| format!("experiment {}{tag}", spec.id))?;
-            eprintln!(
-                "{:<4} {:<40} {:>7.1} s (thread-s: tracing {:.1}, CSI synthesis {:.1}, pipeline {:.1}){tag}",
-                spec.id, spec.title, out.wall_s, out.trace_s, out.synth_s, out.pipeline_s
+    let bars = Bars {
+        bar: std::sync::Mutex::new(None),
+    };
+    let mut log = |unit: &Unit, out: &ExperimentOutput, resumed: bool| {
+        let tag = unit
+            .without
+            .map_or(String::new(), |c| format!(" (without {})", c.name()));
+        let how = if resumed { ", from an earlier run" } else { "" };
+        eprintln!(
+            "{:<4} {:<40} {:>7.1} s (thread-s: tracing {:.1}, CSI synthesis {:.1}, pipeline {:.1}{how}){tag}",
+            unit.spec.id, unit.spec.title, out.wall_s, out.trace_s, out.synth_s, out.pipeline_s
+        );
+    };
+    let report = sweep.evaluate(
+        &args.out,
+        shard,
+        &bars,
+        &mut log,
+        compare.as_ref().map(|(l, r)| (l.as_str(), r)),
+    )?;
+    match (report, shard) {
+        (Some(report), _) => {
+            outln!("{}", report.summary_table());
+            outln!(
+                "wrote {} in {:.1} s ({} repeats{})",
+                args.out.display(),
+                t0.elapsed().as_secs_f64(),
+                sweep.repeats(),
+                if args.quick { ", quick" } else { "" }
             );
-            outputs.push((spec, out));
         }
-        anyhow::Ok(outputs)
-    };
-    let outputs = run_all(&ctx, &chosen, "")?;
-    let baseline_ctx = baseline_config
-        .map(|c| Context::new(c, &bars))
-        .transpose()?;
-    let baseline = match &baseline_ctx {
-        Some(b) => {
-            let specs: Vec<_> = chosen
-                .iter()
-                .copied()
-                .filter(|s| selected(&side_by_side, s.id))
-                .collect();
-            Some(run_all(
-                b,
-                &specs,
-                &format!(" (without {})", contrast.name()),
-            )?)
-        }
-        None => None,
-    };
-    let run_s = t0.elapsed().as_secs_f64();
-    let base = match (&baseline, &baseline_ctx) {
-        (Some(outputs), Some(ctx)) => Some(Baseline {
-            contrast,
-            ctx,
-            outputs,
-        }),
-        _ => None,
-    };
-    let report = OutputDir::write(&args.out, |dir| {
-        reports::evaluation::write_report_full(
-            dir,
-            &ctx,
-            &outputs,
-            run_s,
-            base.as_ref(),
-            compare.as_ref().map(|(l, r)| (l.as_str(), r)),
-        )
-    })?;
-    outln!("{}", report.summary_table());
-    outln!(
-        "wrote {} in {:.1} s ({} repeats{})",
-        args.out.display(),
-        t0.elapsed().as_secs_f64(),
-        ctx.repeats,
-        if args.quick { ", quick" } else { "" }
-    );
+        (None, shard) => outln!(
+            "wrote shard {} of {} units to {} in {:.1} s; `anteumbler merge` the shard folders",
+            shard.map_or_else(|| "?".to_string(), |s| s.to_string()),
+            sweep.units().len(),
+            args.out.display(),
+            t0.elapsed().as_secs_f64()
+        ),
+    }
     Ok(())
 }

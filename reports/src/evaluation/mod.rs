@@ -38,14 +38,15 @@ pub fn write_report(
     outputs: &[(&ExperimentSpec, ExperimentOutput)],
     run_s: f64,
 ) -> Result<Report> {
-    write_report_full(dir, ctx, outputs, run_s, None, None)
+    write_report_full(dir, ctx, outputs, run_s, &[], None)
 }
 
 /// What `results-without-diffraction.json` is called in the output folder.
 pub const WITHOUT_DIFFRACTION_JSON: &str = "results-without-diffraction.json";
 
 /// The mechanism a side-by-side baseline leaves out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Contrast {
     /// Edge diffraction (`--max-edges 0`).
     Diffraction,
@@ -102,20 +103,20 @@ pub struct Baseline<'a, 'b> {
 
 /// [`write_report`], with `compare` (a label and another run's `results.json`) shown beside
 /// this run's numbers after the preamble ([`compare::comparison_markdown`]), and with
-/// `baseline` (some of the same experiments without one mechanism, [`Contrast`]): its rows
-/// beside this run's in report.md and in `results-without-<mechanism>.json`, and each radio
-/// map drawn with and without the mechanism.
+/// `baselines` (some of the same experiments, each without one mechanism, [`Contrast`]):
+/// their rows beside this run's in report.md and in `results-without-<mechanism>.json`, and
+/// each radio map drawn with and without each mechanism.
 pub fn write_report_full(
     dir: &OutputDir,
     ctx: &Context<'_>,
     outputs: &[(&ExperimentSpec, ExperimentOutput)],
     run_s: f64,
-    baseline: Option<&Baseline<'_, '_>>,
+    baselines: &[Baseline<'_, '_>],
     compare: Option<(&str, &crate::Results)>,
 ) -> Result<Report> {
     let mut report = Report::new("Anteumbler bench: evaluation", ctx.seed, ctx.quick);
-    report.preamble = preamble(ctx, outputs, baseline, run_s);
-    let (md, maps) = radio_maps(dir, ctx, baseline)?;
+    report.preamble = preamble(ctx, outputs, baselines, run_s);
+    let (md, maps) = radio_maps(dir, ctx, baselines)?;
     report.preamble.push_str(&md);
     report.preamble.push_str(&views(dir, ctx, &maps)?);
     for (spec, out) in outputs {
@@ -123,7 +124,7 @@ pub fn write_report_full(
         write_raw_csv(dir, spec.id, out)?;
         report.push(section)?;
     }
-    if let Some(base) = baseline {
+    for base in baselines {
         let other = results_of(ctx.seed, ctx.quick, base.outputs)?;
         let path = dir.path().join(base.contrast.json_name());
         std::fs::write(&path, other.to_json_string())
@@ -171,7 +172,7 @@ pub fn results_of(
 fn preamble(
     ctx: &Context<'_>,
     outputs: &[(&ExperimentSpec, ExperimentOutput)],
-    without: Option<&Baseline<'_, '_>>,
+    without: &[Baseline<'_, '_>],
     run_s: f64,
 ) -> String {
     let names: Vec<String> = ctx
@@ -220,12 +221,15 @@ fn preamble(
         run_s
     );
     s.push_str("| experiment | wall (s) | tracing (thread-s) | CSI synthesis (thread-s) | pipeline (thread-s) |\n|---|---|---|---|---|\n");
-    let tag = without.map_or(String::new(), |b| format!(" without {}", b.contrast.name()));
+    let tags: Vec<String> = without
+        .iter()
+        .map(|b| format!(" without {}", b.contrast.name()))
+        .collect();
     let tagged = outputs.iter().map(|o| (o, "")).chain(
         without
-            .map_or(&[][..], |b| b.outputs)
             .iter()
-            .map(|o| (o, tag.as_str())),
+            .zip(&tags)
+            .flat_map(|(b, tag)| b.outputs.iter().map(move |o| (o, tag.as_str()))),
     );
     for ((spec, o), tag) in tagged {
         s.push_str(&format!(
@@ -579,19 +583,24 @@ struct DrawnMap {
 fn radio_maps(
     dir: &OutputDir,
     ctx: &Context<'_>,
-    baseline: Option<&Baseline<'_, '_>>,
+    baselines: &[Baseline<'_, '_>],
 ) -> Result<(String, Vec<DrawnMap>)> {
     let mut md = String::from("\n### Radio maps\n\n");
     let mut maps = Vec::new();
     let cell = if ctx.quick { 1.0 } else { 0.25 };
     for (b, bench) in ctx.benches.iter().enumerate() {
-        // The same scenario traced without the mechanism (diffraction: the same trace).
-        let pair = baseline.and_then(|base| match base.contrast {
-            Contrast::Diffraction => (bench.trace.max_edges > 0).then_some((base.contrast, None)),
-            _ => base.ctx.benches.get(b).map(|o| (base.contrast, Some(o))),
-        });
-        // Beside the map without the mechanism: an AP behind an obstacle, where it matters.
-        let ap = if pair.is_some() {
+        // The same scenario traced without each mechanism (diffraction: the same trace).
+        let pairs: Vec<(Contrast, Option<&estimator::experiments::Bench>)> = baselines
+            .iter()
+            .filter_map(|base| match base.contrast {
+                Contrast::Diffraction => {
+                    (bench.trace.max_edges > 0).then_some((base.contrast, None))
+                }
+                _ => base.ctx.benches.get(b).map(|o| (base.contrast, Some(o))),
+            })
+            .collect();
+        // Beside the maps without a mechanism: an AP behind an obstacle, where it matters.
+        let ap = if !pairs.is_empty() {
             bench
                 .scenario
                 .ap
@@ -610,7 +619,7 @@ fn radio_maps(
              cells), walls, obstacles, APs and {}'s robot positions",
             ap.position_m[2], ap.id, cell, ap.id
         );
-        if let Some((contrast, other)) = pair {
+        for &(contrast, other) in &pairs {
             let what = contrast.name();
             let files = [
                 format!("radiomap_{name}.png"),
@@ -636,11 +645,13 @@ fn radio_maps(
                 Contrast::Diffuse => format!("diffuse scattering {}", diffuse_text(&bench.trace)),
                 Contrast::Solids => format!("solid objects: {}", solids_text(bench)),
             };
-            maps.push(DrawnMap {
-                bench: b,
-                ap_id: ap.id.clone(),
-                grid,
-            });
+            if maps.iter().all(|m: &DrawnMap| m.bench != b) {
+                maps.push(DrawnMap {
+                    bench: b,
+                    ap_id: ap.id.clone(),
+                    grid,
+                });
+            }
             md.push_str(&format!(
                 "| {name}: with {what} | {name}: without | what {what} adds |\n\
                  |---|---|---|\n\
@@ -654,7 +665,8 @@ fn radio_maps(
                 contrast.words(),
                 GAIN_RANGE_DB
             ));
-        } else {
+        }
+        if pairs.is_empty() {
             let file = format!("radiomap_{name}.png");
             let grid = draw_radio_map(
                 bench,
