@@ -55,7 +55,7 @@ class Paths:
     def gain_db(self) -> _F64: ...
     @property
     def interactions(self) -> list[list[str]]:
-        """``reflection`` / ``transmission`` / ``diffraction`` per path, from the tx."""
+        """``reflection`` / ``transmission`` / ``diffraction`` / ``diffuse`` per path, from the tx."""
     @property
     def interaction_codes(self) -> npt.NDArray[np.int8]:
         """int8 ``[n, depth]``: 0 R, 1 T, 2 D, -1 past the last interaction."""
@@ -154,6 +154,8 @@ def paths(
     diffraction: bool = False,
     max_edges: int = 2,
     diffraction_depth: Optional[int] = None,
+    diffuse: bool = False,
+    diffuse_rays: int = 20000,
 ) -> Paths: ...
 def antenna(name: str, freq_hz: float = 5.19e9) -> Antenna: ...
 def radiomap(
@@ -167,6 +169,8 @@ def radiomap(
     diffraction: bool = False,
     max_edges: int = 2,
     diffraction_depth: Optional[int] = None,
+    diffuse: bool = False,
+    diffuse_rays: int = 20000,
 ) -> RadioMap: ...
 def csi(
     scenario: str,
@@ -183,6 +187,8 @@ def csi(
     diffraction: bool = False,
     max_edges: int = 2,
     diffraction_depth: Optional[int] = None,
+    diffuse: bool = False,
+    diffuse_rays: int = 20000,
     out: Optional[_Path] = None,
 ) -> Capture: ...
 def read_dat(path: _Path) -> Capture: ...

@@ -318,6 +318,7 @@ fn tilted_antenna(
 const REFLECTION: i8 = 0;
 const TRANSMISSION: i8 = 1;
 const DIFFRACTION: i8 = 2;
+const DIFFUSE: i8 = 3;
 
 /// The exact paths of one link and the antennas they were weighted with.
 #[pyclass(name = "Paths", module = "anteumbler", frozen)]
@@ -359,7 +360,7 @@ impl PyPaths {
             .into_pyarray(py)
     }
 
-    /// Interaction names per path (`reflection`, `transmission`, `diffraction`), from the
+    /// Interaction names per path (`reflection`, `transmission`, `diffraction`, `diffuse`), from the
     /// transmitter; empty for the LoS.
     #[getter]
     fn interactions(&self) -> Vec<Vec<&'static str>> {
@@ -371,7 +372,7 @@ impl PyPaths {
     }
 
     /// Interaction codes, int8 `[n, depth]`: 0 reflection, 1 transmission, 2 diffraction,
-    /// -1 past the path's last interaction.
+    /// 3 diffuse, -1 past the path's last interaction.
     #[getter]
     fn interaction_codes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i8>> {
         let depth = self.depth();
@@ -382,6 +383,7 @@ impl PyPaths {
                     rt::Interaction::Reflection => REFLECTION,
                     rt::Interaction::Transmission => TRANSMISSION,
                     rt::Interaction::Diffraction => DIFFRACTION,
+                    rt::Interaction::Diffuse => DIFFUSE,
                 };
             }
         }
@@ -502,11 +504,12 @@ impl PyPaths {
     scene, tx, rx, *, freq_hz = rt::DEFAULT_FREQ_HZ, max_depth = 3, samples = None,
     tx_antenna = "half_wave_dipole", tx_tilt_deg = (0.0, 0.0),
     rx_antenna = "half_wave_dipole", rx_tilt_deg = (0.0, 0.0),
-    transmission = true, diffraction = false, max_edges = 2, diffraction_depth = None
+    transmission = true, diffraction = false, max_edges = 2, diffraction_depth = None,
+    diffuse = false, diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS
 ), text_signature = "(scene, tx, rx, *, freq_hz=5.19e9, max_depth=3, samples=None, \
     tx_antenna='half_wave_dipole', tx_tilt_deg=(0.0, 0.0), rx_antenna='half_wave_dipole', \
     rx_tilt_deg=(0.0, 0.0), transmission=True, diffraction=False, max_edges=2, \
-    diffraction_depth=None)")]
+    diffraction_depth=None, diffuse=False, diffuse_rays=20000)")]
 fn paths(
     py: Python<'_>,
     scene: &PyScene,
@@ -523,6 +526,8 @@ fn paths(
     diffraction: bool,
     max_edges: u32,
     diffraction_depth: Option<u32>,
+    diffuse: bool,
+    diffuse_rays: usize,
 ) -> PyResult<PyPaths> {
     let tx_m = position("tx", tx)?;
     let rx_m = position("rx", rx)?;
@@ -535,6 +540,7 @@ fn paths(
         diffraction,
         max_edges,
         diffraction_depth,
+        diffuse.then_some(diffuse_rays),
     )?;
     let tx_ant = tilted_antenna("tx", tx_antenna, tx_tilt_deg, freq_hz)?;
     let rx_ant = tilted_antenna("rx", rx_antenna, rx_tilt_deg, freq_hz)?;
@@ -553,18 +559,25 @@ fn paths(
 }
 
 /// Trace parameters from the keyword options shared by `paths`, `radiomap` and `csi`
-/// (the command line's `Mechanisms`). `rays`: (count, force the ray search).
+/// (the command line's `Mechanisms`). `rays`: (count, force the ray search);
+/// `diffuse_rays`: diffuse scattering's rays, `None` without it.
 fn trace_params(
     builder: rt::TraceParamsBuilder,
     rays: Option<(usize, bool)>,
     diffraction: bool,
     max_edges: u32,
     diffraction_depth: Option<u32>,
+    diffuse_rays: Option<usize>,
 ) -> PyResult<rt::TraceParams> {
     if diffraction && !(1..=2).contains(&max_edges) {
         return Err(bad(format!("max_edges: {max_edges} (expected 1 or 2)")));
     }
-    let mut b = builder.max_edges(if diffraction { max_edges } else { 0 });
+    if diffuse_rays == Some(0) {
+        return Err(bad("diffuse_rays: must be at least 1".into()));
+    }
+    let mut b = builder
+        .max_edges(if diffraction { max_edges } else { 0 })
+        .diffuse_rays(diffuse_rays.unwrap_or(0));
     if let Some(d) = diffraction_depth {
         b = b.diffraction_depth(d);
     }
@@ -636,7 +649,8 @@ impl PyRadioMap {
 #[pyfunction]
 #[pyo3(signature = (
     scenario, ap, *, antenna = 1, band = "5g40", height_m = None, cell_m = 0.25,
-    diffraction = false, max_edges = 2, diffraction_depth = None
+    diffraction = false, max_edges = 2, diffraction_depth = None, diffuse = false,
+    diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS
 ))]
 fn radiomap(
     py: Python<'_>,
@@ -649,6 +663,8 @@ fn radiomap(
     diffraction: bool,
     max_edges: u32,
     diffraction_depth: Option<u32>,
+    diffuse: bool,
+    diffuse_rays: usize,
 ) -> PyResult<PyRadioMap> {
     if antenna == 0 {
         return Err(bad("antenna: counts from 1".into()));
@@ -674,6 +690,7 @@ fn radiomap(
         diffraction,
         max_edges,
         diffraction_depth,
+        diffuse.then_some(diffuse_rays),
     )?;
     let hw = estimator::hardware::HardwareConfig::paper();
     let grid = py
@@ -919,7 +936,8 @@ impl PyCapture {
 #[pyo3(signature = (
     scenario, ap, plane_deg, *, band = "5g40", distance_m = None, seed = 0, hardware = None,
     max_depth = 3, samples = 100_000, people = true, diffraction = false, max_edges = 2,
-    diffraction_depth = None, out = None
+    diffraction_depth = None, diffuse = false, diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS,
+    out = None
 ))]
 fn csi(
     py: Python<'_>,
@@ -936,6 +954,8 @@ fn csi(
     diffraction: bool,
     max_edges: u32,
     diffraction_depth: Option<u32>,
+    diffuse: bool,
+    diffuse_rays: usize,
     out: Option<PathBuf>,
 ) -> PyResult<PyCapture> {
     use estimator::platform::{scan_item, simulate_plane_scan, PlaneScanRequest};
@@ -950,6 +970,7 @@ fn csi(
         diffraction,
         max_edges,
         diffraction_depth,
+        diffuse.then_some(diffuse_rays),
     )?;
     let scan = py
         .allow_threads(|| -> anyhow::Result<_> {

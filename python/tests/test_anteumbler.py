@@ -30,6 +30,7 @@ def cli_paths(cli, *extra):
     [
         ((), {}),
         (("--diffraction", "--max-edges", "1"), {"diffraction": True, "max_edges": 1}),
+        (("--diffuse", "--diffuse-rays", "2000"), {"diffuse": True, "diffuse_rays": 2000}),
         (
             ("--tx-tilt", "30,45", "--rx-antenna", "short_dipole", "--no-transmission",
              "--max-depth", "2"),

@@ -51,7 +51,6 @@ const FORMAT: u32 = 1;
 /// Environment variable giving the shard count where the scheduler gives only an index
 /// (Kubernetes' indexed jobs set `JOB_COMPLETION_INDEX`).
 pub const SHARD_COUNT_ENV: &str = "ANTEUMBLER_SHARD_COUNT";
-/// The suffix of a unit traced without diffraction.
 
 /// What an evaluation runs: the command line's `evaluate` options.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
