@@ -20,6 +20,12 @@ use crate::refine::{refine_chain, INSIDE_PROBE_M};
 use crate::wide_bvh::Bvh8Caster;
 use crate::RtError;
 
+/// The chord over which a solid is probed for being opaque ([`SOLID_OPAQUE_FACTOR`]), m.
+const SOLID_PROBE_CHORD_M: f64 = 1e-3;
+/// The amplitude below which a solid's medium over [`SOLID_PROBE_CHORD_M`] counts as opaque
+/// (-120 dB: concrete loses 0.12 dB there, a metal thousands).
+const SOLID_OPAQUE_FACTOR: f64 = 1e-6;
+
 /// Geometric tolerance relative to the scene scale (vertex on plane, minimum segment length).
 pub const GEOM_TOL_REL: f64 = 1e-6;
 
@@ -156,9 +162,16 @@ impl<C: RayCaster> Tracer<C> {
                 }
                 let c = m.slab(params.freq_hz, 1.0)?;
                 let nonzero = |z: num_complex::Complex64| z.re != 0.0 || z.im != 0.0;
+                // A solid whose medium takes more than 120 dB from a millimetre of chord (a
+                // metal: its skin depth is microns) lets nothing through that a path could
+                // use: its faces are not searched for transmissions.
+                let medium_passes = !m.solid
+                    || m.chord_factor(params.freq_hz, SOLID_PROBE_CHORD_M, 1.0, 1.0)?
+                        .norm()
+                        > SOLID_OPAQUE_FACTOR;
                 Ok(MaterialFlags {
                     reflects: nonzero(c.r_te) || m.thickness_m > 0.0,
-                    transmits: params.transmission && nonzero(c.t_te),
+                    transmits: params.transmission && nonzero(c.t_te) && medium_passes,
                 })
             })
             .collect()
