@@ -216,11 +216,7 @@ impl LinkPaths {
     /// clusters first ([`rt::Paths::with_diffuse_clustered`] with the evaluation's cells):
     /// a scan re-weights every path for every motor state and packet.
     pub fn new(paths: rt::Paths, tx: &Antenna, freqs_hz: &[f64], shielding: &ShieldingBox) -> Self {
-        let has_diffuse = paths
-            .paths
-            .iter()
-            .any(|p| p.interactions.last() == Some(&rt::Interaction::Diffuse));
-        let paths = if has_diffuse {
+        let paths = if paths.paths.iter().any(rt::Path::is_diffuse) {
             paths.with_diffuse_clustered(rt::DIFFUSE_CLUSTER_CELL, rt::DIFFUSE_CLUSTER_DELAY_S)
         } else {
             paths

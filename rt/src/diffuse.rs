@@ -29,7 +29,7 @@
 //! Summed over the elements the received diffuse power converges as N grows (each element
 //! is a quadrature node of the surface integral); the coherent sum is speckle, as measured.
 
-use glam::{DVec3, Vec3A};
+use glam::DVec3;
 use num_complex::Complex64;
 use rayon::prelude::*;
 use rooms::{MaterialKind, RadioMaterial, Scattering};
@@ -256,6 +256,11 @@ pub fn polarisation_matrix(
 /// The transfer (solver convention, module doc) of the field `element` sends to a receiver
 /// at `rx_m`, without the occlusion test; `None` behind the surface.
 pub fn element_transfer(element: &Element, solid_angle_sr: f64, rx_m: DVec3) -> Option<CMat3> {
+    scatter(element, solid_angle_sr, rx_m).map(|(m, _, _)| m)
+}
+
+/// [`element_transfer`] with the direction to the receiver and its distance.
+fn scatter(element: &Element, solid_angle_sr: f64, rx_m: DVec3) -> Option<(CMat3, DVec3, f64)> {
     let v = rx_m - element.point_m;
     let r_s = v.length();
     if r_s <= 0.0 {
@@ -282,7 +287,11 @@ pub fn element_transfer(element: &Element, solid_angle_sr: f64, rx_m: DVec3) -> 
         element.r_tm,
         sc.cross_pol,
     );
-    Some(m.scale(Complex64::new(amp, 0.0)).mul(&element.transfer))
+    Some((
+        m.scale(Complex64::new(amp, 0.0)).mul(&element.transfer),
+        k_s,
+        r_s,
+    ))
 }
 
 /// The diffuse paths from `elements` to `rx_m`: one per element that sees the receiver
@@ -298,25 +307,20 @@ pub fn diffuse_paths(
         .par_iter()
         .with_min_len(256)
         .filter_map(|e| {
-            let transfer = element_transfer(e, elements.solid_angle_sr, rx_m)?;
-            let v = rx_m - e.point_m;
-            let r_s = v.length();
+            let (transfer, k_s, r_s) = scatter(e, elements.solid_angle_sr, rx_m)?;
             if r_s <= tol_m {
                 return None;
             }
-            let k_s = v / r_s;
             let q = Query {
                 origin: e.point_m.as_vec3a(),
-                dir: Vec3A::from(k_s.as_vec3()),
+                dir: k_s.as_vec3a(),
                 t_min: tol_m as f32,
                 t_max: (r_s - tol_m) as f32,
             };
             if caster.occluded(&q, HitFilter::skip(e.plane, NO_PLANE)) {
                 return None;
             }
-            let mut interactions: Vec<Interaction> = e.chain.iter().map(|(_, k)| k).collect();
-            debug_assert_eq!(interactions.last(), Some(&Interaction::Diffuse));
-            interactions.shrink_to_fit();
+            let interactions: Vec<Interaction> = e.chain.iter().map(|(_, k)| k).collect();
             let mut vertices_m = e.before_m.clone();
             vertices_m.push(e.point_m);
             let mut planes = e.before_planes.clone();

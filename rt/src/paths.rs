@@ -33,6 +33,11 @@ pub struct Path {
 }
 
 impl Path {
+    /// Whether the path ends in diffuse scattering ([`crate::diffuse`]).
+    pub fn is_diffuse(&self) -> bool {
+        self.interactions.last() == Some(&Interaction::Diffuse)
+    }
+
     /// `a = (lambda / (4 pi L)) C_r(-k_arr)^T T C_t(k_dep)` from precomputed world-frame
     /// field vectors `c_t = C_t(k_dep)`, `c_r = C_r(-k_arr)` (the cheap re-weighting form).
     pub fn coefficient_from_fields(
@@ -104,13 +109,12 @@ impl Paths {
     /// offset `df` a member's phase is off by at most `pi df delay_bin_s`. The other paths
     /// are kept as they are, in their order, with the clusters after them (in cell order).
     pub fn with_diffuse_clustered(&self, cell: f64, delay_bin_s: f64) -> Paths {
-        let is_diffuse = |p: &Path| p.interactions.last() == Some(&Interaction::Diffuse);
         let q = |v: DVec3| (v / cell).round().as_i64vec3().to_array();
         let mut clusters: std::collections::BTreeMap<ClusterKey, Vec<&Path>> =
             std::collections::BTreeMap::new();
         let mut paths: Vec<Path> = Vec::with_capacity(self.paths.len());
         for p in &self.paths {
-            if is_diffuse(p) {
+            if p.is_diffuse() {
                 let key = (
                     q(p.k_dep),
                     q(p.k_arr),

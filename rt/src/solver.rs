@@ -316,7 +316,7 @@ impl<C: RayCaster> Tracer<C> {
     }
 
     /// The surface elements the rays from `tx_m` light ([`diffuse::illuminate`]), computed
-    /// once per transmitter and parameters (the last ones are kept).
+    /// once per transmitter and parameters (up to [`DIFFUSE_CACHE_ENTRIES`] are kept).
     pub fn diffuse_elements(
         &self,
         tx_m: DVec3,

@@ -65,7 +65,7 @@ fn diffuse_power(paths: &Paths, tx: &Antenna, rx: &Antenna) -> f64 {
         .coefficients(tx, rx)
         .iter()
         .zip(&paths.paths)
-        .filter(|(_, p)| p.interactions.last() == Some(&Interaction::Diffuse))
+        .filter(|(_, p)| p.is_diffuse())
         .map(|(a, _)| a.norm_sqr())
         .sum()
 }
@@ -237,10 +237,7 @@ fn specular_reflections_keep_sqrt_one_minus_s2_of_the_field() {
         checked += 1;
     }
     assert!(checked > 3);
-    assert!(on
-        .paths
-        .iter()
-        .any(|q| q.interactions.last() == Some(&Interaction::Diffuse)));
+    assert!(on.paths.iter().any(|q| q.is_diffuse()));
 }
 
 #[test]
@@ -269,7 +266,7 @@ fn clustered_diffuse_paths_keep_the_channel() {
     let f = paths.freq_hz;
     let freqs = [f - 20e6, f, f + 20e6];
     let h = paths.cfr(&ant, &ant, &freqs);
-    let is_diffuse = |p: &rt::Path| p.interactions.last() == Some(&Interaction::Diffuse);
+    let is_diffuse = rt::Path::is_diffuse;
     let n_diffuse = paths.paths.iter().filter(|p| is_diffuse(p)).count();
     // Cells too small to merge anything: the same channel to rounding.
     let fine = paths.with_diffuse_clustered(1e-12, 1e-15);

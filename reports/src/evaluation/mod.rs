@@ -627,8 +627,13 @@ fn radio_maps(
                 format!("radiomap_{name}_{what}_gain.png"),
             ];
             let paths = files.clone().map(|f| dir.figure(&f));
+            let traced = maps
+                .iter()
+                .find(|m: &&DrawnMap| m.bench == b)
+                .map(|m| &m.grid);
             let grid = draw_radio_map_pair(
                 bench,
+                traced,
                 other,
                 contrast,
                 &ctx.hw,

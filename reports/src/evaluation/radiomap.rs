@@ -46,10 +46,12 @@ pub fn draw_radio_map(
 /// colour scale into `out[0]` and `out[1]`, and what the mechanism adds, `with - without` in
 /// dB, into `out[2]`. Without diffraction comes from the same trace (its paths without the
 /// diffracted ones); the other mechanisms from `without`, the same scenario traced without
-/// them. Returns the map with the mechanism.
+/// them. `traced`, when given, is `bench`'s map with every path, already computed (another
+/// pair's), so that it is not traced again. Returns the map with the mechanism.
 #[allow(clippy::too_many_arguments)]
 pub fn draw_radio_map_pair(
     bench: &Bench,
+    traced: Option<&RadioMapGrid>,
     without: Option<&Bench>,
     contrast: super::Contrast,
     hw: &HardwareConfig,
@@ -73,7 +75,11 @@ pub fn draw_radio_map_pair(
                     .pop()
                     .ok_or_else(|| ReportsError::invalid("radio map", one))
             };
-            [grid(bench)?, grid(other)?]
+            let with = match traced {
+                Some(g) => g.clone(),
+                None => grid(bench)?,
+            };
+            [with, grid(other)?]
         }
         (_, None) => {
             return Err(ReportsError::invalid(
