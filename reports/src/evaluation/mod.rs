@@ -41,9 +41,6 @@ pub fn write_report(
     write_report_full(dir, ctx, outputs, run_s, &[], None)
 }
 
-/// What `results-without-diffraction.json` is called in the output folder.
-pub const WITHOUT_DIFFRACTION_JSON: &str = "results-without-diffraction.json";
-
 /// The mechanism a side-by-side baseline leaves out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
