@@ -70,11 +70,7 @@ pub fn draw_radio_map_pair(
                 .map_err(|_| ReportsError::invalid("radio map", one))?
         }
         (_, Some(other)) => {
-            let grid = |b: &Bench| -> Result<RadioMapGrid, ReportsError> {
-                radio_map_grids(b, hw, band, ap_id, 0, height_m, cell_m, &[Layer::All])?
-                    .pop()
-                    .ok_or_else(|| ReportsError::invalid("radio map", one))
-            };
+            let grid = |b: &Bench| radio_map_grid(b, hw, band, ap_id, 0, height_m, cell_m);
             let with = match traced {
                 Some(g) => g.clone(),
                 None => grid(bench)?,
