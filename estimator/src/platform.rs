@@ -600,6 +600,11 @@ pub struct PlaneScanRequest<'a> {
     pub item: u64,
     /// Let the scenario's people that cross this AP's LoS walk during the scan.
     pub people: bool,
+    /// A deliberate displacement of the robot from its drawn pose in the robot frame (x
+    /// towards the AP, y left, z up), m: one of a plane's nearby positions
+    /// ([`crate::pipeline::combine::offsets_for`]). The SLAM draw is the same at every
+    /// offset.
+    pub offset_m: DVec3,
 }
 
 /// Summary of a simulated plane scan (for printing and tests).
@@ -653,13 +658,16 @@ pub fn simulate_plane_scan(req: &PlaneScanRequest<'_>) -> Result<PlaneScan, Esti
     let mut rng = stream_rng(req.seed, req.experiment, req.item, POSE_STREAM);
     // The robot stands at the AP centre's plan position + d n, at the scenario's robot
     // height for this AP, else as the hardware file says.
-    let pose = RobotPose::draw(
+    let mut pose = RobotPose::draw(
         &hw_pose,
         target,
         req.plane_azimuth_rad,
         distance_m,
         &mut rng,
     );
+    let shift = pose.robot_frame() * req.offset_m;
+    pose.position_m += shift;
+    pose.nominal_position_m += shift;
     let links = trace_pose(&tracer, &params, &ap_antennas, &pose, req.hw, band)?;
     let local_pattern =
         antennas::pattern_by_name(&req.hw.local_antennas.antenna, band.center_freq_hz)?;

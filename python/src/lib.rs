@@ -986,6 +986,7 @@ fn csi(
                 experiment: 0,
                 item: scan_item(ap, plane_deg.to_radians(), distance_m.unwrap_or(0.0)),
                 people,
+                offset_m: glam::DVec3::ZERO,
             };
             let result = simulate_plane_scan(&req)?;
             if let Some(path) = &out {
@@ -1076,6 +1077,7 @@ fn antenna_dict<'py>(py: Python<'py>, a: &AntennaEstimate) -> PyResult<Bound<'py
     d.set_item("alpha_deg", alpha)?;
     d.set_item("beta_deg", beta)?;
     d.set_item("nlos", a.nlos)?;
+    d.set_item("sigma_deg", a.fitted_sd_rad.map(f64::to_degrees))?;
     d.set_item("planes_used", a.planes_used)?;
     d.set_item("fitted", axis_dict(py, &a.fitted)?)?;
     d.set_item("paper_argmax", axis_dict(py, &a.argmax)?)?;
@@ -1084,6 +1086,7 @@ fn antenna_dict<'py>(py: Python<'py>, a: &AntennaEstimate) -> PyResult<Bound<'py
         planes.append(plane_dict(py, p)?)?;
     }
     d.set_item("planes", planes)?;
+    d.set_item("plane_of", a.plane_of.clone())?;
     Ok(d)
 }
 

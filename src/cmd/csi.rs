@@ -41,6 +41,12 @@ pub struct Args {
     /// Keep the scenario's people still (by default those crossing this AP walk).
     #[arg(long)]
     pub no_people: bool,
+    /// Displace the robot from its pose by DX,DY,DZ metres in the robot frame (x towards the
+    /// AP, y left, z up): one of a plane's nearby positions for a plan that lists several
+    /// captures per plane (used without the shielding box; `[shielding] enabled = false`
+    /// in a copy of the hardware file).
+    #[arg(long, allow_hyphen_values = true, value_name = "DX,DY,DZ")]
+    pub offset_m: Option<String>,
     #[command(flatten)]
     pub mechanisms: super::Mechanisms,
     /// Output `.dat` file.
@@ -82,6 +88,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.distance_m.unwrap_or(0.0),
         ),
         people: !args.no_people,
+        offset_m: match &args.offset_m {
+            Some(t) => super::paths::parse_point("--offset-m", t)?,
+            None => glam::DVec3::ZERO,
+        },
     };
     let t0 = std::time::Instant::now();
     let result = simulate_plane_scan(&req)?;

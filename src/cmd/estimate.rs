@@ -3,13 +3,18 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use estimator::pipeline::{AntennaEstimate, AxisEstimate, PipelineError, PlaneResult};
+use estimator::pipeline::{
+    AntennaEstimate, AxisEstimate, CombinedPlane, PipelineError, PlaneResult,
+};
 use estimator::plan::LoadedPlan;
 use serde_json::{json, Value};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Estimate plan (TOML): band, receive chains, and one `[[plane]]` per capture.
+    /// Estimate plan (TOML): band, receive chains, and one `[[plane]]` per vertical plane,
+    /// each naming its capture (`csi = "file.dat"`) or a list of captures at nearby robot
+    /// positions (`csi = ["a.dat", "b.dat", ...]`, combined; for use without the shielding
+    /// box). Every estimate carries its standard error.
     #[arg(long)]
     pub plan: PathBuf,
     /// Print one JSON document on stdout and nothing else.
@@ -23,8 +28,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .estimate_with(|p| estimator::dat::read_dat(p))
         .with_context(|| format!("estimate --plan {}", args.plan.display()))?;
     // Every planned state was measured (at 1 s per state, as the paper counts).
-    let states: usize = (0..plan.plan.plane.len())
-        .map(|i| plan.states_rad(i).len())
+    let states: usize = plan
+        .captures()
+        .iter()
+        .map(|&(i, _)| plan.states_rad(i).len())
         .sum();
     let time_s = states as f64 * estimator::pipeline::search::SECONDS_PER_STATE;
     if args.json {
@@ -68,8 +75,9 @@ fn axis_json(est: &Result<AxisEstimate, PipelineError>) -> Value {
     }
 }
 
-fn plane_json(p: &PlaneResult) -> Value {
+fn plane_json((p, plane): (&PlaneResult, usize)) -> Value {
     json!({
+        "plane": plane,
         "azimuth_deg": num(deg(p.plane_azimuth_rad)),
         "nlos": p.is_nlos(),
         "rho_db": p.nlos.as_ref().map_or(Value::Null, |c| num(c.rho_db)),
@@ -88,6 +96,20 @@ fn plane_json(p: &PlaneResult) -> Value {
     })
 }
 
+/// A plane's captures combined (`null` when none was usable).
+fn combined_json(c: &Option<CombinedPlane>) -> Value {
+    match c {
+        Some(c) => json!({
+            "azimuth_deg": num(deg(c.plane_azimuth_rad)),
+            "projection_deg": num(deg(c.projection_rad)),
+            "projection_sd_deg": num(deg(c.projection_sd_rad)),
+            "contrast": num(c.contrast),
+            "captures": c.captures,
+        }),
+        None => Value::Null,
+    }
+}
+
 fn antenna_json(a: &AntennaEstimate) -> Value {
     let (alpha, beta) = match &a.fitted {
         Ok(e) => (num(deg(e.alpha_rad)), num(deg(e.beta_rad))),
@@ -98,10 +120,17 @@ fn antenna_json(a: &AntennaEstimate) -> Value {
         "alpha_deg": alpha,
         "beta_deg": beta,
         "nlos": a.nlos,
+        "sigma_deg": a.fitted_sd_rad.map_or(Value::Null, |s| num(deg(s))),
         "planes_used": a.planes_used,
         "fitted": axis_json(&a.fitted),
         "paper_argmax": axis_json(&a.argmax),
-        "planes": a.planes.iter().map(plane_json).collect::<Vec<_>>(),
+        "combined": a.combined.iter().map(combined_json).collect::<Vec<_>>(),
+        "planes": a
+            .planes
+            .iter()
+            .zip(a.plane_of.iter().copied())
+            .map(plane_json)
+            .collect::<Vec<_>>(),
     })
 }
 
@@ -115,12 +144,18 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
     for a in estimates {
         match &a.fitted {
             Ok(e) => outln!(
-                "tx {}: alpha {:.2} deg, beta {:.2} deg ({} planes used{})",
+                "tx {}: alpha {:.2} deg, beta {:.2} deg, standard error {} ({} planes used{})",
                 a.tx,
                 deg(e.alpha_rad),
                 deg(e.beta_rad),
+                a.fitted_sd_rad
+                    .map_or("n/a".to_string(), |s| format!("{:.2} deg", deg(s))),
                 a.planes_used,
-                if a.nlos { ", NLoS planes skipped" } else { "" }
+                if a.nlos {
+                    ", NLoS captures skipped"
+                } else {
+                    ""
+                }
             ),
             Err(msg) => outln!("tx {}: no estimate: {msg}", a.tx),
         }
@@ -130,6 +165,22 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
                 deg(e.alpha_rad),
                 deg(e.beta_rad)
             );
+        }
+        for (g, c) in a.combined.iter().enumerate() {
+            let captures = a.plane_of.iter().filter(|&&k| k == g).count();
+            if captures < 2 {
+                continue;
+            }
+            match c {
+                Some(c) => outln!(
+                    "      plane {g}: {} of {captures} captures combined, projection {:.2} \
+                     +- {:.2} deg",
+                    c.captures,
+                    deg(c.projection_rad),
+                    deg(c.projection_sd_rad)
+                ),
+                None => outln!("      plane {g}: no usable capture of {captures}"),
+            }
         }
         for p in &a.planes {
             let rho = p.nlos.as_ref().map_or("n/a".to_string(), |c| {

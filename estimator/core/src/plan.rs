@@ -8,11 +8,18 @@
 //! # nlos_threshold_db = -20.0   (optional; the paper's PhaseU threshold; a plane is NLoS
 //! #                              when rho >= max(it, the noise floor + 6 dB))
 //! [[plane]]
-//! csi = "plane_000.dat"    # one capture per vertical plane, relative to this file
+//! csi = "plane_000.dat"    # the plane's capture, relative to this file; or a list of
+//!                          # captures at nearby robot positions, combined (see below)
 //! azimuth_deg = 0.0        # beta_k: the plane's normal, i.e. the horizontal LoS direction
 //! states_deg = { start = -90.0, step = 2.0, count = 90 }   # or a list of angles
 //! packets_per_state = 20   # consecutive packets belong to consecutive states
 //! ```
+//!
+//! Without the shielding box, a plane is best captured at a few nearby positions (a few
+//! centimetres up, down and sideways: [`crate::pipeline::combine::offsets_for`]), each a scan
+//! with the same states: `csi = ["plane_000_a.dat", "plane_000_b.dat", ...]`. The captures
+//! are combined into one projection with a standard error from their scatter
+//! ([`crate::pipeline::combine`]); the paper's argmax uses the first LoS capture.
 //!
 //! Unknown keys are errors; every error names the plan file and the field.
 use std::path::{Path, PathBuf};
@@ -28,6 +35,8 @@ use crate::pipeline::{self, AntennaEstimate, PipelineConfig, PlaneInput};
 pub const MAX_RX_CHAINS: usize = 3;
 /// Largest accepted number of states per plane (a 0.01 deg motor over 180 deg is 18,000).
 pub const MAX_STATES_PER_PLANE: usize = 100_000;
+/// Largest accepted number of captures of one plane.
+pub const MAX_CAPTURES_PER_PLANE: usize = 256;
 /// Largest accepted number of packets per state (1 s at the NIC's top rate is a few
 /// thousand).
 pub const MAX_PACKETS_PER_STATE: usize = 100_000;
@@ -122,11 +131,51 @@ impl StatesDeg {
     }
 }
 
+/// The capture(s) of a plane: one file, or a list of captures at nearby positions.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "toml::Value")]
+pub enum CsiFiles {
+    One(PathBuf),
+    Several(Vec<PathBuf>),
+}
+
+impl TryFrom<toml::Value> for CsiFiles {
+    type Error = String;
+
+    fn try_from(v: toml::Value) -> Result<Self, String> {
+        match v {
+            toml::Value::String(s) => Ok(CsiFiles::One(s.into())),
+            toml::Value::Array(a) => a
+                .iter()
+                .map(|x| {
+                    x.as_str()
+                        .map(PathBuf::from)
+                        .ok_or_else(|| format!("csi: list entries must be file names, got {x}"))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(CsiFiles::Several),
+            other => Err(format!(
+                "csi must be a file name or a list of file names, got a {}",
+                other.type_str()
+            )),
+        }
+    }
+}
+
+impl CsiFiles {
+    pub fn files(&self) -> &[PathBuf] {
+        match self {
+            CsiFiles::One(p) => std::slice::from_ref(p),
+            CsiFiles::Several(v) => v,
+        }
+    }
+}
+
 /// One vertical plane of a plan.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanePlan {
-    pub csi: PathBuf,
+    pub csi: CsiFiles,
     pub azimuth_deg: f64,
     pub states_deg: StatesDeg,
     pub packets_per_state: usize,
@@ -223,6 +272,16 @@ impl LoadedPlan {
             ));
         }
         for (i, pl) in p.plane.iter().enumerate() {
+            let n = pl.csi.files().len();
+            if n == 0 {
+                return Err(self.field_error(format!("plane[{i}].csi"), "the list is empty"));
+            }
+            if n > MAX_CAPTURES_PER_PLANE {
+                return Err(self.field_error(
+                    format!("plane[{i}].csi"),
+                    format!("{n} captures is more than {MAX_CAPTURES_PER_PLANE}"),
+                ));
+            }
             if !pl.azimuth_deg.is_finite() {
                 return Err(self.field_error(format!("plane[{i}].azimuth_deg"), "must be finite"));
             }
@@ -270,12 +329,33 @@ impl LoadedPlan {
         Ok(())
     }
 
-    /// Capture path of plane `i`, relative to the plan file's directory unless absolute.
-    pub fn capture_path(&self, i: usize) -> PathBuf {
-        let csi = &self.plan.plane[i].csi;
+    /// Path of capture `j` of plane `i`, relative to the plan file's directory unless
+    /// absolute.
+    pub fn capture_path(&self, i: usize, j: usize) -> PathBuf {
+        let csi = &self.plan.plane[i].csi.files()[j];
         match self.file.parent() {
             Some(dir) if csi.is_relative() => dir.join(csi),
             _ => csi.clone(),
+        }
+    }
+
+    /// Every capture as (plane, capture within the plane), in file order: the order of
+    /// [`Self::estimate`]'s `captures`.
+    pub fn captures(&self) -> Vec<(usize, usize)> {
+        self.plan
+            .plane
+            .iter()
+            .enumerate()
+            .flat_map(|(i, pl)| (0..pl.csi.files().len()).map(move |j| (i, j)))
+            .collect()
+    }
+
+    /// The field naming capture `j` of plane `i` in errors: `plane[i].csi`, or
+    /// `plane[i].csi[j]` for a list.
+    pub fn capture_field(&self, i: usize, j: usize) -> String {
+        match self.plan.plane[i].csi {
+            CsiFiles::One(_) => format!("plane[{i}].csi"),
+            CsiFiles::Several(_) => format!("plane[{i}].csi[{j}]"),
         }
     }
 
@@ -300,16 +380,27 @@ impl LoadedPlan {
         c
     }
 
-    /// Check that plane `i`'s packets fit the plan: count = states x packets_per_state, the
-    /// band, the receive chains, and one `n_tx` throughout. Returns `n_tx`.
-    pub fn check_capture(&self, i: usize, packets: &[CsiPacket]) -> Result<usize, CoreError> {
+    /// Check that capture `j` of plane `i` fits the plan: count = states x
+    /// packets_per_state, the band, the receive chains, and one `n_tx` throughout. Returns
+    /// `n_tx`.
+    pub fn check_capture(
+        &self,
+        i: usize,
+        j: usize,
+        packets: &[CsiPacket],
+    ) -> Result<usize, CoreError> {
         let pl = &self.plan.plane[i];
+        let csi_field = self.capture_field(i, j);
         let states = pl.states_deg.degrees().len();
         let expected = states * pl.packets_per_state;
         if packets.len() != expected {
             return Err(CoreError::PacketCount {
                 file: self.file.clone(),
-                field: format!("plane[{i}].packets_per_state"),
+                // With several captures, name the one that does not fit.
+                field: match pl.csi {
+                    CsiFiles::One(_) => format!("plane[{i}].packets_per_state"),
+                    CsiFiles::Several(_) => csi_field,
+                },
                 expected,
                 found: packets.len(),
             });
@@ -320,7 +411,7 @@ impl LoadedPlan {
                 if is40 != self.plan.band.is_40mhz() {
                     return Err(CoreError::Band {
                         file: self.file.clone(),
-                        field: format!("plane[{i}].csi"),
+                        field: csi_field.clone(),
                         expected: self.plan.band.name().into(),
                         found: if is40 {
                             "a 40 MHz channel"
@@ -341,12 +432,12 @@ impl LoadedPlan {
                 };
                 return Err(self.field_error(
                     field,
-                    format!("packet {k} of plane[{i}].csi has only {n_rx} receive chain(s)"),
+                    format!("packet {k} of {csi_field} has only {n_rx} receive chain(s)"),
                 ));
             }
             if p.n_tx as usize != n_tx || n_tx == 0 {
                 return Err(self.field_error(
-                    format!("plane[{i}].csi"),
+                    csi_field,
                     format!("packet {k} has n_tx = {}, the first packet {n_tx}", p.n_tx),
                 ));
             }
@@ -362,20 +453,21 @@ impl LoadedPlan {
         F: FnMut(&Path) -> Result<Vec<CsiPacket>, E>,
         E: std::fmt::Display,
     {
-        let mut captures = Vec::with_capacity(self.plan.plane.len());
-        for i in 0..self.plan.plane.len() {
-            let path = self.capture_path(i);
+        let order = self.captures();
+        let mut captures = Vec::with_capacity(order.len());
+        for (i, j) in order {
+            let path = self.capture_path(i, j);
             if !path.is_file() {
                 return Err(CoreError::Capture {
                     file: self.file.clone(),
-                    field: format!("plane[{i}].csi"),
+                    field: self.capture_field(i, j),
                     capture: path,
                     message: "no such file".into(),
                 });
             }
             let packets = read(&path).map_err(|e| CoreError::Capture {
                 file: self.file.clone(),
-                field: format!("plane[{i}].csi"),
+                field: self.capture_field(i, j),
                 capture: path.clone(),
                 message: e.to_string(),
             })?;
@@ -384,45 +476,54 @@ impl LoadedPlan {
         self.estimate(&captures)
     }
 
-    /// Run the pipeline on captures already in memory (`captures[i]` for plane `i`).
+    /// Run the pipeline on captures already in memory, in the order of [`Self::captures`]
+    /// (one per plane when every plane has a single capture).
     pub fn estimate(&self, captures: &[Vec<CsiPacket>]) -> Result<Vec<AntennaEstimate>, CoreError> {
-        if captures.len() != self.plan.plane.len() {
+        let order = self.captures();
+        if captures.len() != order.len() {
             return Err(self.field_error(
                 "plane",
                 format!(
-                    "{} planes but {} captures",
-                    self.plan.plane.len(),
+                    "{} captures in the plan but {} given",
+                    order.len(),
                     captures.len()
                 ),
             ));
         }
         let mut n_tx = None;
-        for (i, c) in captures.iter().enumerate() {
-            let n = self.check_capture(i, c)?;
+        for (&(i, j), c) in order.iter().zip(captures) {
+            let n = self.check_capture(i, j, c)?;
             if *n_tx.get_or_insert(n) != n {
                 return Err(self.field_error(
-                    format!("plane[{i}].csi"),
+                    self.capture_field(i, j),
                     format!(
-                        "{n} AP antennas, but plane[0].csi has {}",
+                        "{n} AP antennas, but {} has {}",
+                        self.capture_field(0, 0),
                         n_tx.unwrap_or(0)
                     ),
                 ));
             }
         }
-        let states: Vec<Vec<f64>> = (0..captures.len()).map(|i| self.states_rad(i)).collect();
-        let inputs: Vec<PlaneInput<'_>> = captures
+        let states: Vec<Vec<f64>> = (0..self.plan.plane.len())
+            .map(|i| self.states_rad(i))
+            .collect();
+        let inputs: Vec<PlaneInput<'_>> = order
             .iter()
-            .enumerate()
-            .map(|(i, c)| PlaneInput {
+            .zip(captures)
+            .map(|(&(i, _), c)| PlaneInput {
                 plane_azimuth_rad: self.plan.plane[i].azimuth_deg.to_radians(),
                 states_rad: &states[i],
                 packets: c,
                 packets_per_state: self.plan.plane[i].packets_per_state,
             })
             .collect();
+        let plane_of: Vec<usize> = order.iter().map(|&(i, _)| i).collect();
         let config = self.config();
         (0..n_tx.unwrap_or(0))
-            .map(|tx| pipeline::estimate_antenna(&inputs, tx, &config).map_err(CoreError::from))
+            .map(|tx| {
+                pipeline::estimate_antenna_grouped(&inputs, &plane_of, tx, &config)
+                    .map_err(CoreError::from)
+            })
             .collect()
     }
 }

@@ -14,7 +14,12 @@
 //! 6. [`synthetic`]: closed-form measurements (a dipole seen by a rotating dipole) and
 //!    synthetic CSI, for tests and for comparing strategies.
 //!
-//! [`estimate_antenna`] runs stages 1-4 on the CSI of K planes for one AP antenna.
+//! 7. [`combine`]: without the box, one plane captured at several nearby positions (the
+//!    echoes' phases decorrelate, the LoS projection does not), and the standard errors of
+//!    the projections and of the axis.
+//!
+//! [`estimate_antenna`] runs stages 1-4 on the CSI of K planes for one AP antenna;
+//! [`estimate_antenna_grouped`] on several captures per plane.
 //!
 //! ```
 //! use estimator_core::pipeline::{orientation, projection};
@@ -42,6 +47,7 @@
 
 use crate::csi::CsiPacket;
 
+pub mod combine;
 pub mod filter;
 pub mod nlos;
 pub mod orientation;
@@ -49,6 +55,7 @@ pub mod projection;
 pub mod search;
 pub mod synthetic;
 
+pub use combine::CombinedPlane;
 pub use filter::Chains;
 pub use nlos::NlosCheck;
 pub use orientation::{AxisEstimate, PlaneObservation};
@@ -192,59 +199,115 @@ pub fn process_plane(
 #[derive(Debug, Clone, PartialEq)]
 pub struct AntennaEstimate {
     pub tx: usize,
+    /// Per capture, in input order.
     pub planes: Vec<PlaneResult>,
-    /// Any plane flagged NLoS (such planes are skipped).
+    /// The plane each capture belongs to (an index into `combined`).
+    pub plane_of: Vec<usize>,
+    /// Per plane: its LoS captures combined ([`combine::combine_captures`]); `None` when no
+    /// LoS capture had a usable fit.
+    pub combined: Vec<Option<CombinedPlane>>,
+    /// Any capture flagged NLoS (such captures are skipped).
     pub nlos: bool,
-    /// LoS planes with a fit that entered the intersection.
+    /// Planes with a combined fit that entered the intersection.
     pub planes_used: usize,
-    /// Least squares over the fitted projections, weighted by plane quality; the error says
-    /// why there is no estimate (too few planes, a degenerate intersection).
+    /// Least squares over the combined projections, weighted by their standard errors; the
+    /// error says why there is no estimate (too few planes, a degenerate intersection).
     pub fitted: Result<AxisEstimate, PipelineError>,
-    /// The paper's estimate: argmax projections, equal weights.
+    /// Standard error of `fitted`'s axis, radians ([`combine::axis_sd_rad`]).
+    pub fitted_sd_rad: Option<f64>,
+    /// The paper's estimate: the argmax projection of each plane's first LoS capture, equal
+    /// weights.
     pub argmax: Result<AxisEstimate, PipelineError>,
 }
 
-/// Stages 1-4 for AP antenna `tx` over the planes of one position set.
+/// Stages 1-4 for AP antenna `tx` over the planes of one position set, one capture per
+/// plane.
 pub fn estimate_antenna(
     planes: &[PlaneInput<'_>],
     tx: usize,
     config: &PipelineConfig,
 ) -> Result<AntennaEstimate, PipelineError> {
-    let results = planes
+    let plane_of: Vec<usize> = (0..planes.len()).collect();
+    estimate_antenna_grouped(planes, &plane_of, tx, config)
+}
+
+/// Stages 1-4 for AP antenna `tx` with several captures per plane: capture `i` belongs to
+/// plane `plane_of[i]` (planes numbered from 0, each with at least one capture).
+pub fn estimate_antenna_grouped(
+    captures: &[PlaneInput<'_>],
+    plane_of: &[usize],
+    tx: usize,
+    config: &PipelineConfig,
+) -> Result<AntennaEstimate, PipelineError> {
+    if plane_of.len() != captures.len() {
+        return Err(PipelineError::InvalidInput(format!(
+            "{} captures but {} plane indices",
+            captures.len(),
+            plane_of.len()
+        )));
+    }
+    let results = captures
         .iter()
         .map(|p| process_plane(p, tx, config))
         .collect::<Result<Vec<_>, _>>()?;
-    let los: Vec<&PlaneResult> = results.iter().filter(|r| !r.is_nlos()).collect();
-    let fitted_obs: Vec<PlaneObservation> = los
-        .iter()
-        .filter_map(|r| {
-            r.fit.map(|f| PlaneObservation {
-                plane_azimuth_rad: r.plane_azimuth_rad,
-                projection_rad: f.projection_rad,
-                weight: f.weight(),
-            })
-        })
-        .filter(|o| o.weight > 0.0)
-        .collect();
-    let argmax_obs: Vec<PlaneObservation> = los
-        .iter()
-        .filter_map(|r| {
-            r.argmax_projection_rad.map(|a| PlaneObservation {
+    Ok(estimate_from_results(tx, results, plane_of.to_vec()))
+}
+
+/// Stage 4 on processed captures: capture `i` (`results[i]`) belongs to plane
+/// `plane_of[i]`; NLoS captures are left out, each plane's LoS captures combined
+/// ([`combine::combine_captures`]), the planes intersected, the standard error propagated.
+/// `plane_of` must have one entry per result.
+pub fn estimate_from_results(
+    tx: usize,
+    results: Vec<PlaneResult>,
+    plane_of: Vec<usize>,
+) -> AntennaEstimate {
+    debug_assert_eq!(results.len(), plane_of.len());
+    let n_planes = plane_of.iter().map(|&g| g + 1).max().unwrap_or(0);
+    let mut combined = Vec::with_capacity(n_planes);
+    let mut argmax_obs = Vec::new();
+    for g in 0..n_planes {
+        let los: Vec<&PlaneResult> = results
+            .iter()
+            .zip(&plane_of)
+            .filter(|(r, &k)| k == g && !r.is_nlos())
+            .map(|(r, _)| r)
+            .collect();
+        let fits: Vec<(f64, ProjectionFit)> = los
+            .iter()
+            .filter_map(|r| r.fit.map(|f| (r.plane_azimuth_rad, f)))
+            .collect();
+        combined.push(combine::combine_captures(&fits));
+        if let Some((r, a)) = los
+            .iter()
+            .find_map(|r| r.argmax_projection_rad.map(|a| (r, a)))
+        {
+            argmax_obs.push(PlaneObservation {
                 plane_azimuth_rad: r.plane_azimuth_rad,
                 projection_rad: a,
                 weight: 1.0,
-            })
-        })
-        .collect();
-    let planes_used = fitted_obs.len();
-    Ok(AntennaEstimate {
+            });
+        }
+    }
+    let used: Vec<&CombinedPlane> = combined.iter().flatten().collect();
+    let fitted_obs = normalise_weights(used.iter().map(|c| c.observation()).collect());
+    let sds: Vec<f64> = used.iter().map(|c| c.projection_sd_rad).collect();
+    let fitted = orientation::intersect_planes(&fitted_obs);
+    let fitted_sd_rad = fitted
+        .as_ref()
+        .ok()
+        .and_then(|e| combine::axis_sd_rad(&fitted_obs, &sds, e));
+    AntennaEstimate {
         tx,
         nlos: results.iter().any(|r| r.is_nlos()),
-        planes_used,
-        fitted: orientation::intersect_planes(&normalise_weights(fitted_obs)),
+        planes_used: used.len(),
+        fitted,
+        fitted_sd_rad,
         argmax: orientation::intersect_planes(&argmax_obs),
         planes: results,
-    })
+        plane_of,
+        combined,
+    }
 }
 
 /// Scale weights so the largest is 1 (the intersection is invariant to a common factor;

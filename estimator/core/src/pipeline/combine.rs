@@ -1,0 +1,483 @@
+//! Robust projection without the shielding box: a plane captured at several nearby robot
+//! positions, and the uncertainty of the result.
+//!
+//! **Why positions.** Without the box the field at the local antennas is the LoS wave plus
+//! echoes (the floor and ceiling first). In one plane the rotating antenna sees the in-plane
+//! field `W = W_los + sum_i W_i e^{j phi_i}`, and the power over the states is still exactly
+//! `c0 + c1 cos 2a + c2 sin 2a` ([`super::projection`]): its maximum is the major axis of
+//! `W`'s polarisation ellipse, bent from the LoS projection by the echoes' *coherent* sum, an
+//! error of order `|W_i| / |W_los|` rad (a -10 dB echo: up to 18 deg). The echo phases
+//! `phi_i` change with the robot's position by `k` times the change of the excess path
+//! length, while the LoS projection does not. The curve's coefficients are linear in the
+//! coherency matrix `W W^H`, so averaging each position's coefficients (normalised by its
+//! mean power `c0`, which cancels the small path-loss differences) averages `W W^H`: the
+//! cross terms `W_los W_i^H e^{-j phi_i}` shrink as the phases spread, leaving the echoes'
+//! *incoherent* power, an error of order `|W_i|^2 / |W_los|^2` (a -10 dB echo: under 3 deg).
+//! [`offsets_for`] spreads the positions so that the floor and ceiling echoes' phases
+//! cover a full turn.
+//!
+//! **Uncertainty.** With one position the fit's residuals see only the noise (the echoes
+//! leave a perfect sinusoid), so [`combine_captures`] reports the noise standard error.
+//! With N >= 2 positions the scatter of the per-position projections measures what the echoes
+//! do: the standard error of the mean is `s / sqrt(N)` times Student's `t` quantile at 84%
+//! with `N - 1` degrees of freedom (so that one sigma covers 68% also for small N), never
+//! below the noise term. What the echoes' power leaves in common to every position shows as
+//! a lower modulation depth of the averaged curve; [`depolarisation_sd_rad`] turns it into
+//! a bias term added in quadrature. [`axis_sd_rad`] carries the planes' standard errors
+//! through the least-squares intersection to the axis.
+use glam::DVec3;
+use nalgebra::{Matrix2, Vector2};
+
+use super::orientation::{
+    fold_line_angle, local_axis, plane_normal, projection_plane_normal, AxisEstimate,
+    PlaneObservation,
+};
+use super::projection::ProjectionFit;
+
+/// Student's t quantile at 84.13% (one sigma of a normal) for 1..=10 degrees of freedom;
+/// beyond 10 the normal's 1.0 plus the first-order term `1/(4 nu)`.
+const T_ONE_SIGMA: [f64; 10] = [
+    1.8373, 1.3213, 1.1969, 1.1417, 1.1105, 1.0906, 1.0767, 1.0666, 1.0587, 1.0525,
+];
+
+/// Student's t quantile at the normal's one-sigma level (84.13%) for `dof` degrees of
+/// freedom (`dof >= 1`).
+pub fn t_one_sigma(dof: usize) -> f64 {
+    match dof {
+        0 => f64::INFINITY,
+        1..=10 => T_ONE_SIGMA[dof - 1],
+        _ => 1.0 + 1.0 / (4.0 * dof as f64),
+    }
+}
+
+/// The bias the echoes' incoherent power can leave in a plane whose averaged curve has
+/// modulation depth `contrast`, radians: `(1 - contrast^2) / 4`.
+///
+/// Averaged over positions the coherency matrix is `J = L^2 p p^T + E^2 q q^T` (LoS along
+/// the projection p, echo power along some q at angle theta from p). Then
+/// `1 - contrast^2 = 4 det J / tr^2 J ~ 4 (E/L)^2 sin^2 theta` and the major axis turns by
+/// `delta ~ (E/L)^2 sin theta cos theta = (1 - contrast^2) / 4 x cot theta`: this term at
+/// theta = 45 deg. It is what the positions' scatter cannot see (a bias common to them all),
+/// and it makes a flat plane (the axis near its LoS, or its projection drowned by echoes)
+/// count for little in the least squares. Noise and the antennas' own cross-polarisation
+/// also lower the contrast, so the term errs on the safe side.
+pub fn depolarisation_sd_rad(contrast: f64) -> f64 {
+    ((1.0 - contrast.clamp(0.0, 1.0).powi(2)) / 4.0).max(0.0)
+}
+
+/// One plane from all its captures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CombinedPlane {
+    /// Circular mean of the captures' azimuths (the plane's normal), radians.
+    pub plane_azimuth_rad: f64,
+    /// Projection of the averaged normalised curve, in `[-pi/2, pi/2)`.
+    pub projection_rad: f64,
+    /// Standard error of `projection_rad` (see the module docs).
+    pub projection_sd_rad: f64,
+    /// Modulation depth of the averaged curve.
+    pub contrast: f64,
+    /// Captures that entered (LoS, with a fit of positive contrast).
+    pub captures: usize,
+}
+
+impl CombinedPlane {
+    /// Its observation for the intersection, weighted by the inverse standard error (capped
+    /// so a noiseless plane does not get an infinite weight).
+    pub fn observation(&self) -> PlaneObservation {
+        const MIN_SD_RAD: f64 = 1e-9;
+        PlaneObservation {
+            plane_azimuth_rad: self.plane_azimuth_rad,
+            projection_rad: self.projection_rad,
+            weight: 1.0 / self.projection_sd_rad.max(MIN_SD_RAD),
+        }
+    }
+}
+
+/// Combine the fits of one plane's captures (`(azimuth, fit)` per capture; captures whose
+/// fit has no positive contrast or mean power are left out). `None` when none is left or the
+/// averaged curve is flat.
+pub fn combine_captures(captures: &[(f64, ProjectionFit)]) -> Option<CombinedPlane> {
+    let used: Vec<&(f64, ProjectionFit)> = captures
+        .iter()
+        .filter(|(b, f)| {
+            b.is_finite()
+                && f.c0 > 0.0
+                && f.contrast > 0.0
+                && f.contrast.is_finite()
+                && f.projection_sd_rad.is_finite()
+        })
+        .collect();
+    let n = used.len();
+    if n == 0 {
+        return None;
+    }
+    let (mut c1, mut c2, mut sb, mut cb) = (0.0, 0.0, 0.0, 0.0);
+    for (b, f) in &used {
+        c1 += f.c1 / f.c0;
+        c2 += f.c2 / f.c0;
+        sb += b.sin();
+        cb += b.cos();
+    }
+    let (c1, c2) = (c1 / n as f64, c2 / n as f64);
+    let amp = c1.hypot(c2);
+    if amp <= 0.0 {
+        return None;
+    }
+    let projection_rad = fold_line_angle(c2.atan2(c1) / 2.0);
+    // The noise alone: each capture's standard error, averaged over N captures.
+    let noise_sd = used
+        .iter()
+        .map(|(_, f)| f.projection_sd_rad.powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / n as f64;
+    let spread_sd = if n >= 2 {
+        let ss: f64 = used
+            .iter()
+            .map(|(_, f)| fold_line_angle(f.projection_rad - projection_rad).powi(2))
+            .sum();
+        let s = (ss / (n - 1) as f64).sqrt();
+        (t_one_sigma(n - 1) * s / (n as f64).sqrt()).max(noise_sd)
+    } else {
+        noise_sd
+    };
+    let projection_sd_rad = spread_sd.hypot(depolarisation_sd_rad(amp));
+    Some(CombinedPlane {
+        plane_azimuth_rad: sb.atan2(cb),
+        projection_rad,
+        projection_sd_rad,
+        contrast: amp,
+        captures: n,
+    })
+}
+
+/// Standard error of the axis (radians): the root of the trace of its covariance on the
+/// sphere, carried linearly from the planes' projection standard errors `sd_rad[k]` through
+/// the weighted least squares of [`super::orientation::intersect_planes`] (observations with
+/// zero weight are left out, as there).
+///
+/// At the estimate `e`, plane k's residual is `e . m_k(a_k)`; a small `da_k` moves it by
+/// `g_k da_k`, `g_k = e . dm_k/da_k`, and the least-squares step on the tangent plane is
+/// `de = -A^-1 sum_k w_k^2 g_k P m_k da_k`, `A = sum_k w_k^2 (P m_k)(P m_k)^T`, P the
+/// projection onto the tangent plane. `sqrt(trace cov(de))` is the RMS of the axis error:
+/// between 63% (isotropic) and 68% (one dominant direction) of errors fall within it.
+/// `None` when fewer than two planes carry weight or `A` is singular.
+pub fn axis_sd_rad(
+    observations: &[PlaneObservation],
+    sd_rad: &[f64],
+    estimate: &AxisEstimate,
+) -> Option<f64> {
+    if observations.len() != sd_rad.len() {
+        return None;
+    }
+    let e = estimate.axis.normalize();
+    let t1 = e.any_orthonormal_vector();
+    let t2 = e.cross(t1);
+    let tangent = |v: DVec3| Vector2::new(v.dot(t1), v.dot(t2));
+    let mut a = Matrix2::<f64>::zeros();
+    let mut terms = Vec::with_capacity(observations.len());
+    for (o, &sd) in observations.iter().zip(sd_rad) {
+        if !(o.weight > 0.0 && o.weight.is_finite() && sd.is_finite() && sd >= 0.0) {
+            continue;
+        }
+        let w2 = o.weight * o.weight;
+        let m = projection_plane_normal(o.plane_azimuth_rad, o.projection_rad);
+        let dm = plane_normal(o.plane_azimuth_rad).cross(local_axis(
+            o.plane_azimuth_rad,
+            o.projection_rad + std::f64::consts::FRAC_PI_2,
+        ));
+        let pm = tangent(m);
+        a += pm * pm.transpose() * w2;
+        terms.push((pm * (w2 * e.dot(dm)), sd));
+    }
+    if terms.len() < 2 {
+        return None;
+    }
+    let inv = a.try_inverse()?;
+    let mut cov = Matrix2::<f64>::zeros();
+    for (b, sd) in terms {
+        let d = inv * b;
+        cov += d * d.transpose() * (sd * sd);
+    }
+    Some(cov.trace().max(0.0).sqrt())
+}
+
+/// Robot displacements (robot frame: x towards the AP, y left, z up; metres) for `n`
+/// captures of one plane, symmetric about the nominal position so that the LoS direction
+/// averages to the nominal one: `n_z` heights times `n_y` sideways offsets (`n_y = 2` from
+/// 4 captures).
+/// - **Heights** decorrelate the floor and ceiling echoes: an echo off a horizontal surface
+///   at height difference `h` from both ends (AP and robot at the same height, distance `d`)
+///   has excess path about `2 h^2 / d`, changing by `2 h dz / d` when the robot rises by dz;
+///   a spread `(n_z - 1)/n_z x lambda d / (2 h)` turns the floor echo's phase through a full
+///   cycle in `n_z` equal steps (the ceiling, farther, turns faster).
+/// - **Sideways** offsets decorrelate the side walls by the same rule.
+///
+/// `lambda_m`: the wavelength; `distance_m`: to the AP; `floor_clearance_m`: the antennas'
+/// height above the floor (the nearest horizontal reflector, whose echo needs the largest
+/// spread). Measured in R12 (hall, 16 positions): this layout left a smaller tail (90th
+/// percentile) than a Latin hypercube that also moved along the LoS.
+pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: f64) -> Vec<DVec3> {
+    if n <= 1 {
+        return vec![DVec3::ZERO; n];
+    }
+    let n_y = if n >= 4 { 2 } else { 1 };
+    let n_z = n.div_ceil(n_y);
+    let h = floor_clearance_m.max(lambda_m);
+    let spread =
+        |count: usize| (count as f64 - 1.0) / count as f64 * lambda_m * distance_m / (2.0 * h);
+    let (sz, sy) = (spread(n_z), spread(n_y.max(2)));
+    let at = |i: usize, count: usize, s: f64| {
+        if count <= 1 {
+            0.0
+        } else {
+            -s / 2.0 + s * i as f64 / (count - 1) as f64
+        }
+    };
+    (0..n)
+        .map(|k| {
+            let (iz, iy) = (k % n_z, k / n_z);
+            DVec3::new(0.0, at(iy, n_y, sy), at(iz, n_z, sz))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::orientation::{axis_error_rad, intersect_planes, projection_angle};
+    use crate::pipeline::projection::fit_projection;
+    use rand::{Rng, SeedableRng};
+    use rand_distr::{Distribution, StandardNormal};
+    use std::f64::consts::PI;
+
+    fn fit_of(truth: DVec3, b: f64, echo: Option<(DVec3, f64)>) -> ProjectionFit {
+        // The in-plane field of a LoS wave along the projection, plus an optional echo
+        // (in-plane field vector, phase).
+        let states: Vec<f64> = (0..18).map(|i| -PI / 2.0 + PI * i as f64 / 18.0).collect();
+        let n = plane_normal(b);
+        let los = truth - truth.dot(n) * n;
+        let p: Vec<f64> = states
+            .iter()
+            .map(|&a| {
+                let u = local_axis(b, a);
+                let (mut re, mut im) = (u.dot(los), 0.0);
+                if let Some((w, phi)) = echo {
+                    re += u.dot(w) * phi.cos();
+                    im += u.dot(w) * phi.sin();
+                }
+                re * re + im * im
+            })
+            .collect();
+        fit_projection(&states, &p).unwrap()
+    }
+
+    #[test]
+    fn one_noiseless_capture_is_the_fit() {
+        let truth = antennas::axis_from_tilt(0.5, 1.0);
+        let f = fit_of(truth, 0.2, None);
+        let c = combine_captures(&[(0.2, f)]).unwrap();
+        assert!((c.projection_rad - f.projection_rad).abs() < 1e-12);
+        assert_eq!(c.projection_sd_rad, f.projection_sd_rad);
+        assert_eq!(c.captures, 1);
+    }
+
+    #[test]
+    fn echo_phases_spread_over_a_cycle_cancel_the_coherent_error() {
+        // An echo -10 dB below the LoS wave, polarised across the projection: at one
+        // position it bends the projection by up to ~ atan(0.32); averaged over phases
+        // spread over a full cycle only its incoherent power remains, which along the
+        // perpendicular direction does not move the major axis at all.
+        let truth = antennas::axis_from_tilt(0.6, 0.4);
+        let b: f64 = 0.1;
+        let n = plane_normal(b);
+        let p = (truth - truth.dot(n) * n).normalize();
+        let perp = n.cross(p);
+        let amp = 10f64.powf(-10.0 / 20.0) * (truth - truth.dot(n) * n).length();
+        let true_proj = projection_angle(truth, b).unwrap();
+        let single = fit_of(truth, b, Some((perp * amp, 0.0)));
+        let err_single = fold_line_angle(single.projection_rad - true_proj).abs();
+        let fits: Vec<(f64, ProjectionFit)> = (0..8)
+            .map(|k| {
+                let phi = 2.0 * PI * k as f64 / 8.0 + 0.3;
+                (b, fit_of(truth, b, Some((perp * amp, phi))))
+            })
+            .collect();
+        let c = combine_captures(&fits).unwrap();
+        let err_avg = fold_line_angle(c.projection_rad - true_proj).abs();
+        assert!(err_avg < 1e-9, "{err_avg} vs {err_single}");
+        // A real echo (phase 0.3 rad) tilts one position by a sizeable angle; the scatter
+        // across positions shows in the standard error.
+        let worst = fits
+            .iter()
+            .map(|(_, f)| fold_line_angle(f.projection_rad - true_proj).abs())
+            .fold(0.0, f64::max);
+        assert!(worst > 0.1, "{worst}");
+        assert!(c.projection_sd_rad > 0.01, "{c:?}");
+    }
+
+    #[test]
+    fn axis_sd_matches_monte_carlo() {
+        // Perturb the projections of three planes with Gaussian errors of known standard
+        // deviation, intersect, and compare the RMS axis error with the propagated one.
+        let truth = antennas::axis_from_tilt(0.7, 0.9);
+        let planes = [0.0, 0.9, 1.9_f64];
+        let sds = [0.01, 0.02, 0.005_f64];
+        let obs: Vec<PlaneObservation> = planes
+            .iter()
+            .zip(&sds)
+            .map(|(&b, &sd)| PlaneObservation {
+                plane_azimuth_rad: b,
+                projection_rad: projection_angle(truth, b).unwrap(),
+                weight: 1.0 / sd,
+            })
+            .collect();
+        let est = intersect_planes(&obs).unwrap();
+        let predicted = axis_sd_rad(&obs, &sds, &est).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let trials = 4000;
+        let mut ss = 0.0;
+        for _ in 0..trials {
+            let noisy: Vec<PlaneObservation> = obs
+                .iter()
+                .zip(&sds)
+                .map(|(o, &sd)| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    PlaneObservation {
+                        projection_rad: o.projection_rad + sd * z,
+                        ..*o
+                    }
+                })
+                .collect();
+            let e = intersect_planes(&noisy).unwrap();
+            ss += axis_error_rad(e.axis, truth).powi(2);
+        }
+        let rms = (ss / trials as f64).sqrt();
+        // 4000 draws: the RMS is known to about 1.5%.
+        assert!((rms / predicted - 1.0).abs() < 0.05, "{rms} vs {predicted}");
+        // Noiseless planes: zero.
+        assert_eq!(axis_sd_rad(&obs, &[0.0; 3], &est), Some(0.0));
+    }
+
+    #[test]
+    fn student_t_one_sigma() {
+        // t_{0.8413, 1} = tan(pi (0.8413 - 0.5)) for the Cauchy distribution.
+        assert!((t_one_sigma(1) - (PI * (0.841_344_7 - 0.5)).tan()).abs() < 1e-3);
+        assert!(t_one_sigma(1000) > 1.0 && t_one_sigma(1000) < 1.001);
+        for d in 1..30 {
+            assert!(t_one_sigma(d + 1) < t_one_sigma(d));
+        }
+    }
+
+    #[test]
+    fn offsets_are_symmetric_and_spread_the_floor_echo_over_a_cycle() {
+        let (lambda, d, h) = (0.0578, 4.5, 1.2);
+        for n in [2usize, 3, 4, 6, 8] {
+            let o = offsets_for(n, lambda, d, h);
+            assert_eq!(o.len(), n);
+            let mean = o.iter().copied().sum::<DVec3>() / n as f64;
+            assert!(mean.length() < 1e-12, "{n}: {mean}");
+            // The floor echo's excess path 2 h_eff^2 / d, with the robot at h + dz and the
+            // AP at h: sqrt(d^2 + (2h + dz)^2) - sqrt(d^2 + dz^2).
+            let phases: Vec<f64> = o
+                .iter()
+                .map(|v| {
+                    let excess =
+                        (d * d + (2.0 * h + v.z).powi(2)).sqrt() - (d * d + v.z * v.z).sqrt();
+                    2.0 * PI * excess / lambda
+                })
+                .collect();
+            let (s, c) = phases
+                .iter()
+                .fold((0.0, 0.0), |(s, c), p| (s + p.sin(), c + p.cos()));
+            let heights = o
+                .iter()
+                .map(|v| (v.z * 1e9).round() as i64)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len();
+            assert_eq!(
+                heights,
+                if n >= 4 { n.div_ceil(2) } else { n },
+                "{n}: {o:?}"
+            );
+            // Spread over a cycle in equal steps, the heights' phasors nearly cancel (exactly
+            // for a linear phase; the excess path is slightly curved in dz).
+            assert!(s.hypot(c) / (n as f64) < 0.2, "{n}: {phases:?}");
+        }
+        assert_eq!(offsets_for(1, 0.05, 4.0, 1.2), vec![DVec3::ZERO]);
+    }
+
+    /// One position's fit in plane `b`: the LoS field's projection plus echoes (in-plane field
+    /// vectors with phases), power over 15 states, plus a little noise.
+    fn fit_at(
+        truth: DVec3,
+        b: f64,
+        echoes: &[(DVec3, f64)],
+        rng: &mut rand_chacha::ChaCha8Rng,
+    ) -> ProjectionFit {
+        let states: Vec<f64> = (0..15).map(|i| -PI / 2.0 + PI * i as f64 / 15.0).collect();
+        let n = plane_normal(b);
+        let los = truth - truth.dot(n) * n;
+        let p: Vec<f64> = states
+            .iter()
+            .map(|&a| {
+                let u = local_axis(b, a);
+                let (mut re, mut im) = (u.dot(los), 0.0);
+                for (w, phi) in echoes {
+                    re += u.dot(*w) * phi.cos();
+                    im += u.dot(*w) * phi.sin();
+                }
+                let z: f64 = StandardNormal.sample(rng);
+                re * re + im * im + 1e-3 * z
+            })
+            .collect();
+        fit_projection(&states, &p).unwrap()
+    }
+
+    #[test]
+    fn the_reported_sigma_covers_about_68_percent_on_seeded_runs() {
+        // Seeded trials: random AP axes, two planes 90 deg apart, two echoes per plane 10-16 dB
+        // below the LoS wave with random in-plane polarisation, whose phases are independent
+        // from one position to the next (what the offsets aim for), 8 positions per plane.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (trials, positions) = (400, 8);
+        let mut covered = 0;
+        for _ in 0..trials {
+            let u: f64 = rng.gen_range(0.2..1.2);
+            let truth = antennas::axis_from_tilt(u, rng.gen_range(-PI..PI));
+            let b0: f64 = rng.gen_range(-PI..PI);
+            let mut obs = Vec::new();
+            let mut sds = Vec::new();
+            for b in [b0, b0 + PI / 2.0] {
+                let n = plane_normal(b);
+                let scale = (truth - truth.dot(n) * n).length();
+                let echo_dirs: Vec<DVec3> = (0..2)
+                    .map(|_| {
+                        let a: f64 = rng.gen_range(-PI..PI);
+                        let db: f64 = rng.gen_range(10.0..16.0);
+                        local_axis(b, a) * 10f64.powf(-db / 20.0) * scale
+                    })
+                    .collect();
+                let fits: Vec<(f64, ProjectionFit)> = (0..positions)
+                    .map(|_| {
+                        let echoes: Vec<(DVec3, f64)> = echo_dirs
+                            .iter()
+                            .map(|&w| (w, rng.gen_range(-PI..PI)))
+                            .collect();
+                        (b, fit_at(truth, b, &echoes, &mut rng))
+                    })
+                    .collect();
+                let c = combine_captures(&fits).unwrap();
+                obs.push(c.observation());
+                sds.push(c.projection_sd_rad);
+            }
+            let est = intersect_planes(&obs).unwrap();
+            let sigma = axis_sd_rad(&obs, &sds, &est).unwrap();
+            covered += usize::from(axis_error_rad(est.axis, truth) <= sigma);
+        }
+        let frac = covered as f64 / trials as f64;
+        // 400 trials: the fraction is known to about +-2.5%; the echoes' incoherent power
+        // leaves a small bias the scatter does not see.
+        assert!((0.58..=0.80).contains(&frac), "{frac}");
+    }
+}
