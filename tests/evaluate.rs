@@ -7,8 +7,8 @@ use serde_json::Value;
 use crate::support::{anteumbler, scratch_dir};
 
 /// The experiments every run must report.
-const EXPERIMENT_IDS: [&str; 11] = [
-    "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11",
+const EXPERIMENT_IDS: [&str; 12] = [
+    "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11", "R12",
 ];
 /// The conditions of the case studies R8 and R9, and the variants of R10.
 const R8_CONDITIONS: [&str; 2] = ["tilted", "corrected"];
@@ -134,6 +134,33 @@ fn check_outputs(out: &Path, seed: u64) {
             "{r}"
         );
         assert!(r["median_axis_error_deg"].is_number(), "{r}");
+    }
+    // R7: ours within its budget of 16 states in every run.
+    let ours = r7.iter().find(|r| r["strategy"] == "ours").unwrap();
+    assert!(ours["max_states"].as_f64().unwrap() <= 16.0, "{ours}");
+    // R12: both bands in the hall's LoS, ours and the paper's errors, ours' states counted
+    // as planes x positions x states, a standard error per trial.
+    let r12 = exps["R12"]["rows"].as_array().unwrap();
+    for band in ["5g40", "2g20"] {
+        let r = r12
+            .iter()
+            .find(|r| r["environment"] == "hall_los" && r["band"] == band)
+            .unwrap_or_else(|| panic!("R12 lacks hall_los {band}"));
+        for key in [
+            "median_axis_error_deg",
+            "median_axis_error_argmax_deg",
+            "median_sigma_deg",
+            "sigma_coverage",
+        ] {
+            assert!(r[key].is_number(), "R12 row lacks {key}: {r}");
+        }
+        let per_plane =
+            r["positions"].as_f64().unwrap() * r["states_per_position"].as_f64().unwrap();
+        let ours_states = r["ours_states"].as_f64().unwrap();
+        assert!(
+            ours_states >= 2.0 * per_plane && ours_states <= 3.0 * per_plane,
+            "{r}"
+        );
     }
     // Case studies: every condition (variant) with its keys, errors finite and >= 0.
     let rows_of = |id: &str| exps[id]["rows"].as_array().unwrap().clone();

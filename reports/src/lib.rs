@@ -78,7 +78,7 @@ pub use report::{
     text_table, write_csv, Agreement, ErrorSummary, ExperimentResults, FigureRef, OutputDir,
     Report, Results, Section, Table,
 };
-pub use stats::{median, percentile, Ecdf};
+pub use stats::{median, median_ci, percentile, Ecdf};
 pub use style::{
     viridis, FIGURE_SIZE_PX, HEATMAP_SIZE_PX, RADIO_MAP_PLOT_HEIGHT_RANGE_PX,
     RADIO_MAP_PLOT_WIDTH_PX,

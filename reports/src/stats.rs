@@ -63,6 +63,36 @@ pub fn median(values: &[f64]) -> Result<f64, ReportsError> {
     Ok(percentile_of_sorted(&sorted, 50.0))
 }
 
+/// Distribution-free confidence interval of the median at level `confidence` (e.g. 0.95):
+/// the order statistics `[x_(j), x_(n+1-j)]` with the largest `j` such that
+/// `P(B < j) <= (1 - confidence) / 2` for `B ~ Binomial(n, 1/2)`, which cover the true
+/// median with probability at least `confidence` for any continuous distribution. `None`
+/// when `n` is too small for that level (n < 6 at 95%) or a value is not finite.
+pub fn median_ci(values: &[f64], confidence: f64) -> Option<(f64, f64)> {
+    let sorted = sorted_finite("median_ci", values).ok()?;
+    let n = sorted.len();
+    if n == 0 || !(0.0..1.0).contains(&confidence) {
+        return None;
+    }
+    let tail = (1.0 - confidence) / 2.0;
+    // P(B = k) in log space: ln C(n, k) - n ln 2, summed from k = 0 upwards.
+    let ln2n = n as f64 * std::f64::consts::LN_2;
+    let (mut ln_c, mut cdf, mut j) = (0.0_f64, 0.0_f64, 0usize);
+    for k in 0..n {
+        // cdf = P(B <= k - 1) before adding k: j = k is allowed while P(B < k) <= tail.
+        if cdf > tail {
+            break;
+        }
+        j = k;
+        cdf += (ln_c - ln2n).exp();
+        ln_c += ((n - k) as f64).ln() - ((k + 1) as f64).ln();
+    }
+    if j == 0 {
+        return None;
+    }
+    Some((sorted[j - 1], sorted[n - j]))
+}
+
 /// Empirical cumulative distribution function of a sample:
 /// F(x) = #{i : x_i <= x} / n, a right-continuous step function from 0 to 1.
 #[derive(Debug, Clone, PartialEq)]
@@ -134,5 +164,23 @@ impl Ecdf {
             i = j;
         }
         points
+    }
+}
+
+#[cfg(test)]
+mod median_ci_tests {
+    use super::median_ci;
+
+    #[test]
+    fn order_statistics_of_the_binomial_tables() {
+        // n = 100 at 95%: x_(40) and x_(61) (P(B <= 39) = 0.0176, P(B <= 40) = 0.0284).
+        let v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
+        assert_eq!(median_ci(&v, 0.95), Some((40.0, 61.0)));
+        // n = 6: the extremes cover with 1 - 2/64; n = 5 cannot reach 95%.
+        let v: Vec<f64> = (1..=6).map(f64::from).collect();
+        assert_eq!(median_ci(&v, 0.95), Some((1.0, 6.0)));
+        assert_eq!(median_ci(&v[..5], 0.95), None);
+        assert_eq!(median_ci(&[], 0.95), None);
+        assert_eq!(median_ci(&[1.0, f64::NAN], 0.5), None);
     }
 }

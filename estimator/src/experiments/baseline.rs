@@ -99,6 +99,7 @@ pub fn r1(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 start_time_s: 0.0,
                 hw: None,
                 nlos_check: false,
+                offset_m: DVec3::ZERO,
             };
             let m = bench.measure_plane(ctx, &job)?;
             ctx.progress.inc(1);
@@ -179,6 +180,7 @@ pub fn r2(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 start_time_s: 0.0,
                 hw: None,
                 nlos_check: false,
+                offset_m: DVec3::ZERO,
             };
             let m = bench.measure_plane(ctx, &job)?;
             let truth = antennas::axis_from_tilt(a * DEG, 90.0 * DEG);

@@ -130,6 +130,33 @@ cell_struct! {
 }
 
 cell_struct! {
+    /// R12: one environment and band without the shielding box. The cell's errors are ours
+    /// (the fit over several nearby positions per plane), its argmax errors the paper's (one
+    /// position, argmax); `single_fit_*` is the fit at the paper's single position.
+    NoBoxCell {
+        params {
+            environment: String,
+            band: String,
+            aps: String,
+        }
+        measures {
+            /// Positions per plane of ours, and motor states per position.
+            positions: f64,
+            states_per_position: f64,
+            /// States per trial: ours (planes x positions x states) and the paper's (2 x 90).
+            ours_states: f64,
+            paper_states: f64,
+            /// Median axis error of the fit at one position (the paper's capture), degrees.
+            single_fit_median_axis_deg: Option<f64>,
+            /// Median of our reported axis standard errors, degrees.
+            median_sigma_deg: Option<f64>,
+            /// Fraction of our trials whose axis error is within the reported sigma.
+            sigma_coverage: Option<f64>,
+        }
+    }
+}
+
+cell_struct! {
     /// R6: one environment and the APs (`scenario:AP`, space-separated) measured in it.
     EnvironmentCell {
         params {
@@ -153,6 +180,9 @@ cell_struct! {
         measures {
             /// Mean states measured per successful run (0 without one).
             states: f64,
+            /// Most states measured in one successful run (0 without one).
+            #[serde(default)]
+            max_states: f64,
             /// `states` times the time of one state, s.
             time_s: f64,
             /// States the strategy plans before measuring, where it plans ahead.
@@ -334,6 +364,7 @@ cell_params! {
     AntennaType(AntennaTypeCell) => antenna_type,
     Layout(LayoutCell) => layout,
     Environment(EnvironmentCell) => environment,
+    NoBox(NoBoxCell) => no_box,
     Strategy(StrategyCell) => strategy,
     LocAp(LocApCell) => locap,
     SpotFi(SpotFiCell) => spotfi,
@@ -351,13 +382,16 @@ mod tests {
             strategy: "ours".into(),
             method: "fit".into(),
             states: 12.5,
+            max_states: 14.0,
             time_s: 12.5,
             planned_states: None,
             runs: 3,
         });
         assert_eq!(
             serde_json::to_string(&c).ok().as_deref(),
-            Some(r#"{"strategy":"ours","method":"fit","states":12.5,"time_s":12.5,"runs":3.0}"#)
+            Some(
+                r#"{"strategy":"ours","method":"fit","states":12.5,"max_states":14.0,"time_s":12.5,"runs":3.0}"#
+            )
         );
         assert_eq!(
             c.params(),

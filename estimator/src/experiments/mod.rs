@@ -1,4 +1,4 @@
-//! The paper's experiments (`reference/paper-results.md` R1-R11) on the embedded
+//! The paper's experiments (`reference/paper-results.md` R1-R11, and R12 without the box) on the embedded
 //! scenarios with a hardware configuration (the paper's by default).
 //!
 //! Each experiment is a function `fn(&Context) -> Result<ExperimentOutput, EstimatorError>`
@@ -58,6 +58,7 @@ pub mod case_study_runs;
 pub mod casestudies;
 pub mod cells;
 mod environments;
+mod nobox;
 mod orientation3d;
 pub mod radiomap;
 mod sensitivity;
@@ -625,6 +626,9 @@ pub struct PlaneJob<'a> {
     /// Run the PhaseU NLoS check (off where the setup is LoS by construction and a single
     /// plane is measured: R1, R2; the check is the costliest pipeline stage).
     pub nlos_check: bool,
+    /// A deliberate displacement of the robot from its drawn pose, in the robot frame (x
+    /// towards the AP, y left, z up), m: the nearby positions of one plane (R12).
+    pub offset_m: DVec3,
 }
 
 /// One plane's pipeline results for every AP antenna.
@@ -647,13 +651,18 @@ impl Bench {
         let band = ctx.band(job.band)?;
         let hw = job.hw.unwrap_or(&ctx.hw);
         let mut rng = stream_rng(ctx.seed, job.experiment, job.item, POSE_STREAM);
-        let pose = RobotPose::draw(
+        let mut pose = RobotPose::draw(
             hw,
             job.target_m,
             job.plane_azimuth_rad,
             job.distance_m,
             &mut rng,
         );
+        if job.offset_m != DVec3::ZERO {
+            let shift = pose.robot_frame() * job.offset_m;
+            pose.position_m += shift;
+            pose.nominal_position_m += shift;
+        }
         let t0 = Instant::now();
         let links = self.trace_pose(job.ap, &pose, hw, band)?;
         ctx.add_time(&ctx.trace_ns, t0);
@@ -963,6 +972,11 @@ pub const REGISTRY: &[ExperimentSpec] = &[
         id: "R11",
         title: "Platform error: SLAM vs plane azimuth",
         run: sensitivity::r11,
+    },
+    ExperimentSpec {
+        id: "R12",
+        title: "Without the shielding box",
+        run: nobox::r12,
     },
 ];
 

@@ -75,6 +75,7 @@ pub(super) fn two_plane_trials(
                         * ctx.hw.scan.state_duration_s,
                     hw,
                     nlos_check: true,
+                    offset_m: DVec3::ZERO,
                 }
             })?;
             ctx.progress.inc(1);
@@ -159,6 +160,7 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 start_time_s: 0.0,
                 hw: None,
                 nlos_check: true,
+                offset_m: DVec3::ZERO,
             };
             let m = bench.measure_plane(ctx, &job);
             ctx.progress.inc(1);

@@ -5,9 +5,13 @@
 //! there: a pose with SLAM error drawn per plane) and synthesises `packets_per_state` NIC
 //! packets per measured state; the value is the mean dual-antenna power ratio. Only the
 //! target antenna's stream is synthesised (Ntx = 1) at its share of the AP's power (P_t / 3
-//! for a 3-antenna AP), so the SNR is the one of the other experiments. The full 3-D
-//! traversal measures 729,000 states: it uses 1 packet per state (its time is still counted
-//! at 1 s per state) and fewer repeats. The NLoS check is not run (the AP is LoS).
+//! for a 3-antenna AP), so the SNR is the one of the other experiments. Every strategy gets
+//! at least [`R7_TRIALS`] seeded trials (antennas x repeats, a pose drawn per plane and
+//! trial) so that the medians come with usable confidence intervals. The traversals are
+//! costly to synthesise: the 3-D traversal runs on a [`R7_TRAVERSE_3D_STEP_DEG`] grid (its
+//! 2 deg plan of 729,000 states is reported as planned) with 1 packet per state, the
+//! two-plane traversal with [`R7_TRAVERSE_2PLANE_PACKETS`] packets per state (their time is
+//! still counted at 1 s per state). The NLoS check is not run (the AP is LoS).
 use std::collections::HashMap;
 
 use glam::{DMat3, DVec3};
@@ -29,15 +33,15 @@ use crate::platform::{local_antenna_frame, ApAntenna, LinkPaths, RobotPose, POSE
 
 /// Band of R7.
 pub const R7_BAND: &str = "5g40";
-/// Most repeats per strategy and antenna (full run).
-pub const R7_MAX_REPEATS: usize = 10;
-/// Repeats of the two-plane traversal per antenna (8281 states each).
-pub const R7_TRAVERSE_2PLANE_REPEATS: usize = 3;
-/// Repeats of the full 3-D traversal (full run).
-pub const R7_TRAVERSE_3D_REPEATS: usize = 1;
-/// Grid step of the 3-D traversal in a `--quick` run (30^3 = 27,000 states instead of
-/// 729,000 at 2 deg).
-pub const R7_QUICK_TRAVERSE_3D_STEP_DEG: f64 = 6.0;
+/// Seeded trials per strategy in a full run (at least; rounded up to whole repeats of every
+/// antenna).
+pub const R7_TRIALS: usize = 100;
+/// Grid step of the 3-D traversal (18^3 = 5832 states per trial instead of 729,000 at 2 deg).
+pub const R7_TRAVERSE_3D_STEP_DEG: f64 = 10.0;
+/// Packets per state of the two-plane traversal (8281 states per trial).
+pub const R7_TRAVERSE_2PLANE_PACKETS: usize = 2;
+/// The most states ours may measure per antenna.
+pub const R7_OURS_MAX_STATES: usize = 16;
 
 /// One visited plane: the pose, local antenna 1's link and the fixed antenna's channel.
 struct PlaneLinks {
@@ -251,13 +255,15 @@ fn strategies(first_rad: f64, step_3d_deg: f64) -> Vec<(&'static str, String, St
         ),
         (
             "ours",
-            "adaptive fit: 6 coarse states per plane, cos 2a fit, 2 x 2 refinement states at \
-             the steepest slope, two planes 90 deg apart (a third when a plane is flat)"
-                .into(),
+            format!(
+                "adaptive fit: 3 coarse states per plane, cos 2a fit, 1 refinement state on each \
+                 side at the steepest slope, refit; two planes 90 deg apart, a third halfway \
+                 when a plane is flat (at most {R7_OURS_MAX_STATES} states)"
+            ),
             Strategy::AdaptiveFit {
                 first_azimuth_rad: first_rad,
-                coarse: 6,
-                refine: 2,
+                coarse: 3,
+                refine: 1,
                 min_contrast: 0.2,
             },
         ),
@@ -277,30 +283,17 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         .copied()
         .unwrap_or(0.0);
     let d = distance_near(ap, PREFERRED_DISTANCE_M);
-    let step_3d = if ctx.quick {
-        R7_QUICK_TRAVERSE_3D_STEP_DEG
-    } else {
-        2.0
-    };
-    let strats = strategies(first, step_3d);
+    let strats = strategies(first, R7_TRAVERSE_3D_STEP_DEG);
     let repeats = if ctx.quick {
         1
     } else {
-        ctx.repeats.min(R7_MAX_REPEATS)
+        R7_TRIALS.div_ceil(ants.len().max(1))
     };
-    // (strategy, antenna, repeat) runs; the 3-D traversal on fewer antennas and repeats.
+    // (strategy, antenna, repeat) runs: the same poses for every strategy.
     let mut runs = Vec::new();
-    for (s, (name, _, _)) in strats.iter().enumerate() {
-        let (n_ant, n_rep) = match *name {
-            "traverse_3d" => (
-                if ctx.quick { 1 } else { ants.len() },
-                R7_TRAVERSE_3D_REPEATS.min(repeats),
-            ),
-            "traverse_2plane" => (ants.len(), R7_TRAVERSE_2PLANE_REPEATS.min(repeats)),
-            _ => (ants.len(), repeats),
-        };
-        for a in 0..n_ant {
-            for r in 0..n_rep {
+    for s in 0..strats.len() {
+        for a in 0..ants.len() {
+            for r in 0..repeats {
                 runs.push((s, a, r));
             }
         }
@@ -312,10 +305,10 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         .par_iter()
         .map(|&(s, a, r)| {
             let (name, _, strategy) = &strats[s];
-            let pps = if *name == "traverse_3d" {
-                1
-            } else {
-                ctx.hw.scan.packets_per_state()
+            let pps = match *name {
+                "traverse_3d" => 1,
+                "traverse_2plane" => R7_TRAVERSE_2PLANE_PACKETS,
+                _ => ctx.hw.scan.packets_per_state(),
             };
             let mut m = TracedMeasurer {
                 ctx,
@@ -368,6 +361,7 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             strategy: name.to_string(),
             method: method.clone(),
             states: mean,
+            max_states: states.iter().copied().fold(0.0, f64::max),
             time_s: mean * crate::pipeline::search::SECONDS_PER_STATE,
             planned_states: strategy.planned_states(),
             runs: states.len() + cell.failures,
@@ -379,9 +373,9 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         setup: format!(
             "{} AP {} ({} antennas, each alone), {} m, {}, first plane {:.0} deg; every \
              strategy against a ray-traced measurer (a plane is traced when first visited, \
-             pose with SLAM error; {} packets per state, 1 for the 3-D traversal); {} repeats \
-             per antenna ({} for the two-plane and {} for the 3-D traversal); time at 1 s per \
-             state.",
+             pose with SLAM error; {} packets per state, {} for the two-plane traversal, 1 for \
+             the 3-D traversal on a {} deg grid); {} repeats per antenna, the same poses for \
+             every strategy; time at 1 s per state.",
             bench.scenario.name,
             ap.id,
             ants.len(),
@@ -389,9 +383,9 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             R7_BAND,
             first.to_degrees(),
             ctx.hw.scan.packets_per_state(),
+            R7_TRAVERSE_2PLANE_PACKETS,
+            R7_TRAVERSE_3D_STEP_DEG,
             repeats,
-            R7_TRAVERSE_2PLANE_REPEATS.min(repeats),
-            R7_TRAVERSE_3D_REPEATS.min(repeats)
         ),
         cells,
         ..ExperimentOutput::default()

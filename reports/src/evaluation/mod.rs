@@ -20,6 +20,7 @@ pub mod casestudies;
 pub mod claims;
 pub mod compare;
 pub mod environments;
+pub mod nobox;
 pub mod orientation3d;
 pub mod radiomap;
 pub mod sensitivity;
@@ -238,8 +239,9 @@ fn preamble(
         "\nErrors: E_angle `|alpha_hat - alpha|`, A_angle wrapped to [0, 180] (left out for \
          antennas within 5° of vertical, whose azimuth is undefined), axis error the angle \
          between the lines. Our estimate fits `c0 + c1 cos 2a + c2 sin 2a` per plane and \
-         intersects (weighted least squares); the paper's argmax estimate is in the rows as \
-         `median_*_argmax_deg` and in the CSV files.\n",
+         intersects (weighted least squares); the paper's argmax estimate is beside it in the \
+         tables of R1-R6, in the rows as `median_*_argmax_deg` and in the CSV files. R12 runs \
+         both without the shielding box.\n",
     );
     s
 }
@@ -310,6 +312,7 @@ pub fn section(dir: &OutputDir, id: &str, title: &str, out: &ExperimentOutput) -
         "R9" => casestudies::r9(dir, out, &mut s)?,
         "R10" => casestudies::r10(dir, out, &mut s)?,
         "R11" => sensitivity::r11(dir, out, &mut s)?,
+        "R12" => nobox::r12(dir, out, &mut s)?,
         _ => generic_table(out, &mut s)?,
     }
     Ok(s)

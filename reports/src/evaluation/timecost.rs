@@ -83,6 +83,8 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         "time (s)",
         "paper (s)",
         "median axis (°)",
+        "95% CI of the median (°)",
+        "mean axis (°)",
         "p90 axis (°)",
         "runs",
         "method",
@@ -102,6 +104,9 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
             format!("{:.0}", p.time_s),
             paper(&name).into(),
             fmt_deg(sm.median_axis_error_deg),
+            crate::median_ci(&c.axis_errors_deg, 0.95)
+                .map_or("-".into(), |(lo, hi)| format!("{lo:.2} - {hi:.2}")),
+            fmt_deg(mean(&c.axis_errors_deg)),
             fmt_deg(sm.p90_axis_error_deg),
             p.runs.to_string(),
             p.method.clone(),
@@ -130,11 +135,15 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     }
     let get = |n: &str| cells.iter().find(|(_, p)| p.strategy == n);
     let of = |n: &str| get(n).map(|(c, p)| (Some(p.states), median(&c.axis_errors_deg)));
-    let claims = r7_claims(
+    let mut claims = r7_claims(
         of("ours"),
         of("iterative_paper"),
         get("traverse_2plane").map(|(_, p)| Some(p.states)),
     );
+    claims.extend(r7_budget_claims(
+        get("ours").map(|(c, p)| (p.max_states, mean(&c.axis_errors_deg))),
+        get("traverse_2plane").map(|(c, _)| mean(&c.axis_errors_deg)),
+    ));
     let mut head = String::new();
     if let (Some((so, eo)), Some((sp, ep))) = (of("ours"), of("iterative_paper")) {
         head = format!(
@@ -150,8 +159,10 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
         let st = p.states;
         let plan = p.planned_states.unwrap_or(0);
         note = format!(
-            " The 3-D traversal planned {plan:.0} states (the paper: 90^3 = 729,000 at 2°) and \
-             measured {st:.0} distinct local axes (alpha = 0 is one axis at every beta)."
+            " The 3-D traversal ran on a coarser grid to give it as many trials as the others: \
+             it planned {plan:.0} states per trial and measured {st:.0} distinct local axes \
+             (alpha = 0 is one axis at every beta); at the paper's 2° it plans 90^3 = {} states.",
+            90usize.pow(3)
         );
     }
     set_verdict(s, &claims, &note);
@@ -159,9 +170,61 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     Ok(())
 }
 
+/// The mean of `v`, `None` when empty.
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// R7's budget claims: ours measures at most [`R7_OURS_BUDGET`] states in every run, at a
+/// mean axis error no worse than the paper's two-plane traversal (the mean, because the
+/// traversal's argmax lands exactly on the 2° grid for on-grid truths, which makes its median
+/// a property of the grid).
+pub fn r7_budget_claims(
+    ours: Option<(f64, Option<f64>)>,
+    two_plane_mean_deg: Option<Option<f64>>,
+) -> Vec<Claim> {
+    let Some((max_states, ours_mean)) = ours else {
+        return Vec::new();
+    };
+    let mut c = vec![Claim::new(
+        format!(
+            "ours measures at most {R7_OURS_BUDGET} states in every run (most: {max_states:.0})"
+        ),
+        Test::LessOrEqual {
+            lhs: Num::new("most states of ours", Some(max_states)),
+            rhs: Num::new("budget", Some(R7_OURS_BUDGET as f64)),
+        },
+    )];
+    if let Some(tp) = two_plane_mean_deg {
+        c.push(Claim::new(
+            format!(
+                "at no worse mean axis error than the two-plane traversal ({}° vs {}°)",
+                fmt_deg(ours_mean),
+                fmt_deg(tp)
+            ),
+            Test::LessOrEqual {
+                lhs: Num::new("mean axis error of ours", ours_mean),
+                rhs: Num::new("mean axis error of traverse_2plane", tp),
+            },
+        ));
+    }
+    c
+}
+
+/// The most states ours may measure per run (the issue's budget).
+pub const R7_OURS_BUDGET: usize = 16;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn r7_budget() {
+        let c = r7_budget_claims(Some((16.0, Some(1.0))), Some(Some(1.5)));
+        assert!(c.iter().all(|c| c.judge() == Ok(true)));
+        let c = r7_budget_claims(Some((17.0, Some(2.0))), Some(Some(1.5)));
+        assert!(c.iter().all(|c| c.judge() == Ok(false)));
+    }
 
     #[test]
     fn r7_fewer_states_no_worse_error() {

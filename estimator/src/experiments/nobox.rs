@@ -1,0 +1,397 @@
+//! R12: without the shielding box. The paper's pipeline (one position per plane, 90 states,
+//! argmax) against ours (the cos 2a fit at several nearby positions per plane, combined:
+//! [`crate::pipeline::combine`]) on the same APs, in the hall (LoS and NLoS) and the office,
+//! at both bands, with the box removed from the hardware.
+//!
+//! Per trial and AP: the two planes closest to 90 deg apart (NLoS-flagged planes replaced by
+//! the next, as in R3-R6), chosen by each method on its own captures. Ours measures each of
+//! its planes at [`R12_POSITIONS`] positions ([`offsets_for`]: a few centimetres up, down and
+//! sideways, symmetric about the drawn pose) with [`R12_STATES`] states each, and a third
+//! plane (the AP's listed plane farthest from both) when some antenna's curve is flat in one
+//! of them ([`R12_MIN_CONTRAST`]); the states it spends are counted against the paper's
+//! 2 x 90.
+use glam::DVec3;
+use rayon::prelude::*;
+use rooms::scenario::{Ap, Condition};
+
+use super::orientation3d::{distance_near, PREFERRED_DISTANCE_M};
+use super::{
+    ap_antennas, experiment_number, item, measure_los_planes, plane_order_90, spacing_deg,
+    target_of, true_axes, Bench, Cell, Context, ExperimentOutput, PlaneJob, PlaneMeasurement,
+    Sample, TrialErrors,
+};
+use crate::error::EstimatorError;
+use crate::hardware::HardwareConfig;
+use crate::pipeline::combine::offsets_for;
+use crate::pipeline::{estimate_from_results, PlaneResult};
+
+/// Positions per plane of ours.
+pub const R12_POSITIONS: usize = 16;
+/// Motor states per position of ours (uniform over 180 deg: 12 deg steps). The fit needs 3;
+/// with the box removed the echoes, not the noise, set the error, and more positions buy
+/// more than more states (measured: 15 and 45 states at 8 positions gave the same errors).
+pub const R12_STATES: usize = 15;
+/// A plane whose combined curve has less modulation depth than this is "flat" for an
+/// antenna (its axis within about 30 deg of the plane's LoS, or its projection drowned by
+/// echoes): ours measures a third plane, and the least squares weighs each plane by its
+/// standard error (which grows as the contrast falls:
+/// [`crate::pipeline::combine::depolarisation_sd_rad`]).
+pub const R12_MIN_CONTRAST: f64 = 0.5;
+/// Positions per plane in a `--quick` run (every code path, a quarter of the captures).
+pub const R12_QUICK_POSITIONS: usize = 4;
+/// Most repeats (each repeat measures every antenna of every AP of the cell).
+pub const R12_MAX_REPEATS: usize = 20;
+/// Bands of R12.
+pub const R12_BANDS: [&str; 2] = ["5g40", "2g20"];
+
+/// An environment of R12.
+struct Environment {
+    name: &'static str,
+    member: fn(&Bench, &Ap) -> bool,
+}
+
+fn crossed(b: &Bench, a: &Ap) -> bool {
+    b.scenario.person.iter().any(|p| p.crosses_ap == a.id)
+}
+
+const ENVIRONMENTS: [Environment; 3] = [
+    Environment {
+        name: "hall_los",
+        member: |b, a| b.scenario.name == "hall" && a.condition == Condition::Los && !crossed(b, a),
+    },
+    Environment {
+        name: "hall_nlos",
+        member: |b, a| {
+            b.scenario.name == "hall" && matches!(a.condition, Condition::Pillar | Condition::Board)
+        },
+    },
+    Environment {
+        name: "office",
+        member: |b, a| b.scenario.name == "office" && !crossed(b, a),
+    },
+];
+
+/// The hardware without the box, with `states` motor states over 180 deg.
+fn no_box(hw: &HardwareConfig, states: usize) -> HardwareConfig {
+    let mut hw = hw.clone();
+    hw.shielding.enabled = false;
+    hw.scan.motor_start_deg = -90.0;
+    hw.scan.motor_end_deg = 90.0;
+    hw.scan.motor_step_deg = 180.0 / states as f64;
+    hw
+}
+
+/// What one trial of one antenna gave: ours, its sigma, the paper's, the single-position fit.
+struct AntennaTrial {
+    ours: Option<TrialErrors>,
+    sigma_deg: Option<f64>,
+    paper: Option<TrialErrors>,
+    single_fit: Option<TrialErrors>,
+    nlos: bool,
+    /// States ours measured for the AP of this trial.
+    states: usize,
+}
+
+/// One antenna's results of every capture, and the plane of each.
+fn per_antenna(
+    captures: &[(usize, PlaneMeasurement)],
+    tx: usize,
+) -> (Vec<PlaneResult>, Vec<usize>) {
+    (
+        captures
+            .iter()
+            .map(|(_, m)| m.results[tx].clone())
+            .collect(),
+        captures.iter().map(|(g, _)| *g).collect(),
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn trials_of_ap(
+    ctx: &Context<'_>,
+    bench: &Bench,
+    ap: &Ap,
+    band: &str,
+    cell: usize,
+    hw_paper: &HardwareConfig,
+    hw_ours: &HardwareConfig,
+    positions: usize,
+) -> Result<Vec<AntennaTrial>, EstimatorError> {
+    let exp = experiment_number("R12");
+    let band_cfg = ctx.band(band)?;
+    let ants = ap_antennas(ap, band_cfg.center_freq_hz)?;
+    bench.prepare(&ants.iter().map(|a| a.position_m).collect::<Vec<_>>())?;
+    let truths = true_axes(ap);
+    let order = plane_order_90(&ap.plane_azimuths_deg);
+    let d = distance_near(ap, PREFERRED_DISTANCE_M);
+    let target = target_of(ap);
+    let lambda = common::SPEED_OF_LIGHT_M_S / band_cfg.center_freq_hz;
+    let offsets = offsets_for(positions, lambda, d, target.z);
+    let repeats = r12_repeats(ctx);
+    let per_repeat = (0..repeats)
+        .into_par_iter()
+        .map(|r| {
+            let job = |i: usize, b: f64, sub: usize| PlaneJob {
+                ap: &ants,
+                target_m: target,
+                band,
+                plane_azimuth_rad: b,
+                distance_m: d,
+                experiment: exp,
+                item: item(cell, (i << 8) | sub, r),
+                people: &[],
+                start_time_s: 0.0,
+                // Position 0 is the paper's capture, 1.. ours.
+                hw: Some(if sub == 0 { hw_paper } else { hw_ours }),
+                nlos_check: true,
+                offset_m: if sub == 0 {
+                    DVec3::ZERO
+                } else {
+                    offsets[sub - 1]
+                },
+            };
+            // The paper: one position per plane.
+            let (paper, _, _) = measure_los_planes(bench, ctx, &order, 2, |i, b| job(i, b, 0))?;
+            // Ours: its own first positions decide the planes, then the other positions.
+            let (first, _, nlos) = measure_los_planes(bench, ctx, &order, 2, |i, b| job(i, b, 1))?;
+            let mut captures: Vec<(usize, PlaneMeasurement)> = Vec::new();
+            let mut used: Vec<usize> = Vec::new();
+            let plane_states = positions * hw_ours.scan.motor_angles_rad().len();
+            let add = |g: usize,
+                       i: usize,
+                       b: f64,
+                       m: Option<PlaneMeasurement>,
+                       captures: &mut Vec<(usize, PlaneMeasurement)>|
+             -> Result<(), EstimatorError> {
+                let first = match m {
+                    Some(m) => m,
+                    None => bench.measure_plane(ctx, &job(i, b, 1))?,
+                };
+                captures.push((g, first));
+                for sub in 2..=positions {
+                    captures.push((g, bench.measure_plane(ctx, &job(i, b, sub))?));
+                }
+                Ok(())
+            };
+            for (g, m) in first.into_iter().enumerate() {
+                let b = m.plane_azimuth_rad;
+                let i = order.iter().position(|&x| x == b).unwrap_or(0);
+                used.push(i);
+                add(g, i, b, Some(m), &mut captures)?;
+            }
+            // A plane where some antenna's curve is nearly flat (its axis close to that plane's
+            // LoS) says little about it: measure a third plane, the remaining one farthest
+            // from both.
+            let flat = (0..ants.len()).any(|tx| {
+                let (results, plane_of) = per_antenna(&captures, tx);
+                estimate_from_results(tx, results, plane_of)
+                    .combined
+                    .iter()
+                    .any(|c| c.is_none_or(|c| c.contrast < R12_MIN_CONTRAST))
+            });
+            let third = (0..order.len())
+                .filter(|k| !used.contains(k))
+                .max_by(|&a, &b| {
+                    let far = |k: usize| {
+                        used.iter()
+                            .map(|&u| spacing_deg(order[k].to_degrees(), order[u].to_degrees()))
+                            .fold(f64::INFINITY, f64::min)
+                    };
+                    far(a).total_cmp(&far(b)).then(b.cmp(&a))
+                });
+            if let (true, Some(k)) = (flat, third) {
+                let g = used.len();
+                used.push(k);
+                add(g, k, order[k], None, &mut captures)?;
+            }
+            let states = used.len() * plane_states;
+            ctx.progress.inc(1);
+            Ok(truths
+                .iter()
+                .enumerate()
+                .map(|(tx, &truth)| {
+                    let (results, plane_of) = per_antenna(&captures, tx);
+                    let est = estimate_from_results(tx, results, plane_of);
+                    let paper_res: Vec<&PlaneResult> =
+                        paper.iter().map(|m| &m.results[tx]).collect();
+                    let (single_fit, paper) = super::estimate_errors(&paper_res, truth);
+                    AntennaTrial {
+                        ours: est
+                            .fitted
+                            .as_ref()
+                            .ok()
+                            .map(|e| TrialErrors::of_axis(e.axis, truth)),
+                        sigma_deg: est.fitted_sd_rad.map(f64::to_degrees),
+                        paper,
+                        single_fit,
+                        nlos,
+                        states,
+                    }
+                })
+                .collect::<Vec<_>>())
+        })
+        .collect::<Result<Vec<_>, EstimatorError>>()?;
+    Ok(per_repeat.into_iter().flatten().collect())
+}
+
+/// Repeats of R12: the run's, at most [`R12_MAX_REPEATS`], one in a quick run.
+fn r12_repeats(ctx: &Context<'_>) -> usize {
+    if ctx.quick {
+        1
+    } else {
+        ctx.repeats.min(R12_MAX_REPEATS)
+    }
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    Some(if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        (s[n / 2 - 1] + s[n / 2]) / 2.0
+    })
+}
+
+/// R12: per environment and band, every antenna of every member AP (one AP per
+/// environment in a quick run), paper against ours without the box.
+pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
+    let positions = if ctx.quick {
+        R12_QUICK_POSITIONS
+    } else {
+        R12_POSITIONS
+    };
+    let states = R12_STATES;
+    let hw_paper = no_box(&ctx.hw, ctx.hw.scan.motor_angles_rad().len());
+    let hw_ours = no_box(&ctx.hw, states);
+    let members: Vec<Vec<(&Bench, &Ap)>> = ENVIRONMENTS
+        .iter()
+        .map(|env| {
+            let mut m: Vec<(&Bench, &Ap)> = ctx
+                .benches
+                .iter()
+                .flat_map(|b| {
+                    b.scenario
+                        .ap
+                        .iter()
+                        .filter(move |a| (env.member)(b, a))
+                        .map(move |a| (b, a))
+                })
+                .collect();
+            if ctx.quick {
+                m.truncate(1);
+            }
+            m
+        })
+        .collect();
+    let repeats = r12_repeats(ctx);
+    let total: usize = members.iter().map(|m| m.len()).sum::<usize>() * repeats * R12_BANDS.len();
+    ctx.progress
+        .start("R12", "R12 without the shielding box", total as u64);
+    let paper_states = 2.0 * hw_paper.scan.motor_angles_rad().len() as f64;
+    let ours_states = 2.0 * (positions * hw_ours.scan.motor_angles_rad().len()) as f64;
+    let mut cells = Vec::new();
+    let mut samples = Vec::new();
+    let mut c = 0;
+    for band in R12_BANDS {
+        for (env, aps) in ENVIRONMENTS.iter().zip(&members) {
+            if aps.is_empty() {
+                continue;
+            }
+            let ids: Vec<String> = aps
+                .iter()
+                .map(|(b, a)| format!("{}:{}", b.scenario.name, a.id))
+                .collect();
+            let mut cell = Cell::default();
+            let mut single = Vec::new();
+            let (mut sigmas, mut covered, mut with_sigma) = (Vec::new(), 0usize, 0usize);
+            let mut states = Vec::new();
+            for (bench, ap) in aps {
+                for t in trials_of_ap(ctx, bench, ap, band, c, &hw_paper, &hw_ours, positions)? {
+                    match t.ours {
+                        Some(e) => {
+                            cell.e_errors_deg.push(e.e_deg);
+                            cell.a_errors_deg.extend(e.a_deg);
+                            cell.axis_errors_deg.extend(e.axis_deg);
+                            if let (Some(s), Some(x)) = (t.sigma_deg, e.axis_deg) {
+                                sigmas.push(s);
+                                with_sigma += 1;
+                                covered += usize::from(x <= s);
+                            }
+                        }
+                        None => cell.failures += 1,
+                    }
+                    if let Some(p) = t.paper {
+                        cell.argmax_e_errors_deg.push(p.e_deg);
+                        cell.argmax_axis_errors_deg.extend(p.axis_deg);
+                    }
+                    single.extend(t.single_fit.and_then(|e| e.axis_deg));
+                    states.push(t.states as f64);
+                    cell.nlos_trials += usize::from(t.nlos);
+                }
+                c += 1;
+            }
+            samples.push(Sample {
+                label: format!("{} {band} sigma", env.name),
+                quantity: "axis_sigma_deg".into(),
+                values: sigmas.clone(),
+            });
+            samples.push(Sample {
+                label: format!("{} {band} single_fit", env.name),
+                quantity: "axis_error_deg".into(),
+                values: single.clone(),
+            });
+            cell.params = super::cells::NoBoxCell {
+                environment: env.name.to_string(),
+                band: band.to_string(),
+                aps: ids.join(" "),
+                positions: positions as f64,
+                states_per_position: hw_ours.scan.motor_angles_rad().len() as f64,
+                ours_states: states.iter().sum::<f64>() / states.len().max(1) as f64,
+                paper_states,
+                single_fit_median_axis_deg: median(&single),
+                median_sigma_deg: median(&sigmas),
+                sigma_coverage: (with_sigma > 0).then(|| covered as f64 / with_sigma as f64),
+            }
+            .into();
+            cells.push(cell);
+        }
+    }
+    ctx.progress.finish();
+    Ok(ExperimentOutput {
+        setup: format!(
+            "No shielding box (the hardware's box disabled). Per environment (`hall_los`: the \
+             hall's LoS APs; `hall_nlos`: the hall's pillar and board APs; `office`: the \
+             office's APs) and band, every antenna of each AP, the two planes closest to 90 deg \
+             apart at the AP's distance nearest 4.5 m (NLoS-flagged planes replaced by the next, \
+             each method on its own captures); {repeats} repeats. The paper: one position per \
+             plane, {} states, argmax ({} states per trial). Ours: {positions} positions per \
+             plane ({} heights x 2 sideways offsets, spread by the wavelength, the distance and \
+             the height so that the floor echo turns through a cycle: {:.0} cm up/down and \
+             sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per position, the \
+             normalised curves averaged; a third plane when an antenna's averaged curve has a \
+             contrast below {R12_MIN_CONTRAST}; least squares weighted by the planes' standard \
+             errors, a standard error per antenna (2 planes: {} states per trial, {:.1}x the \
+             paper's; the mean per cell in the table).",
+            hw_paper.scan.motor_angles_rad().len(),
+            paper_states,
+            positions.div_ceil(2),
+            100.0
+                * offsets_for(positions, common::SPEED_OF_LIGHT_M_S / 5.19e9, 4.5, 1.2)
+                    .iter()
+                    .map(|o| o.z)
+                    .fold(0.0, f64::max)
+                * 2.0,
+            hw_ours.scan.motor_angles_rad().len(),
+            ours_states,
+            ours_states / paper_states
+        ),
+        cells,
+        samples,
+        ..ExperimentOutput::default()
+    })
+}
