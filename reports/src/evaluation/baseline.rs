@@ -200,7 +200,10 @@ pub(crate) fn r2(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     planes.sort_by(f64::total_cmp);
     planes.dedup();
     let mut header = vec!["plane β_k (°)".to_string()];
-    header.extend(alphas.iter().map(|a| format!("α = {a}°: median (°)")));
+    for a in &alphas {
+        header.push(format!("α = {a}°: median (°)"));
+        header.push(format!("α = {a}°: argmax (°)"));
+    }
     let hr: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut t = Table::new(&hr);
     let mut series: Vec<(String, Vec<(f64, f64)>)> = alphas
@@ -211,15 +214,18 @@ pub(crate) fn r2(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     for &b in &planes {
         let mut row = vec![crate::fmt_value(b)];
         for (i, &a) in alphas.iter().enumerate() {
-            let m = cells
+            let cell = cells
                 .iter()
-                .find(|(_, p)| p.alpha_deg == a && p.plane_azimuth_deg == b)
-                .and_then(|(c, _)| median(&c.e_errors_deg));
+                .find(|(_, p)| p.alpha_deg == a && p.plane_azimuth_deg == b);
+            let m = cell.and_then(|(c, _)| median(&c.e_errors_deg));
             if let Some(m) = m {
                 series[i].1.push((b, m));
                 worst = Some(worst.map_or(m, |w: f64| w.max(m)));
             }
             row.push(fmt_deg(m));
+            row.push(fmt_deg(
+                cell.and_then(|(c, _)| median(&c.argmax_e_errors_deg)),
+            ));
         }
         t.push_row(row)?;
     }

@@ -249,6 +249,7 @@ pub(crate) fn bars_section(
         "median A (°)",
         "median axis (°)",
         "p90 axis (°)",
+        "paper argmax: median axis (°)",
         "trials",
         "NLoS trials",
     ]);
@@ -284,6 +285,7 @@ pub(crate) fn bars_section(
             fmt_deg(sm.median_a_error_deg),
             fmt_deg(sm.median_axis_error_deg),
             fmt_deg(sm.p90_axis_error_deg),
+            fmt_deg(median(&c.argmax_axis_errors_deg)),
             c.e_errors_deg.len().to_string(),
             c.nlos_trials.to_string(),
         ])?;
