@@ -1123,7 +1123,7 @@ mod tests {
         let ids: Vec<&str> = REGISTRY.iter().map(|s| s.id).collect();
         assert_eq!(
             ids,
-            ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11"]
+            ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11", "R12"]
         );
     }
 
