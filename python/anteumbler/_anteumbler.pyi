@@ -189,6 +189,7 @@ def csi(
     diffraction_depth: Optional[int] = None,
     diffuse: bool = False,
     diffuse_rays: int = 20000,
+    offset_m: Optional[tuple[float, float, float]] = None,
     out: Optional[_Path] = None,
 ) -> Capture: ...
 def read_dat(path: _Path) -> Capture: ...

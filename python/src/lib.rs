@@ -931,13 +931,15 @@ impl PyCapture {
 }
 
 /// Simulates one plane's scan of AP `ap` (every motor state) as `anteumbler csi` does, and
-/// returns its packets; with `out`, also writes them as a CSI Tool `.dat` file.
+/// returns its packets; with `out`, also writes them as a CSI Tool `.dat` file. `offset_m`
+/// displaces the robot by (dx, dy, dz) m in its own frame (x towards the AP, y left, z up),
+/// as `--offset-m`: one of a plane's nearby positions.
 #[pyfunction]
 #[pyo3(signature = (
     scenario, ap, plane_deg, *, band = "5g40", distance_m = None, seed = 0, hardware = None,
     max_depth = 3, samples = 100_000, people = true, diffraction = false, max_edges = 2,
     diffraction_depth = None, diffuse = false, diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS,
-    out = None
+    offset_m = None, out = None
 ))]
 fn csi(
     py: Python<'_>,
@@ -956,9 +958,11 @@ fn csi(
     diffraction_depth: Option<u32>,
     diffuse: bool,
     diffuse_rays: usize,
+    offset_m: Option<[f64; 3]>,
     out: Option<PathBuf>,
 ) -> PyResult<PyCapture> {
     use estimator::platform::{scan_item, simulate_plane_scan, PlaneScanRequest};
+    let offset_m = position("offset_m", offset_m.unwrap_or([0.0; 3]))?;
     let scenario = rooms::scenario::Scenario::from_arg(scenario).map_err(py_err)?;
     let hw = match &hardware {
         Some(p) => estimator::hardware::HardwareConfig::load(p).map_err(py_err)?,
@@ -986,7 +990,7 @@ fn csi(
                 experiment: 0,
                 item: scan_item(ap, plane_deg.to_radians(), distance_m.unwrap_or(0.0)),
                 people,
-                offset_m: glam::DVec3::ZERO,
+                offset_m,
             };
             let result = simulate_plane_scan(&req)?;
             if let Some(path) = &out {

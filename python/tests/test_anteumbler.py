@@ -214,6 +214,9 @@ def test_estimate_and_the_pipeline_stages_agree_with_the_cli(cli, tmp_path):
         else:
             assert a["alpha_deg"] == pytest.approx(b["alpha_deg"], abs=1e-9)
             assert a["beta_deg"] == pytest.approx(b["beta_deg"], abs=1e-9)
+            # The standard error of the estimate, as the CLI prints it.
+            assert a["sigma_deg"] == pytest.approx(b["sigma_deg"], abs=1e-9)
+        assert a["plane_of"] == [p["plane"] for p in b["planes"]]
     # The stages by hand give the plan's estimate of the first antenna.
     fits = []
     for c in caps:
@@ -302,3 +305,14 @@ def test_long_calls_release_the_gil():
     inside = [x for x in ticks if span["start"] + margin < x < span["end"] - margin]
     assert span["end"] - span["start"] > 4 * margin
     assert len(inside) > 10, (span, len(ticks))
+
+
+def test_csi_offset_moves_the_robot(tmp_path):
+    base = au.csi("hall", "AP1", 0.0, seed=3, samples=20000)
+    same = au.csi("hall", "AP1", 0.0, seed=3, samples=20000, offset_m=(0.0, 0.0, 0.0))
+    np.testing.assert_array_equal(base.csi, same.csi)
+    # 5 cm up: the floor echo's phase turns, the channel changes.
+    up = au.csi("hall", "AP1", 0.0, seed=3, samples=20000, offset_m=(0.0, 0.0, 0.05))
+    assert not np.array_equal(base.csi, up.csi)
+    with pytest.raises(au.AnteumblerError, match="offset_m"):
+        au.csi("hall", "AP1", 0.0, samples=20000, offset_m=(0.0, float("nan"), 0.0))
