@@ -143,6 +143,22 @@ fn csi_command_rejects_bad_arguments_with_one_line() {
             ],
             "distance",
         ),
+        (
+            vec![
+                "csi",
+                "--scenario",
+                "hall",
+                "--ap",
+                "AP1",
+                "--plane-deg",
+                "0",
+                "--offset-m",
+                "0,0.05",
+                "--out",
+                out,
+            ],
+            "--offset-m",
+        ),
     ] {
         let o = run(&args);
         assert!(!o.status.success(), "{args:?}");
