@@ -219,6 +219,7 @@ fn material_style(kind: &MaterialKind) -> (&'static str, &'static str, f64) {
         }
         MaterialKind::Absorber => ("absorber", "#303030", 1.0),
         MaterialKind::Custom { .. } => ("custom", "#e0a080", 1.0),
+        MaterialKind::LinedMetal(_) => ("lined_metal", "#404050", 1.0),
     }
 }
 

@@ -181,6 +181,47 @@ pub enum MaterialKind {
     /// A dielectric given directly by its relative permittivity and conductivity (S/m),
     /// frequency independent (used for people: tissue, see the reference file).
     Custom { eps_r: f64, sigma_s_per_m: f64 },
+    /// A metal sheet lined with a lossy dielectric layer: a Dallenbach absorber
+    /// ([`LinedMetal`], [`multilayer_coefficients`]).
+    LinedMetal(LinedMetal),
+}
+
+/// A Dallenbach absorber: a homogeneous lossy dielectric layer (relative permittivity
+/// `eps_r (1 - j tan_delta)`, e.g. a carbon-loaded foam) on a metal sheet (ITU-R P.2040
+/// metal, `shell_thickness_m`; 0: the lining alone). Knott, Shaeffer and Tuley, *Radar Cross
+/// Section*, 2nd ed., SciTech 2004, section 8.3; the angle and polarisation dependence come
+/// from the multilayer formula ([`multilayer_coefficients`]). Frequency independent
+/// permittivity of the lining (its dispersion is ignored over 2.4-5.9 GHz).
+///
+/// Both faces use the lining's coefficients: the box it lines is only ever seen from inside
+/// by the antenna it shields, so the bare metal outside never sends a wave to it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinedMetal {
+    pub lining_eps_r: f64,
+    pub lining_loss_tangent: f64,
+    pub lining_thickness_m: f64,
+    pub shell_thickness_m: f64,
+}
+
+impl LinedMetal {
+    /// The layers seen from the lined face: `(complex permittivity, thickness)`.
+    pub fn layers(&self, freq_hz: f64) -> Result<Vec<(Complex64, f64)>, RoomsError> {
+        let lining = Complex64::new(
+            self.lining_eps_r,
+            -self.lining_eps_r * self.lining_loss_tangent,
+        );
+        let mut layers = vec![(lining, self.lining_thickness_m)];
+        if self.shell_thickness_m > 0.0 {
+            let metal =
+                ItuMaterial::by_name("metal").ok_or_else(|| RoomsError::UnknownMaterial {
+                    path: "ITU-R P.2040 table".into(),
+                    mesh: "lined metal shell".into(),
+                    material: "itu_metal".into(),
+                })?;
+            layers.push((metal.permittivity(freq_hz)?, self.shell_thickness_m));
+        }
+        Ok(layers)
+    }
 }
 
 /// A radio material as a scene uses it: a kind plus the slab thickness, whether its meshes
@@ -250,6 +291,7 @@ impl Scattering {
             },
             MaterialKind::Absorber => (0.0, ScatteringPattern::Lambertian),
             MaterialKind::Custom { .. } => (0.2, ScatteringPattern::Lambertian),
+            MaterialKind::LinedMetal(_) => (0.0, ScatteringPattern::Lambertian),
         };
         Scattering {
             coefficient,
@@ -438,6 +480,79 @@ pub fn interface_coefficients(eta: Complex64, cos_theta: f64) -> SlabCoefficient
     }
 }
 
+/// Reflection and transmission of a stack of layers (`(complex permittivity, thickness_m)`,
+/// from the lit face) in air, at `freq_hz` and incidence `cos_theta` from air, by the
+/// characteristic-matrix (transfer-matrix) method: per layer `A = sqrt(eta - sin^2 theta)`,
+/// `delta = k0 d A`, admittance `Y = A` (TE) or `eta / A` (TM), `Y0 = cos theta` (TE) or
+/// `1 / cos theta` (TM), `M = prod [[cos delta, j sin delta / Y], [j Y sin delta, cos delta]]`,
+/// `r = (Y0 m11 + Y0^2 m12 - m21 - Y0 m22) / D`, `t = 2 Y0 / D`,
+/// `D = Y0 m11 + Y0^2 m12 + m21 + Y0 m22` (Born and Wolf, *Principles of Optics*, 7th ed.,
+/// section 1.6; Orfanidis, *Electromagnetic Waves and Antennas*, ch. 8, with `exp(+j w t)`).
+/// The TM reflection is returned with the sign of [`fresnel_half_space`]'s `r_TM`. One layer
+/// gives [`slab_coefficients`]. Each matrix is scaled by `exp(-j delta)` so that thick
+/// metal layers (|delta| in the hundreds) neither overflow nor lose the reflection.
+pub fn multilayer_coefficients(
+    layers: &[(Complex64, f64)],
+    freq_hz: f64,
+    cos_theta: f64,
+) -> SlabCoefficients {
+    let c = cos_theta.clamp(0.0, 1.0);
+    let one = Complex64::new(1.0, 0.0);
+    if c <= 0.0 {
+        // Grazing: the formula is 0/0; the wave passes along the face untouched.
+        return SlabCoefficients {
+            r_te: -one,
+            r_tm: -one,
+            t_te: Complex64::new(0.0, 0.0),
+            t_tm: Complex64::new(0.0, 0.0),
+        };
+    }
+    let sin2 = 1.0 - c * c;
+    let k0 = 2.0 * std::f64::consts::PI * freq_hz / C0;
+    let j = Complex64::new(0.0, 1.0);
+    let solve = |tm: bool| -> (Complex64, Complex64) {
+        let y0 = Complex64::new(if tm { 1.0 / c } else { c }, 0.0);
+        let mut m = [[one, Complex64::new(0.0, 0.0)], [Complex64::new(0.0, 0.0), one]];
+        // Sum of j delta over the layers (the scale taken out of the matrices).
+        let mut phase = Complex64::new(0.0, 0.0);
+        for &(eta, d) in layers {
+            if d <= 0.0 {
+                continue;
+            }
+            let a = (eta - sin2).sqrt();
+            let y = if tm { eta / a } else { a };
+            let delta = a * (k0 * d);
+            // Im delta <= 0 for a lossy layer, so |e| <= 1.
+            let e = (-2.0 * j * delta).exp();
+            let half_sum = (one + e) * 0.5;
+            let half_diff = (one - e) * 0.5;
+            let layer = [[half_sum, half_diff / y], [y * half_diff, half_sum]];
+            m = [
+                [
+                    m[0][0] * layer[0][0] + m[0][1] * layer[1][0],
+                    m[0][0] * layer[0][1] + m[0][1] * layer[1][1],
+                ],
+                [
+                    m[1][0] * layer[0][0] + m[1][1] * layer[1][0],
+                    m[1][0] * layer[0][1] + m[1][1] * layer[1][1],
+                ],
+            ];
+            phase += j * delta;
+        }
+        let num = y0 * m[0][0] + y0 * y0 * m[0][1] - m[1][0] - y0 * m[1][1];
+        let den = y0 * m[0][0] + y0 * y0 * m[0][1] + m[1][0] + y0 * m[1][1];
+        (num / den, 2.0 * y0 / den * (-phase).exp())
+    };
+    let (r_te, t_te) = solve(false);
+    let (r_gen_tm, t_tm) = solve(true);
+    SlabCoefficients {
+        r_te,
+        r_tm: -r_gen_tm,
+        t_te,
+        t_tm,
+    }
+}
+
 /// The medium's propagation over a straight chord of `chord_m` inside a solid, relative to
 /// free space over the same length: `exp(-j k0 d g)` with `g = cos theta (A - cos theta)`,
 /// `A = sqrt(eta - sin^2 theta)`, the mean of g at the entry and the exit face. For a plane
@@ -487,12 +602,21 @@ impl RadioMaterial {
                 let omega = 2.0 * std::f64::consts::PI * freq_hz;
                 Ok(Some(Complex64::new(eps_r, -sigma_s_per_m / (EPS0 * omega))))
             }
+            // The lining's, the medium a wave meets first.
+            MaterialKind::LinedMetal(l) => l.layers(freq_hz).map(|v| Some(v[0].0)),
         }
     }
 
     /// Coefficients of one face at `freq_hz` and incidence `cos_theta`: the slab's, or for a
     /// solid the interface's ([`interface_coefficients`]); the absorber is opaque.
     pub fn slab(&self, freq_hz: f64, cos_theta: f64) -> Result<SlabCoefficients, RoomsError> {
+        if let MaterialKind::LinedMetal(l) = self.kind {
+            return Ok(multilayer_coefficients(
+                &l.layers(freq_hz)?,
+                freq_hz,
+                cos_theta,
+            ));
+        }
         Ok(match self.permittivity(freq_hz)? {
             Some(eta) if self.solid => interface_coefficients(eta, cos_theta),
             Some(eta) => slab_coefficients(eta, self.thickness_m, freq_hz, cos_theta),
@@ -570,6 +694,7 @@ impl RadioMaterial {
             MaterialKind::Itu(m) => format!("itu_{}", m.name),
             MaterialKind::Absorber => ABSORBER_NAME.to_string(),
             MaterialKind::Custom { .. } => "custom".to_string(),
+            MaterialKind::LinedMetal(_) => "lined_metal".to_string(),
         }
     }
 }
@@ -873,4 +998,115 @@ mod tests {
         let m = RadioMaterial::from_scene_name("absorber", None).unwrap();
         assert_eq!(m.slab(5.2e9, 0.5).unwrap(), SlabCoefficients::OPAQUE);
     }
+
+    /// One layer of the multilayer formula is the P.2040 slab (eqs. 43-44), both
+    /// polarisations, reflection and transmission, lossy and lossless, normal to grazing.
+    #[test]
+    fn multilayer_of_one_layer_is_the_p2040_slab() {
+        for name in ["concrete", "glass", "wood", "metal"] {
+            for f in FREQS_HZ {
+                for d in [0.002, 0.05, 0.2] {
+                    for c in [1.0, 0.8, 0.4, 0.1] {
+                        let e = eta(name, f);
+                        let want = slab_coefficients(e, d, f, c);
+                        let got = multilayer_coefficients(&[(e, d)], f, c);
+                        for (g, w) in [
+                            (got.r_te, want.r_te),
+                            (got.r_tm, want.r_tm),
+                            (got.t_te, want.t_te),
+                            (got.t_tm, want.t_tm),
+                        ] {
+                            assert!(
+                                (g - w).norm() < IDENTITY_TOL,
+                                "{name} {f} Hz d {d} cos {c}: {g} vs {w}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// A Salisbury screen (a sheet of surface resistance eta0 a quarter wavelength in front of
+    /// metal) against its transmission-line closed form (Fante and McCormack, IEEE TAP 36(10),
+    /// 1988, eqs. 1-2): normalised input admittance `Y = 1 - j Y0 cot(k0 d cos theta)`,
+    /// `Y0 = cos theta` (TE) or `1 / cos theta` (TM), `Gamma = (Y0 - Y) / (Y0 + Y)`; at the
+    /// design frequency and normal incidence it reflects nothing.
+    #[test]
+    fn salisbury_screen_matches_its_closed_form() {
+        let eta0 = 376.730_313_668;
+        let sheet_m = 1e-6;
+        let f0 = 2.437e9;
+        let spacer_m = C0 / f0 / 4.0;
+        for f in [f0, 3.5e9, 5.2e9] {
+            let sheet = Complex64::new(
+                1.0,
+                -1.0 / (eta0 * sheet_m) / (EPS0 * 2.0 * std::f64::consts::PI * f),
+            );
+            let layers = [
+                (sheet, sheet_m),
+                (Complex64::new(1.0, 0.0), spacer_m),
+                (eta("metal", f), 0.002),
+            ];
+            let k0 = 2.0 * std::f64::consts::PI * f / C0;
+            for c in [1.0, 0.9, 0.7, 0.5, 0.3] {
+                let got = multilayer_coefficients(&layers, f, c);
+                let cot = 1.0 / (k0 * spacer_m * c).tan();
+                let gamma = |y0: f64| {
+                    let y = Complex64::new(1.0, -y0 * cot);
+                    (y0 - y) / (y0 + y)
+                };
+                let (te, tm) = (gamma(c), -gamma(1.0 / c));
+                assert!(
+                    (got.r_te - te).norm() < METAL_TOL && (got.r_tm - tm).norm() < METAL_TOL,
+                    "{f} Hz cos {c}: TE {} vs {te}, TM {} vs {tm}",
+                    got.r_te,
+                    got.r_tm
+                );
+                assert!(got.t_te.norm() < 1e-12 && got.t_tm.norm() < 1e-12);
+            }
+        }
+        let at_design = multilayer_coefficients(
+            &[
+                (
+                    Complex64::new(1.0, -1.0 / (eta0 * sheet_m) / (EPS0 * 2.0 * std::f64::consts::PI * f0)),
+                    sheet_m,
+                ),
+                (Complex64::new(1.0, 0.0), spacer_m),
+                (eta("metal", f0), 0.002),
+            ],
+            f0,
+            1.0,
+        );
+        assert!(at_design.r_te.norm() < METAL_TOL);
+    }
+
+    /// A metal-backed lossy layer: lossless conservation `|r|^2 + |t|^2 = 1` for a lossless
+    /// stack, total reflection at grazing, and the bare sheet (`r_TE = -1`) when the lining
+    /// is thin.
+    #[test]
+    fn lined_metal_limits() {
+        let lossless = [(Complex64::new(2.5, 0.0), 0.013), (Complex64::new(4.0, 0.0), 0.004)];
+        for c in [1.0, 0.6, 0.2] {
+            let s = multilayer_coefficients(&lossless, 5.2e9, c);
+            for (r, t) in [(s.r_te, s.t_te), (s.r_tm, s.t_tm)] {
+                assert!((r.norm_sqr() + t.norm_sqr() - 1.0).abs() < IDENTITY_TOL);
+            }
+        }
+        let lined = LinedMetal {
+            lining_eps_r: 4.0,
+            lining_loss_tangent: 0.8,
+            lining_thickness_m: 0.01,
+            shell_thickness_m: 0.001,
+        };
+        for f in FREQS_HZ {
+            let layers = lined.layers(f).unwrap();
+            let grazing = multilayer_coefficients(&layers, f, 1e-6);
+            assert!((grazing.r_te.norm() - 1.0).abs() < 1e-4);
+            assert!((grazing.r_tm.norm() - 1.0).abs() < 1e-4);
+            let bare = multilayer_coefficients(&[(layers[0].0, 1e-9), layers[1]], f, 1.0);
+            assert!((bare.r_te + 1.0).norm() < METAL_TOL, "{}", bare.r_te);
+        }
+    }
+
 }
