@@ -155,16 +155,87 @@ pub struct LocalAntennaConfig {
 }
 
 /// The absorber box around the local antennas.
+///
+/// `model = "cone"` (the default) is the paper's condition with a flat leakage
+/// ([`crate::shielding::ShieldingBox`]); `"traced"` is the box as geometry: a metal shell
+/// lined with a Dallenbach absorber, traced with rim diffraction and the reflections inside
+/// ([`crate::shielding::traced`]). The fields after `leakage_db` describe the traced box and
+/// have defaults, so files written for the cone stay valid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShieldingConfig {
     pub enabled: bool,
-    /// D of the paper's condition `D/L < D_i/L_i`.
+    /// D of the paper's condition `D/L < D_i/L_i`; the traced box's square aperture side.
     pub aperture_m: f64,
-    /// L of the paper's condition.
+    /// L of the paper's condition; the traced box's distance from the aperture plane back to
+    /// the local antennas' motor axis.
     pub depth_m: f64,
-    /// Attenuation of a blocked path, dB (>= 0).
+    /// Attenuation of a blocked path, dB (>= 0); the cone only (the traced box leaks
+    /// through its walls).
     pub leakage_db: f64,
+    #[serde(default)]
+    pub model: ShieldingModel,
+    /// Inner side of the traced box's square cross-section (>= aperture_m).
+    #[serde(default = "default_box_width_m")]
+    pub width_m: f64,
+    /// How far the traced box's back wall sits behind the motor axis.
+    #[serde(default = "default_box_back_m")]
+    pub back_m: f64,
+    /// The absorber lining: relative permittivity, loss tangent and thickness of its layer.
+    #[serde(default = "default_lining_eps_r")]
+    pub lining_eps_r: f64,
+    #[serde(default = "default_lining_loss_tangent")]
+    pub lining_loss_tangent: f64,
+    #[serde(default = "default_lining_thickness_m")]
+    pub lining_thickness_m: f64,
+    /// Thickness of the metal shell behind the lining (0: the lining alone).
+    #[serde(default = "default_shell_thickness_m")]
+    pub shell_thickness_m: f64,
+    /// Step of the precomputed transfer's grid of arrival directions, degrees.
+    #[serde(default = "default_grid_step_deg")]
+    pub grid_step_deg: f64,
+}
+
+/// How the shielding box is modelled.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShieldingModel {
+    /// The paper's acceptance condition with a flat leakage.
+    #[default]
+    Cone,
+    /// The box as traced geometry.
+    Traced,
+}
+
+impl ShieldingModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            ShieldingModel::Cone => "cone",
+            ShieldingModel::Traced => "traced",
+        }
+    }
+}
+
+fn default_box_width_m() -> f64 {
+    0.20
+}
+fn default_box_back_m() -> f64 {
+    0.05
+}
+fn default_lining_eps_r() -> f64 {
+    2.0
+}
+fn default_lining_loss_tangent() -> f64 {
+    0.6
+}
+fn default_lining_thickness_m() -> f64 {
+    0.03
+}
+fn default_shell_thickness_m() -> f64 {
+    0.001
+}
+fn default_grid_step_deg() -> f64 {
+    3.0
 }
 
 /// The robot: antenna height, SLAM and gyroscope errors.
@@ -414,9 +485,29 @@ impl HardwareConfig {
         finite("local_antennas.antenna_2_tilt_deg", l.antenna_2_tilt_deg)?;
 
         let b = &self.shielding;
-        positive("shielding.aperture_m", b.aperture_m)?;
+        // A zero aperture is the closed box.
+        at_least("shielding.aperture_m", b.aperture_m, 0.0)?;
         positive("shielding.depth_m", b.depth_m)?;
         at_least("shielding.leakage_db", b.leakage_db, 0.0)?;
+        positive("shielding.width_m", b.width_m)?;
+        if b.aperture_m > b.width_m {
+            return Err(err(
+                "shielding.aperture_m",
+                format!("{} exceeds width_m {}", b.aperture_m, b.width_m),
+            ));
+        }
+        at_least("shielding.back_m", b.back_m, 0.0)?;
+        at_least("shielding.lining_eps_r", b.lining_eps_r, 1.0)?;
+        at_least("shielding.lining_loss_tangent", b.lining_loss_tangent, 0.0)?;
+        at_least("shielding.lining_thickness_m", b.lining_thickness_m, 0.0)?;
+        at_least("shielding.shell_thickness_m", b.shell_thickness_m, 0.0)?;
+        positive("shielding.grid_step_deg", b.grid_step_deg)?;
+        if b.grid_step_deg > 30.0 {
+            return Err(err(
+                "shielding.grid_step_deg",
+                format!("{} is coarser than 30 deg", b.grid_step_deg),
+            ));
+        }
 
         let r = &self.robot;
         finite("robot.antenna_height_m", r.antenna_height_m)?;

@@ -221,6 +221,7 @@ impl LinkPaths {
         } else {
             paths
         };
+        let paths = shielding.apply_traced(paths);
         let lambda = paths.wavelength_m();
         let mut v = Vec::with_capacity(paths.len());
         let mut polylines = Vec::with_capacity(paths.len());
@@ -370,6 +371,7 @@ pub fn trace_pose<C: rt::RayCaster>(
     }
     let freqs = band.subcarrier_freqs_hz();
     let shield = pose.shielding_box(hw);
+    shield.prepare(band.center_freq_hz)?;
     let rx_points = [pose.position_m, pose.local_antenna_2_position_m(hw)];
     let links = ap
         .iter()

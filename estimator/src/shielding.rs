@@ -7,10 +7,18 @@
 //! `max(|u . side|, |u . up|) / (u . axis) > D/L` or when it arrives from behind the opening
 //! (`u . axis <= 0`), `u = -k_arr` being the unit vector from the antennas towards where the
 //! wave comes from. A blocked path keeps `10^(-leakage_db/20)` of its amplitude.
+//!
+//! That cone is the fast approximation (`model = "cone"`); [`traced`] is the box as
+//! geometry (`model = "traced"`), whose response [`ShieldingBox::apply_traced`] applies per
+//! room path.
 
-use glam::DVec3;
+pub mod traced;
 
-use crate::hardware::ShieldingConfig;
+use glam::{DMat3, DVec3};
+
+use crate::error::EstimatorError;
+use crate::hardware::{ShieldingConfig, ShieldingModel};
+use traced::BoxGeometry;
 
 /// The box as mounted on the robot: its acceptance ratio and its frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,6 +34,9 @@ pub struct ShieldingBox {
     pub side: DVec3,
     /// Unit vector across the opening, completing (axis, side, up).
     pub up: DVec3,
+    pub model: ShieldingModel,
+    /// The traced box's dimensions and lining.
+    pub geometry: BoxGeometry,
 }
 
 impl ShieldingBox {
@@ -47,6 +58,40 @@ impl ShieldingBox {
             axis,
             side,
             up,
+            model: config.model,
+            geometry: BoxGeometry::from_config(config),
+        }
+    }
+
+    /// Columns: the box frame's x (axis), y (side), z (up) in the world frame.
+    pub fn frame(&self) -> DMat3 {
+        DMat3::from_cols(self.axis, self.side, self.up)
+    }
+
+    /// Whether the traced model applies (box enabled and `model = "traced"`).
+    pub fn is_traced(&self) -> bool {
+        self.enabled && self.model == ShieldingModel::Traced
+    }
+
+    /// Computes the traced box's transfer at `freq_hz` if the model needs it (once per
+    /// process and box; [`traced::cached`]), so that its errors surface here.
+    pub fn prepare(&self, freq_hz: f64) -> Result<(), EstimatorError> {
+        if self.is_traced() {
+            traced::cached(&self.geometry, freq_hz)?;
+        }
+        Ok(())
+    }
+
+    /// `paths` as the antennas inside the traced box receive them ([`traced::apply`]); the
+    /// cone (or no box) leaves them as they are and acts through [`Self::amplitude`].
+    /// Call [`Self::prepare`] first: if the box could not be traced the paths stay unboxed.
+    pub fn apply_traced(&self, paths: rt::Paths) -> rt::Paths {
+        if !self.is_traced() {
+            return paths;
+        }
+        match traced::cached(&self.geometry, paths.freq_hz) {
+            Ok(t) => traced::apply(&t, self.frame(), paths),
+            Err(_) => paths,
         }
     }
 
@@ -62,9 +107,9 @@ impl ShieldingBox {
     }
 
     /// Amplitude factor for a path arriving along `k_arr`: 1 inside the aperture, the
-    /// leakage outside it, 1 everywhere when the box is disabled.
+    /// leakage outside it, 1 everywhere when the box is disabled or traced.
     pub fn amplitude(&self, k_arr: DVec3) -> f64 {
-        if self.enabled && self.blocks(k_arr) {
+        if self.enabled && self.model == ShieldingModel::Cone && self.blocks(k_arr) {
             self.leakage_amplitude
         } else {
             1.0

@@ -4,3 +4,4 @@ mod casestudy;
 mod csi;
 mod csi_platform;
 mod dat;
+mod shielding_box;

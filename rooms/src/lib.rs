@@ -31,9 +31,10 @@ pub mod scene;
 
 pub use load::{builtin_scene, load_scene, load_scene_from_slice, SceneKind, BUILTIN_SCENES};
 pub use material::{
-    chord_factor, directive_norm, fresnel_half_space, interface_coefficients, multilayer_coefficients,
-    slab_coefficients, ItuMaterial, LinedMetal, MaterialKind, RadioMaterial, Scattering, ScatteringPattern, SlabCoefficients, C0,
-    DEFAULT_CROSS_POL, DEFAULT_THICKNESS_M, ITU_MATERIALS,
+    chord_factor, directive_norm, fresnel_half_space, interface_coefficients,
+    multilayer_coefficients, slab_coefficients, ItuMaterial, LinedMetal, MaterialKind,
+    RadioMaterial, Scattering, ScatteringPattern, SlabCoefficients, C0, DEFAULT_CROSS_POL,
+    DEFAULT_THICKNESS_M, ITU_MATERIALS,
 };
 pub use scene::{Scene, SceneStats};
 

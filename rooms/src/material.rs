@@ -512,7 +512,10 @@ pub fn multilayer_coefficients(
     let j = Complex64::new(0.0, 1.0);
     let solve = |tm: bool| -> (Complex64, Complex64) {
         let y0 = Complex64::new(if tm { 1.0 / c } else { c }, 0.0);
-        let mut m = [[one, Complex64::new(0.0, 0.0)], [Complex64::new(0.0, 0.0), one]];
+        let mut m = [
+            [one, Complex64::new(0.0, 0.0)],
+            [Complex64::new(0.0, 0.0), one],
+        ];
         // Sum of j delta over the layers (the scale taken out of the matrices).
         let mut phase = Complex64::new(0.0, 0.0);
         for &(eta, d) in layers {
@@ -1069,7 +1072,10 @@ mod tests {
         let at_design = multilayer_coefficients(
             &[
                 (
-                    Complex64::new(1.0, -1.0 / (eta0 * sheet_m) / (EPS0 * 2.0 * std::f64::consts::PI * f0)),
+                    Complex64::new(
+                        1.0,
+                        -1.0 / (eta0 * sheet_m) / (EPS0 * 2.0 * std::f64::consts::PI * f0),
+                    ),
                     sheet_m,
                 ),
                 (Complex64::new(1.0, 0.0), spacer_m),
@@ -1086,7 +1092,10 @@ mod tests {
     /// is thin.
     #[test]
     fn lined_metal_limits() {
-        let lossless = [(Complex64::new(2.5, 0.0), 0.013), (Complex64::new(4.0, 0.0), 0.004)];
+        let lossless = [
+            (Complex64::new(2.5, 0.0), 0.013),
+            (Complex64::new(4.0, 0.0), 0.004),
+        ];
         for c in [1.0, 0.6, 0.2] {
             let s = multilayer_coefficients(&lossless, 5.2e9, c);
             for (r, t) in [(s.r_te, s.t_te), (s.r_tm, s.t_tm)] {
@@ -1108,5 +1117,4 @@ mod tests {
             assert!((bare.r_te + 1.0).norm() < METAL_TOL, "{}", bare.r_te);
         }
     }
-
 }

@@ -402,6 +402,7 @@ impl Bench {
     ) -> Result<PoseLinks, EstimatorError> {
         let freqs = band.subcarrier_freqs_hz();
         let shield = pose.shielding_box(hw);
+        shield.prepare(band.center_freq_hz)?;
         let rx = [pose.position_m, pose.local_antenna_2_position_m(hw)];
         let links = ap
             .iter()
