@@ -28,6 +28,8 @@ enum Command {
     Radiomap(cmd::radiomap::Args),
     /// Show an antenna pattern: integrated directivity, beamwidth, XPD; plot its cuts.
     Antenna(cmd::antenna::Args),
+    /// The shielding box's response versus arrival angle (cone or traced model), both bands.
+    Box(cmd::boxcmd::Args),
     /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
     Scene(cmd::scene::Args),
     /// Trace one link: exact paths (LoS, reflections, transmissions) and their coefficients.
@@ -48,6 +50,7 @@ fn main() {
         Command::Merge(args) => cmd::merge::run(args),
         Command::Radiomap(args) => cmd::radiomap::run(args),
         Command::Antenna(args) => cmd::antenna::run(args),
+        Command::Box(args) => cmd::boxcmd::run(args),
         Command::Scene(args) => cmd::scene::run(args),
         Command::Paths(args) => cmd::paths::run(args),
         Command::Estimate(args) => cmd::estimate::run(args),

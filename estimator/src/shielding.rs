@@ -116,6 +116,20 @@ impl ShieldingBox {
         }
     }
 
+    /// The cone's response in the horizontal cut, dB relative to free space, at each angle
+    /// off the axis (degrees): 0 inside the acceptance, `-leakage_db` outside.
+    pub fn cone_response_db(config: &ShieldingConfig, angles_deg: &[f64]) -> Vec<(f64, f64)> {
+        let b = ShieldingBox::new(config, DVec3::X);
+        angles_deg
+            .iter()
+            .map(|&a| {
+                let (s, c) = a.to_radians().sin_cos();
+                let amp = b.amplitude(-DVec3::new(c, s, 0.0));
+                (a, 20.0 * amp.max(1e-15).log10())
+            })
+            .collect()
+    }
+
     /// Half-angle of acceptance in one transverse plane, `atan(D/L)`, radians.
     pub fn half_angle_rad(&self) -> f64 {
         self.ratio.atan()

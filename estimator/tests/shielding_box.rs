@@ -10,7 +10,7 @@ use estimator::shielding::traced::{
     apply, direction_local, gain_db, total_transfer, trace_direction, BoxGeometry, BoxTransfer,
     SubRay, PLANE_WAVE_DISTANCE_M,
 };
-use glam::{DMat3, DVec3, Vec3};
+use glam::{DMat3, DVec3};
 use num_complex::Complex64;
 use rooms::{multilayer_coefficients, MaterialKind, RadioMaterial, Scene, C0};
 

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 pub mod antenna;
+pub mod boxcmd;
 pub mod csi;
 pub mod estimate;
 pub mod evaluate;

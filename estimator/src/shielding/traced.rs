@@ -427,3 +427,30 @@ pub fn apply(transfer: &BoxTransfer, frame: DMat3, paths: rt::Paths) -> rt::Path
         ..paths
     }
 }
+
+/// The box's response in its horizontal cut: for each angle off the axis (degrees, towards
+/// +y), the power gain relative to free space at the antennas of an unpolarised plane wave
+/// (the mean of the vertical and horizontal polarisations' `|sum_j M_j e|^2`), dB, traced
+/// directly (no grid).
+pub fn response_db(
+    geometry: &BoxGeometry,
+    freq_hz: f64,
+    angles_deg: &[f64],
+) -> Result<Vec<(f64, f64)>, EstimatorError> {
+    let tracer = rt::Tracer::new(&geometry.scene())?;
+    let params = BoxGeometry::trace_params(freq_hz)?;
+    angles_deg
+        .par_iter()
+        .map(|&a| {
+            let u = direction_local(
+                a.to_radians().abs(),
+                if a < 0.0 { std::f64::consts::PI } else { 0.0 },
+            );
+            let s = trace_direction(&tracer, &params, u)?;
+            let h = DVec3::Z.cross(u).normalize();
+            let v = u.cross(h);
+            let p = |e: DVec3| 10f64.powf(gain_db(&s, freq_hz, e) / 10.0);
+            Ok((a, 10.0 * (0.5 * (p(v) + p(h))).max(1e-30).log10()))
+        })
+        .collect()
+}
