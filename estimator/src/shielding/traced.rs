@@ -33,8 +33,10 @@ use crate::hardware::ShieldingConfig;
 /// Distance of the transmitter that stands for a plane wave, metres (the spherical phase
 /// error over a 20 cm box is `k a^2 / 2R`, below 0.02 rad at 5.9 GHz).
 pub const PLANE_WAVE_DISTANCE_M: f64 = 100.0;
-/// Sub-rays weaker than this (largest |M_j| entry) are dropped: -80 dB of the incident wave.
-pub const SUBRAY_FLOOR: f64 = 1e-4;
+/// Sub-rays weaker than this (largest |M_j| entry) are dropped: -60 dB of the incident
+/// wave. Every room path becomes as many paths as it has sub-rays, and the scans re-weight
+/// each for every motor state; at -40 dB the dropped ones already add up to 0.3 dB on axis.
+pub const SUBRAY_FLOOR: f64 = 1e-3;
 
 /// The box's dimensions and lining (a copy of the traced fields of [`ShieldingConfig`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
