@@ -389,6 +389,11 @@ impl Sweep {
         &self.units
     }
 
+    /// The run's configuration (seed, hardware, scenarios, tracing).
+    pub fn config(&self) -> &RunConfig {
+        &self.config
+    }
+
     /// The hash of code version and configuration that finished units carry.
     pub fn fingerprint(&self) -> &str {
         &self.fingerprint

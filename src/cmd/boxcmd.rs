@@ -119,3 +119,44 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// `evaluate`'s shielding box study: the selected experiments among R1-R5 again under the
+/// cone and the traced box, added to the written report as its BOX section.
+pub fn evaluate_study(
+    out: &std::path::Path,
+    sweep: &reports::sweep::Sweep,
+    report: &mut reports::Report,
+    progress: &dyn estimator::experiments::Progress,
+) -> anyhow::Result<()> {
+    use estimator::experiments::shielding::{study, STUDY_IDS};
+    let ids: Vec<&str> = STUDY_IDS
+        .into_iter()
+        .filter(|id| {
+            sweep
+                .units()
+                .iter()
+                .any(|u| u.without.is_none() && u.spec.id == *id)
+        })
+        .collect();
+    if ids.is_empty() {
+        return Ok(());
+    }
+    let t0 = std::time::Instant::now();
+    let s = study(sweep.config(), &ids, progress)?;
+    report.push(reports::evaluation::shielding::section(out, &s)?)?;
+    report.write(out)?;
+    let wall = |m: &str| {
+        s.wall_s
+            .iter()
+            .find(|(k, _)| *k == m)
+            .map_or(f64::NAN, |w| w.1)
+    };
+    eprintln!(
+        "BOX  shielding box study ({})              {:>7.1} s (cone {:.1} s, traced {:.1} s)",
+        ids.join(","),
+        t0.elapsed().as_secs_f64(),
+        wall("cone"),
+        wall("traced")
+    );
+    Ok(())
+}

@@ -71,6 +71,10 @@ pub struct Args {
     /// one per face, instead of lossy volumes (the model before solids).
     #[arg(long)]
     pub no_solids: bool,
+    /// Skip the shielding box study (R1-R5 of this run again with the cone and with the
+    /// traced box, the box's response and an aperture/depth sweep, in report.md as BOX).
+    #[arg(long)]
+    pub no_box_study: bool,
     /// Run only the K-th of N disjoint slices of the work units (1 <= K <= N) and write a
     /// shard folder for `anteumbler merge`. Without it, a Slurm job array
     /// (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes indexed job
@@ -209,7 +213,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         compare.as_ref().map(|(l, r)| (l.as_str(), r)),
     )?;
     match (report, shard) {
-        (Some(report), _) => {
+        (Some(mut report), _) => {
+            if !args.no_box_study {
+                crate::cmd::boxcmd::evaluate_study(&args.out, &sweep, &mut report, &bars)?;
+            }
             outln!("{}", report.summary_table());
             outln!(
                 "wrote {} in {:.1} s ({} repeats{})",

@@ -61,6 +61,7 @@ mod environments;
 mod orientation3d;
 pub mod radiomap;
 mod sensitivity;
+pub mod shielding;
 mod timecost;
 
 pub use cells::{

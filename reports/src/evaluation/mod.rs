@@ -23,6 +23,7 @@ pub mod environments;
 pub mod orientation3d;
 pub mod radiomap;
 pub mod sensitivity;
+pub mod shielding;
 pub mod timecost;
 
 pub use claims::{judge_all, Claim, MissingNumber, Num, Test};

@@ -1,0 +1,211 @@
+//! The shielding box study (issue 19): R1-R5 with the cone and with the traced box, side by
+//! side, the box's response versus arrival angle at every band, and a sweep of its aperture
+//! and depth (which box to build).
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{run_experiment, Context, Progress, RunConfig, REGISTRY};
+use crate::error::EstimatorError;
+use crate::hardware::{ShieldingConfig, ShieldingModel};
+use crate::shielding::traced::{response_db, BoxGeometry};
+use crate::shielding::ShieldingBox;
+
+/// The experiments the study runs under both models.
+pub const STUDY_IDS: [&str; 5] = ["R1", "R2", "R3", "R4", "R5"];
+/// Band of the cells that do not name one (R2-R5 run at R3's band).
+const DEFAULT_BAND: &str = super::orientation3d::ORIENTATION_BAND;
+/// Arrival angles off the axis of the response curves, degrees.
+const RESPONSE_STEP_DEG: f64 = 1.0;
+/// Off-axis arrivals the sweep averages over (a room's reflections), degrees.
+const OFF_AXIS_DEG: (f64, f64) = (30.0, 85.0);
+
+/// One experiment at one band under one model: errors pooled over its cells.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelRow {
+    pub model: &'static str,
+    pub experiment: &'static str,
+    pub band: String,
+    /// Median of the pooled axis errors (E_angle errors where the experiment has no axis),
+    /// degrees.
+    pub median_deg: Option<f64>,
+    /// The largest of the cells' medians, degrees.
+    pub worst_cell_median_deg: Option<f64>,
+    pub trials: usize,
+}
+
+/// The box's response at one band under one model (horizontal cut).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResponseCurve {
+    pub model: &'static str,
+    pub band: String,
+    /// `(angle off the axis in degrees, gain relative to free space in dB)`.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One traced box of the aperture/depth sweep at one band.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepRow {
+    pub aperture_m: f64,
+    pub depth_m: f64,
+    pub band: String,
+    /// Gain on the axis relative to free space, dB.
+    pub on_axis_db: f64,
+    /// Mean power gain over the off-axis arrivals ([`OFF_AXIS_DEG`]), dB.
+    pub off_axis_db: f64,
+    /// `on_axis_db - off_axis_db`: how much the box favours the line of sight.
+    pub contrast_db: f64,
+}
+
+/// Everything the study measured.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShieldingStudy {
+    pub rows: Vec<ModelRow>,
+    /// Wall time of the experiments under each model, seconds (the traced one includes
+    /// precomputing the box's transfer at every band).
+    pub wall_s: Vec<(&'static str, f64)>,
+    pub responses: Vec<ResponseCurve>,
+    pub sweep: Vec<SweepRow>,
+}
+
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+/// Runs the experiments of `ids` (a subset of [`STUDY_IDS`]) under the cone and under the
+/// traced box (the same seed), the response curves and the sweep (fewer boxes with `quick`).
+pub fn study(
+    config: &RunConfig,
+    ids: &[&str],
+    progress: &dyn Progress,
+) -> Result<ShieldingStudy, EstimatorError> {
+    let mut rows = Vec::new();
+    let mut wall_s = Vec::new();
+    for model in [ShieldingModel::Cone, ShieldingModel::Traced] {
+        let mut cfg = config.clone();
+        cfg.hw.shielding.enabled = true;
+        cfg.hw.shielding.model = model;
+        let t0 = Instant::now();
+        let ctx = Context::new(cfg, progress)?;
+        for spec in REGISTRY.iter().filter(|s| ids.contains(&s.id)) {
+            let out = run_experiment(spec, &ctx)?;
+            // Pooled errors and cell medians per band, in the order the bands appear.
+            let mut bands: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+            for cell in &out.cells {
+                let band = cell
+                    .params
+                    .params()
+                    .into_iter()
+                    .find_map(|(k, v)| match (k, v) {
+                        ("band", super::Param::Text(b)) => Some(b),
+                        _ => None,
+                    })
+                    .unwrap_or_else(|| DEFAULT_BAND.to_string());
+                let errors = if cell.axis_errors_deg.is_empty() {
+                    &cell.e_errors_deg
+                } else {
+                    &cell.axis_errors_deg
+                };
+                let at = match bands.iter().position(|b| b.0 == band) {
+                    Some(at) => at,
+                    None => {
+                        bands.push((band, Vec::new(), Vec::new()));
+                        bands.len() - 1
+                    }
+                };
+                bands[at].1.extend_from_slice(errors);
+                if let Some(m) = median(&mut errors.clone()) {
+                    bands[at].2.push(m);
+                }
+            }
+            for (band, mut pooled, cell_medians) in bands {
+                rows.push(ModelRow {
+                    model: model.name(),
+                    experiment: spec.id,
+                    band,
+                    trials: pooled.len(),
+                    median_deg: median(&mut pooled),
+                    worst_cell_median_deg: cell_medians.into_iter().reduce(f64::max),
+                });
+            }
+        }
+        wall_s.push((model.name(), t0.elapsed().as_secs_f64()));
+    }
+
+    let n = (180.0 / RESPONSE_STEP_DEG).round() as usize;
+    let angles: Vec<f64> = (0..=n).map(|i| i as f64 * RESPONSE_STEP_DEG).collect();
+    let mut responses = Vec::new();
+    for band in &config.hw.bands {
+        responses.push(ResponseCurve {
+            model: ShieldingModel::Cone.name(),
+            band: band.name.clone(),
+            points: ShieldingBox::cone_response_db(&config.hw.shielding, &angles),
+        });
+        responses.push(ResponseCurve {
+            model: ShieldingModel::Traced.name(),
+            band: band.name.clone(),
+            points: response_db(
+                &BoxGeometry::from_config(&config.hw.shielding),
+                band.center_freq_hz,
+                &angles,
+            )?,
+        });
+    }
+
+    let (apertures, depths): (&[f64], &[f64]) = if config.quick {
+        (&[0.04, 0.08, 0.16], &[0.15, 0.30])
+    } else {
+        (&[0.04, 0.06, 0.08, 0.12, 0.16], &[0.15, 0.30, 0.45])
+    };
+    let step = if config.quick { 5.0 } else { 2.5 };
+    let off: Vec<f64> = (0..)
+        .map(|i| OFF_AXIS_DEG.0 + i as f64 * step)
+        .take_while(|a| *a <= OFF_AXIS_DEG.1)
+        .collect();
+    let mut sweep = Vec::new();
+    for &aperture_m in apertures {
+        for &depth_m in depths {
+            let cfg = ShieldingConfig {
+                aperture_m,
+                depth_m,
+                width_m: config.hw.shielding.width_m.max(aperture_m),
+                ..config.hw.shielding.clone()
+            };
+            let g = BoxGeometry::from_config(&cfg);
+            for band in &config.hw.bands {
+                let on = response_db(&g, band.center_freq_hz, &[0.0])?[0].1;
+                let off_pts = response_db(&g, band.center_freq_hz, &off)?;
+                let mean = off_pts
+                    .iter()
+                    .map(|(_, db)| 10f64.powf(db / 10.0))
+                    .sum::<f64>()
+                    / off_pts.len() as f64;
+                let off_db = 10.0 * mean.max(1e-30).log10();
+                sweep.push(SweepRow {
+                    aperture_m,
+                    depth_m,
+                    band: band.name.clone(),
+                    on_axis_db: on,
+                    off_axis_db: off_db,
+                    contrast_db: on - off_db,
+                });
+            }
+        }
+    }
+    Ok(ShieldingStudy {
+        rows,
+        wall_s,
+        responses,
+        sweep,
+    })
+}

@@ -1,0 +1,172 @@
+//! The shielding box section (issue 19): R1-R5 with the cone and the traced box side by
+//! side, the box's response figure and the aperture/depth sweep.
+use std::path::Path;
+
+use estimator::experiments::shielding::ShieldingStudy;
+use serde_json::{Map, Value};
+
+use super::{fmt_deg, Result};
+use crate::{FigureRef, LineOverlay, ReportsError, Section, Table};
+
+/// The section's id in report.md and results.json.
+pub const SECTION_ID: &str = "BOX";
+/// Figure file of the response curves (under `figures/`).
+pub const RESPONSE_FIGURE: &str = "box-response.png";
+/// Lowest gain drawn, dB (the metal box lets nothing in from behind).
+const PLOT_FLOOR_DB: f64 = -60.0;
+
+fn json_rows<T: serde::Serialize>(items: &[T], kind: &str) -> Result<Vec<Map<String, Value>>> {
+    items
+        .iter()
+        .map(|r| match serde_json::to_value(r) {
+            Ok(Value::Object(mut m)) => {
+                m.insert("kind".into(), Value::String(kind.into()));
+                Ok(m)
+            }
+            _ => Err(ReportsError::invalid(
+                "shielding study",
+                "row is not an object",
+            )),
+        })
+        .collect()
+}
+
+/// The section, its figure drawn into `out_dir/figures/`.
+pub fn section(out_dir: &Path, study: &ShieldingStudy) -> Result<Section> {
+    let mut s = Section {
+        id: SECTION_ID.into(),
+        title: "Shielding box: cone vs traced".into(),
+        ..Section::default()
+    };
+    let wall = |m: &str| {
+        study
+            .wall_s
+            .iter()
+            .find(|(k, _)| *k == m)
+            .map_or(f64::NAN, |(_, v)| *v)
+    };
+    s.setup = format!(
+        "R1-R5 run twice with the same seed: with the paper's cone (`shielding.model = \
+         \"cone\"`) and with the box traced as geometry (`\"traced\"`: a metal shell lined with a \
+         Dallenbach absorber, rim diffraction, reflections inside, leakage through the walls; \
+         its transfer precomputed per arrival direction and applied to every room path). \
+         Errors: axis errors (E_angle errors where the experiment has none), pooled per \
+         experiment and band; R2-R5 run at one band. Wall time of the experiments: cone \
+         {:.1} s, traced {:.1} s (including the precomputation; the machine was shared).",
+        wall("cone"),
+        wall("traced")
+    );
+    s.paper_result = "The paper's box (8 cm aperture, 30 cm deep) is described by its \
+                      acceptance condition D/L < D_i/L_i only."
+        .into();
+    let mut t = Table::new(&[
+        "experiment",
+        "band",
+        "cone median",
+        "cone worst cell",
+        "traced median",
+        "traced worst cell",
+    ]);
+    for c in study.rows.iter().filter(|r| r.model == "cone") {
+        let traced = study
+            .rows
+            .iter()
+            .find(|r| r.model == "traced" && r.experiment == c.experiment && r.band == c.band);
+        t.push_row(vec![
+            c.experiment.to_string(),
+            c.band.clone(),
+            fmt_deg(c.median_deg),
+            fmt_deg(c.worst_cell_median_deg),
+            fmt_deg(traced.and_then(|r| r.median_deg)),
+            fmt_deg(traced.and_then(|r| r.worst_cell_median_deg)),
+        ])?;
+    }
+    let mut sweep = Table::new(&[
+        "aperture (m)",
+        "depth (m)",
+        "band",
+        "on axis (dB)",
+        "off axis 30-85° (dB)",
+        "contrast (dB)",
+    ]);
+    for r in &study.sweep {
+        sweep.push_row(vec![
+            format!("{:.2}", r.aperture_m),
+            format!("{:.2}", r.depth_m),
+            r.band.clone(),
+            format!("{:.1}", r.on_axis_db),
+            format!("{:.1}", r.off_axis_db),
+            format!("{:.1}", r.contrast_db),
+        ])?;
+    }
+    let best = study
+        .sweep
+        .iter()
+        .filter(|r| r.on_axis_db > -3.0)
+        .max_by(|a, b| a.contrast_db.total_cmp(&b.contrast_db));
+    s.setup.push_str(&format!(
+        "\n\nWhich box to build: the traced box's gain on the axis and its mean gain over \
+         arrivals 30-85° off the axis (the room's reflections), per aperture and depth \
+         (same width and lining).{}\n\n{}",
+        best.map_or(String::new(), |b| format!(
+            " The largest contrast with at most 3 dB lost on the axis: aperture {:.2} m, \
+             depth {:.2} m at {} ({:.1} dB).",
+            b.aperture_m, b.depth_m, b.band, b.contrast_db
+        )),
+        sweep.to_markdown()
+    ));
+    s.table = t;
+
+    let series: Vec<(String, Vec<(f64, f64)>)> = study
+        .responses
+        .iter()
+        .map(|c| {
+            (
+                format!("{} {}", c.model, c.band),
+                c.points
+                    .iter()
+                    .map(|&(a, g)| (a, g.max(PLOT_FLOOR_DB)))
+                    .collect(),
+            )
+        })
+        .collect();
+    let refs: Vec<(&str, &[(f64, f64)])> = series
+        .iter()
+        .map(|(l, p)| (l.as_str(), p.as_slice()))
+        .collect();
+    crate::line_plot(
+        &out_dir.join("figures").join(RESPONSE_FIGURE),
+        "Shielding box response (horizontal cut)",
+        "angle off the box axis (deg)",
+        "gain relative to free space (dB)",
+        &refs,
+        &LineOverlay::default(),
+    )?;
+    s.figures.push(FigureRef {
+        file: format!("figures/{RESPONSE_FIGURE}"),
+        caption: "Gain of an unpolarised plane wave at the antennas relative to free space \
+                  versus its angle off the box axis: the cone (flat leakage outside 14.9°) and \
+                  the traced box at each band (floored at -60 dB)."
+            .into(),
+    });
+    let r1 = |m: &str, band: &str| {
+        study
+            .rows
+            .iter()
+            .find(|r| r.model == m && r.experiment == "R1" && r.band == band)
+            .and_then(|r| r.median_deg)
+    };
+    s.headline = format!(
+        "R1 5g40 cone {} / traced {}",
+        fmt_deg(r1("cone", "5g40")),
+        fmt_deg(r1("traced", "5g40"))
+    );
+    s.verdict = "The traced box is softer than the cone: it loses a few dB on the axis \
+                 (the rim's diffraction and the back wall's echo) and lets reflections in \
+                 gradually off the axis instead of cutting them at 14.9°."
+        .into();
+    let mut rows = json_rows(&study.rows, "errors")?;
+    rows.extend(json_rows(&study.sweep, "sweep")?);
+    s.rows = rows;
+    Ok(s)
+}

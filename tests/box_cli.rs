@@ -1,0 +1,117 @@
+//! `anteumbler box`: one JSON document per DESIGN.md, the cone's closed form, the traced
+//! box's physics at its limits, the plot, and bad input.
+use crate::support::{run, scratch_dir};
+use estimator::hardware::{HardwareConfig, PAPER_HARDWARE_TOML};
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON document on stdout")
+}
+
+fn response(doc: &serde_json::Value) -> Vec<(f64, f64)> {
+    doc["response"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["angle_deg"].as_f64().unwrap(),
+                p["gain_db"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn cone_is_the_papers_condition() {
+    let doc = json(&["box", "--json", "--model", "cone", "--band", "2g20"]);
+    assert_eq!(doc["band"], "2g20");
+    assert_eq!(doc["model"], "cone");
+    let hw = HardwareConfig::paper();
+    let half_deg = (hw.shielding.aperture_m / hw.shielding.depth_m)
+        .atan()
+        .to_degrees();
+    for (a, g) in response(&doc) {
+        if a < half_deg - 1e-9 {
+            assert_eq!(g, 0.0, "{a} deg");
+        } else if a > half_deg + 1e-9 {
+            assert!((g + hw.shielding.leakage_db).abs() < 1e-9, "{a} deg: {g}");
+        }
+    }
+}
+
+#[test]
+fn traced_box_passes_the_axis_and_stops_what_comes_from_behind() {
+    for band in ["5g40", "2g20"] {
+        let doc = json(&["box", "--json", "--model", "traced", "--band", band]);
+        assert_eq!(doc["model"], "traced");
+        let r = response(&doc);
+        assert_eq!(r.first().unwrap().0, 0.0);
+        assert_eq!(r.last().unwrap().0, 180.0);
+        // On the axis the wave comes in through the aperture (within a few dB: the rim's
+        // diffraction and the back wall's echo); behind the box the metal shell stops it.
+        let on_axis = r[0].1;
+        assert!(on_axis > -6.0 && on_axis < 3.0, "{band}: {on_axis} dB");
+        let behind = r.iter().filter(|(a, _)| *a >= 120.0).map(|p| p.1);
+        assert!(behind.into_iter().all(|g| g < on_axis - 40.0), "{band}");
+    }
+}
+
+#[test]
+fn plot_is_written_and_the_model_comes_from_the_hardware_file() {
+    let dir = scratch_dir("box-plot");
+    let png = dir.join("box.png");
+    let hw = dir.join("hw.toml");
+    std::fs::write(
+        &hw,
+        PAPER_HARDWARE_TOML.replace("model = \"cone\"", "model = \"traced\""),
+    )
+    .unwrap();
+    let out = run(&[
+        "box",
+        "--hardware",
+        hw.to_str().unwrap(),
+        "--json",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["model"], "traced");
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+}
+
+#[test]
+fn bad_input_names_the_field_and_exits_non_zero() {
+    let dir = scratch_dir("box-bad");
+    for (from, to, field) in [
+        ("width_m = 0.20", "width_m = 0.05", "shielding.aperture_m"),
+        (
+            "lining_eps_r = 2.0",
+            "lining_eps_r = 0.5",
+            "shielding.lining_eps_r",
+        ),
+        ("model = \"cone\"", "model = \"ray\"", "model"),
+    ] {
+        let hw = dir.join("hw.toml");
+        std::fs::write(&hw, PAPER_HARDWARE_TOML.replacen(from, to, 1)).unwrap();
+        let out = run(&["box", "--json", "--hardware", hw.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(out.stdout.is_empty(), "nothing on stdout");
+        assert!(err.contains(field) && err.contains("hw.toml"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let out = run(&["box", "--band", "6g80", "--json"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--band 6g80"));
+}
