@@ -128,9 +128,15 @@ pub fn evaluate_study(
     report: &mut reports::Report,
     progress: &dyn estimator::experiments::Progress,
 ) -> anyhow::Result<()> {
-    use estimator::experiments::shielding::{study, STUDY_IDS};
-    let ids: Vec<&str> = STUDY_IDS
-        .into_iter()
+    use estimator::experiments::shielding::{study, QUICK_STUDY_IDS, STUDY_IDS};
+    let ids: &[&str] = if sweep.config().quick {
+        &QUICK_STUDY_IDS
+    } else {
+        &STUDY_IDS
+    };
+    let ids: Vec<&str> = ids
+        .iter()
+        .copied()
         .filter(|id| {
             sweep
                 .units()

@@ -14,6 +14,10 @@ use crate::shielding::ShieldingBox;
 
 /// The experiments the study runs under both models.
 pub const STUDY_IDS: [&str; 5] = ["R1", "R2", "R3", "R4", "R5"];
+/// Those of a `--quick` run: one single-plane experiment at both bands, one 3-D one.
+pub const QUICK_STUDY_IDS: [&str; 2] = ["R1", "R3"];
+/// Coarsest grid step of a `--quick` run's traced box, degrees (a quarter of the traces).
+const QUICK_GRID_STEP_DEG: f64 = 6.0;
 /// Band of the cells that do not name one (R2-R5 run at R3's band).
 const DEFAULT_BAND: &str = super::orientation3d::ORIENTATION_BAND;
 /// Arrival angles off the axis of the response curves, degrees.
@@ -67,6 +71,8 @@ pub struct ShieldingStudy {
     pub wall_s: Vec<(&'static str, f64)>,
     pub responses: Vec<ResponseCurve>,
     pub sweep: Vec<SweepRow>,
+    /// Grid step of the traced box's precomputed transfer in the R1-R5 runs, degrees.
+    pub grid_step_deg: f64,
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {
@@ -83,7 +89,8 @@ fn median(v: &mut [f64]) -> Option<f64> {
 }
 
 /// Runs the experiments of `ids` (a subset of [`STUDY_IDS`]) under the cone and under the
-/// traced box (the same seed), the response curves and the sweep (fewer boxes with `quick`).
+/// traced box (the same seed), the response curves and the sweep (with `quick`: fewer
+/// boxes, and the traced box's grid at least [`QUICK_GRID_STEP_DEG`]).
 pub fn study(
     config: &RunConfig,
     ids: &[&str],
@@ -91,10 +98,16 @@ pub fn study(
 ) -> Result<ShieldingStudy, EstimatorError> {
     let mut rows = Vec::new();
     let mut wall_s = Vec::new();
+    let mut grid_step_deg = config.hw.shielding.grid_step_deg;
     for model in [ShieldingModel::Cone, ShieldingModel::Traced] {
         let mut cfg = config.clone();
         cfg.hw.shielding.enabled = true;
         cfg.hw.shielding.model = model;
+        if config.quick {
+            let g = &mut cfg.hw.shielding.grid_step_deg;
+            *g = g.max(QUICK_GRID_STEP_DEG);
+        }
+        grid_step_deg = cfg.hw.shielding.grid_step_deg;
         let t0 = Instant::now();
         let ctx = Context::new(cfg, progress)?;
         for spec in REGISTRY.iter().filter(|s| ids.contains(&s.id)) {
@@ -207,5 +220,6 @@ pub fn study(
         wall_s,
         responses,
         sweep,
+        grid_step_deg,
     })
 }

@@ -45,14 +45,23 @@ pub fn section(out_dir: &Path, study: &ShieldingStudy) -> Result<Section> {
             .find(|(k, _)| *k == m)
             .map_or(f64::NAN, |(_, v)| *v)
     };
+    let mut ids: Vec<&str> = Vec::new();
+    for r in &study.rows {
+        if !ids.contains(&r.experiment) {
+            ids.push(r.experiment);
+        }
+    }
     s.setup = format!(
-        "R1-R5 run twice with the same seed: with the paper's cone (`shielding.model = \
+        "{} run twice with the same seed: with the paper's cone (`shielding.model = \
          \"cone\"`) and with the box traced as geometry (`\"traced\"`: a metal shell lined with a \
          Dallenbach absorber, rim diffraction, reflections inside, leakage through the walls; \
-         its transfer precomputed per arrival direction and applied to every room path). \
+         its transfer precomputed on a {:.0}° grid of arrival directions and applied to every \
+         room path). \
          Errors: axis errors (E_angle errors where the experiment has none), pooled per \
-         experiment and band; R2-R5 run at one band. Wall time of the experiments: cone \
+         experiment and band (R2-R5 run at one band). Wall time of the experiments: cone \
          {:.1} s, traced {:.1} s (including the precomputation; the machine was shared).",
+        ids.join(", "),
+        study.grid_step_deg,
         wall("cone"),
         wall("traced")
     );
