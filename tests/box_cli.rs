@@ -115,3 +115,49 @@ fn bad_input_names_the_field_and_exits_non_zero() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--band 6g80"));
 }
+
+#[test]
+fn evaluate_box_study_puts_both_models_at_both_bands_in_the_report() {
+    let dir = scratch_dir("box-study");
+    let out = dir.join("out");
+    let o = run(&[
+        "evaluate",
+        "--quick",
+        "--repeats",
+        "1",
+        "--only",
+        "R1",
+        "--side-by-side",
+        "none",
+        "--box-study",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let rows = doc["experiments"]["BOX"]["rows"].as_array().unwrap();
+    for model in ["cone", "traced"] {
+        for band in ["5g40", "2g20"] {
+            let r = rows
+                .iter()
+                .find(|r| r["kind"] == "errors" && r["model"] == model && r["band"] == band)
+                .unwrap_or_else(|| panic!("{model} {band}: {rows:?}"));
+            assert_eq!(r["experiment"], "R1");
+            assert!(r["median_deg"].as_f64().unwrap() >= 0.0);
+        }
+    }
+    // The cone's row is the run's own R1 (same seed, same model): the same trials.
+    let r1 = doc["experiments"]["R1"]["rows"].as_array().unwrap();
+    let trials: u64 = r1.iter().map(|r| r["trials"].as_u64().unwrap()).sum();
+    let cone: u64 = rows
+        .iter()
+        .filter(|r| r["kind"] == "errors" && r["model"] == "cone")
+        .map(|r| r["trials"].as_u64().unwrap())
+        .sum();
+    assert_eq!(trials, cone);
+    assert!(rows.iter().any(|r| r["kind"] == "sweep"));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## BOX") && md.contains("figures/box-response.png"));
+    assert!(out.join("figures/box-response.png").exists());
+}

@@ -71,10 +71,13 @@ pub struct Args {
     /// one per face, instead of lossy volumes (the model before solids).
     #[arg(long)]
     pub no_solids: bool,
-    /// Skip the shielding box study (R1-R5 of this run again with the cone and with the
-    /// traced box, the box's response and an aperture/depth sweep, in report.md as BOX).
-    #[arg(long)]
-    pub no_box_study: bool,
+    /// Add the shielding box study to report.md and results.json (section BOX): the run's
+    /// R1-R5 again with the cone and with the traced box (same seed; R1 and R3 with
+    /// --quick), the box's response versus arrival angle at every band and an aperture/depth
+    /// sweep. It runs after the report is written, outside the resumable units, so not with
+    /// --shard or merge; the traced box makes R1-R5 about six times slower than the cone.
+    #[arg(long, conflicts_with = "shard")]
+    pub box_study: bool,
     /// Run only the K-th of N disjoint slices of the work units (1 <= K <= N) and write a
     /// shard folder for `anteumbler merge`. Without it, a Slurm job array
     /// (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes indexed job
@@ -214,7 +217,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     )?;
     match (report, shard) {
         (Some(mut report), _) => {
-            if !args.no_box_study {
+            if args.box_study {
                 crate::cmd::boxcmd::evaluate_study(&args.out, &sweep, &mut report, &bars)?;
             }
             outln!("{}", report.summary_table());
