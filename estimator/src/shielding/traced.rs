@@ -106,22 +106,19 @@ impl BoxGeometry {
         for i in 0..n {
             for k in 0..n {
                 let (y0, y1, z0, z1) = (cuts[i], cuts[i + 1], cuts[k], cuts[k + 1]);
+                let cell = |x: f64| {
+                    [
+                        DVec3::new(x, y0, z0),
+                        DVec3::new(x, y1, z0),
+                        DVec3::new(x, y1, z1),
+                        DVec3::new(x, y0, z1),
+                    ]
+                };
                 // The front plate without its aperture cell.
-                let in_aperture = y0 >= -a && y1 <= a && z0 >= -a && z1 <= a;
-                if !in_aperture {
-                    quad([
-                        DVec3::new(front, y0, z0),
-                        DVec3::new(front, y1, z0),
-                        DVec3::new(front, y1, z1),
-                        DVec3::new(front, y0, z1),
-                    ]);
+                if !(y0 >= -a && y1 <= a && z0 >= -a && z1 <= a) {
+                    quad(cell(front));
                 }
-                quad([
-                    DVec3::new(back, y0, z0),
-                    DVec3::new(back, y1, z0),
-                    DVec3::new(back, y1, z1),
-                    DVec3::new(back, y0, z1),
-                ]);
+                quad(cell(back));
             }
             // The four side walls, cut across at the same lines.
             let (t0, t1) = (cuts[i], cuts[i + 1]);
