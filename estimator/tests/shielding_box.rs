@@ -236,3 +236,23 @@ fn precomputed_transfer_matches_the_full_trace() {
         }
     }
 }
+
+#[test]
+fn precomputed_transfer_does_not_depend_on_the_thread_count() {
+    let mut g = paper_box();
+    g.grid_step_deg = 10.0;
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| BoxTransfer::compute(&g, 5.19e9).unwrap());
+    let many = rayon::ThreadPoolBuilder::new()
+        .num_threads(4)
+        .build()
+        .unwrap()
+        .install(|| BoxTransfer::compute(&g, 5.19e9).unwrap());
+    for (theta, phi) in [(0.0, 0.0), (0.1, 1.0), (0.4, 2.5), (1.0, 4.0), (2.5, 0.3)] {
+        let u = direction_local(theta, phi);
+        assert_eq!(one.subrays(u), many.subrays(u));
+    }
+}
