@@ -62,6 +62,7 @@ mod nobox;
 mod orientation3d;
 pub mod radiomap;
 mod sensitivity;
+pub mod shielding;
 mod timecost;
 
 pub use cells::{
@@ -403,6 +404,7 @@ impl Bench {
     ) -> Result<PoseLinks, EstimatorError> {
         let freqs = band.subcarrier_freqs_hz();
         let shield = pose.shielding_box(hw);
+        shield.prepare(band.center_freq_hz)?;
         let rx = [pose.position_m, pose.local_antenna_2_position_m(hw)];
         let links = ap
             .iter()
