@@ -58,23 +58,7 @@ pub fn r6(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     let exp = experiment_number("R6");
     let members: Vec<Vec<(&Bench, &Ap)>> = ENVIRONMENTS
         .iter()
-        .map(|env| {
-            let mut m: Vec<(&Bench, &Ap)> = ctx
-                .benches
-                .iter()
-                .flat_map(|b| {
-                    b.scenario
-                        .ap
-                        .iter()
-                        .filter(move |a| (env.member)(b, a))
-                        .map(move |a| (b, a))
-                })
-                .collect();
-            if ctx.quick {
-                m.truncate(1);
-            }
-            m
-        })
+        .map(|env| super::aps_where(ctx, env.member))
         .collect();
     let total: usize = members.iter().map(|m| m.len() * ctx.repeats).sum();
     ctx.progress.start("R6", "R6 environments", total as u64);

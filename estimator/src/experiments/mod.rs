@@ -778,6 +778,29 @@ pub fn ap_antennas(
     crate::platform::scenario_ap_antennas(ap, freq_hz)
 }
 
+/// The APs of every scenario for which `member` holds, in scenario order (only the first in
+/// a quick run).
+pub(super) fn aps_where<'b>(
+    ctx: &'b Context<'_>,
+    member: fn(&Bench, &rooms::scenario::Ap) -> bool,
+) -> Vec<(&'b Bench, &'b rooms::scenario::Ap)> {
+    let mut m: Vec<(&Bench, &rooms::scenario::Ap)> = ctx
+        .benches
+        .iter()
+        .flat_map(|b| {
+            b.scenario
+                .ap
+                .iter()
+                .filter(move |a| member(b, a))
+                .map(move |a| (b, a))
+        })
+        .collect();
+    if ctx.quick {
+        m.truncate(1);
+    }
+    m
+}
+
 /// The LoS reference of an AP: its centre, at the robot height the scenario asks for.
 pub fn target_of(ap: &rooms::scenario::Ap) -> DVec3 {
     let mut t = ap.position();

@@ -270,23 +270,7 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     let hw_ours = no_box(&ctx.hw, states);
     let members: Vec<Vec<(&Bench, &Ap)>> = ENVIRONMENTS
         .iter()
-        .map(|env| {
-            let mut m: Vec<(&Bench, &Ap)> = ctx
-                .benches
-                .iter()
-                .flat_map(|b| {
-                    b.scenario
-                        .ap
-                        .iter()
-                        .filter(move |a| (env.member)(b, a))
-                        .map(move |a| (b, a))
-                })
-                .collect();
-            if ctx.quick {
-                m.truncate(1);
-            }
-            m
-        })
+        .map(|env| super::aps_where(ctx, env.member))
         .collect();
     let repeats = r12_repeats(ctx);
     let total: usize = members.iter().map(|m| m.len()).sum::<usize>() * repeats * R12_BANDS.len();
@@ -362,6 +346,21 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
         }
     }
     ctx.progress.finish();
+    // The layout at the reference geometry, for the setup line.
+    let example = offsets_for(positions, common::SPEED_OF_LIGHT_M_S / 5.19e9, 4.5, 1.2);
+    let extent = |axis: fn(&DVec3) -> f64| {
+        let (lo, hi) = example
+            .iter()
+            .map(axis)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                (l.min(v), h.max(v))
+            });
+        if hi >= lo {
+            hi - lo
+        } else {
+            0.0
+        }
+    };
     Ok(ExperimentOutput {
         setup: format!(
             "No shielding box (the hardware's box disabled). Per environment (`hall_los`: the \
@@ -371,8 +370,8 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              each method on its own captures); {repeats} repeats. The paper: one position per \
              plane, {} states, argmax ({} states per trial). Ours: {positions} positions per \
              plane ({} heights x 2 sideways offsets, spread by the wavelength, the distance and \
-             the height so that the floor echo turns through a cycle: {:.0} cm up/down and \
-             sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per position, the \
+             the height so that the floor echo turns through a cycle: over {:.1} cm in height \
+             and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per position, the \
              normalised curves averaged; a third plane when an antenna's averaged curve has a \
              contrast below {R12_MIN_CONTRAST}; least squares weighted by the planes' standard \
              errors, a standard error per antenna (2 planes: {} states per trial, {:.1}x the \
@@ -380,12 +379,8 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             hw_paper.scan.motor_angles_rad().len(),
             paper_states,
             positions.div_ceil(2),
-            100.0
-                * offsets_for(positions, common::SPEED_OF_LIGHT_M_S / 5.19e9, 4.5, 1.2)
-                    .iter()
-                    .map(|o| o.z)
-                    .fold(0.0, f64::max)
-                * 2.0,
+            100.0 * extent(|o| o.z),
+            100.0 * extent(|o| o.y),
             hw_ours.scan.motor_angles_rad().len(),
             ours_states,
             ours_states / paper_states
