@@ -7,9 +7,9 @@
 //! the next, as in R3-R6), chosen by each method on its own captures. Ours measures each of
 //! its planes at [`R12_POSITIONS`] positions ([`offsets_for`]: a few centimetres up, down and
 //! sideways, symmetric about the drawn pose) with [`R12_STATES`] states each, and a third
-//! plane (the AP's listed plane farthest from both) when some antenna's curve is flat in one
-//! of them ([`R12_MIN_CONTRAST`]); the states it spends are counted against the paper's
-//! 2 x 90.
+//! plane when some antenna's curve is flat in one of them ([`R12_MIN_CONTRAST`]): the AP's
+//! listed plane whose LoS is most nearly across that antenna's estimated axis; the states it
+//! spends are counted against the paper's 2 x 90.
 use glam::DVec3;
 use rayon::prelude::*;
 use rooms::scenario::{Ap, Condition};
@@ -180,24 +180,43 @@ fn trials_of_ap(
                 add(g, i, b, Some(m), &mut captures)?;
             }
             // A plane where some antenna's curve is nearly flat (its axis close to that plane's
-            // LoS) says little about it: measure a third plane, the remaining one farthest
-            // from both.
-            let flat = (0..ants.len()).any(|tx| {
-                let (results, plane_of) = per_antenna(&captures, tx);
-                estimate_from_results(tx, results, plane_of)
-                    .combined
-                    .iter()
-                    .any(|c| c.is_none_or(|c| c.contrast < R12_MIN_CONTRAST))
-            });
+            // LoS, or its projection drowned by echoes) says little about it: measure a third
+            // plane, the listed one where that antenna's estimated axis is most nearly across
+            // the LoS (the strongest LoS field against the same echoes); without an estimate,
+            // the one farthest from both.
+            let worst = (0..ants.len())
+                .filter_map(|tx| {
+                    let (results, plane_of) = per_antenna(&captures, tx);
+                    let est = estimate_from_results(tx, results, plane_of);
+                    let low = est
+                        .combined
+                        .iter()
+                        .map(|c| c.map_or(0.0, |c| c.contrast))
+                        .fold(f64::INFINITY, f64::min);
+                    (low < R12_MIN_CONTRAST).then(|| (low, est.fitted.ok().map(|e| e.axis)))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let far = |k: usize| {
+                used.iter()
+                    .map(|&u| spacing_deg(order[k].to_degrees(), order[u].to_degrees()))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let across = |k: usize, axis: Option<DVec3>| {
+                axis.map_or(0.0, |e| {
+                    1.0 - crate::pipeline::orientation::plane_normal(order[k])
+                        .dot(e)
+                        .powi(2)
+                })
+            };
+            let flat = worst.is_some();
+            let axis = worst.and_then(|w| w.1);
             let third = (0..order.len())
                 .filter(|k| !used.contains(k))
                 .max_by(|&a, &b| {
-                    let far = |k: usize| {
-                        used.iter()
-                            .map(|&u| spacing_deg(order[k].to_degrees(), order[u].to_degrees()))
-                            .fold(f64::INFINITY, f64::min)
-                    };
-                    far(a).total_cmp(&far(b)).then(b.cmp(&a))
+                    across(a, axis)
+                        .total_cmp(&across(b, axis))
+                        .then(far(a).total_cmp(&far(b)))
+                        .then(b.cmp(&a))
                 });
             if let (true, Some(k)) = (flat, third) {
                 let g = used.len();
@@ -373,7 +392,8 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              the height so that the floor echo turns through a cycle: over {:.1} cm in height \
              and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per position, the \
              normalised curves averaged; a third plane when an antenna's averaged curve has a \
-             contrast below {R12_MIN_CONTRAST}; least squares weighted by the planes' standard \
+             contrast below {R12_MIN_CONTRAST} (the listed plane whose LoS is most nearly \
+             across that antenna's estimated axis); least squares weighted by the planes' standard \
              errors, a standard error per antenna (2 planes: {} states per trial, {:.1}x the \
              paper's; the mean per cell in the table).",
             hw_paper.scan.motor_angles_rad().len(),
