@@ -127,6 +127,18 @@ impl RobotPose {
         self.plane_azimuth_rad + self.heading_error_rad
     }
 
+    /// Moves the robot deliberately by `offset_m` in its own frame (x towards the target, y
+    /// left, z up): where it means to be and where it is move together (one of a plane's
+    /// nearby positions, [`crate::pipeline::combine::offsets_for`]).
+    pub fn displace(&mut self, offset_m: DVec3) {
+        if offset_m == DVec3::ZERO {
+            return;
+        }
+        let shift = self.robot_frame() * offset_m;
+        self.position_m += shift;
+        self.nominal_position_m += shift;
+    }
+
     /// Robot frame: x forward (towards the target as the robot believes it), y left, z up.
     pub fn robot_frame(&self) -> DMat3 {
         let b = self.plane_azimuth_true_rad();
@@ -667,9 +679,7 @@ pub fn simulate_plane_scan(req: &PlaneScanRequest<'_>) -> Result<PlaneScan, Esti
         distance_m,
         &mut rng,
     );
-    let shift = pose.robot_frame() * req.offset_m;
-    pose.position_m += shift;
-    pose.nominal_position_m += shift;
+    pose.displace(req.offset_m);
     let links = trace_pose(&tracer, &params, &ap_antennas, &pose, req.hw, band)?;
     let local_pattern =
         antennas::pattern_by_name(&req.hw.local_antennas.antenna, band.center_freq_hz)?;

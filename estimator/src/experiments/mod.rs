@@ -660,11 +660,7 @@ impl Bench {
             job.distance_m,
             &mut rng,
         );
-        if job.offset_m != DVec3::ZERO {
-            let shift = pose.robot_frame() * job.offset_m;
-            pose.position_m += shift;
-            pose.nominal_position_m += shift;
-        }
+        pose.displace(job.offset_m);
         let t0 = Instant::now();
         let links = self.trace_pose(job.ap, &pose, hw, band)?;
         ctx.add_time(&ctx.trace_ns, t0);

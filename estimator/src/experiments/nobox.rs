@@ -262,20 +262,6 @@ fn r12_repeats(ctx: &Context<'_>) -> usize {
     }
 }
 
-fn median(v: &[f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    Some(if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        (s[n / 2 - 1] + s[n / 2]) / 2.0
-    })
-}
-
 /// R12: per environment and band, every antenna of every member AP (one AP per
 /// environment in a quick run), paper against ours without the box.
 pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
@@ -356,8 +342,8 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 states_per_position: hw_ours.scan.motor_angles_rad().len() as f64,
                 ours_states: states.iter().sum::<f64>() / states.len().max(1) as f64,
                 paper_states,
-                single_fit_median_axis_deg: median(&single),
-                median_sigma_deg: median(&sigmas),
+                single_fit_median_axis_deg: common::stats::median_midpoint(&single),
+                median_sigma_deg: common::stats::median_midpoint(&sigmas),
                 sigma_coverage: (with_sigma > 0).then(|| covered as f64 / with_sigma as f64),
             }
             .into();

@@ -75,19 +75,6 @@ pub struct ShieldingStudy {
     pub grid_step_deg: f64,
 }
 
-fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
-}
-
 /// Runs the experiments of `ids` (a subset of [`STUDY_IDS`]) under the cone and under the
 /// traced box (the same seed), the response curves and the sweep (with `quick`: fewer
 /// boxes, and the traced box's grid at least [`QUICK_GRID_STEP_DEG`]).
@@ -137,7 +124,7 @@ pub fn study(
                     }
                 };
                 bands[at].1.extend_from_slice(errors);
-                if let Some(m) = median(&mut errors.clone()) {
+                if let Some(m) = common::stats::median_midpoint(errors) {
                     bands[at].2.push(m);
                 }
             }
@@ -147,7 +134,7 @@ pub fn study(
                     experiment: spec.id,
                     band,
                     trials: pooled.len(),
-                    median_deg: median(&mut pooled),
+                    median_deg: common::stats::median_midpoint_in_place(&mut pooled),
                     worst_cell_median_deg: cell_medians.into_iter().reduce(f64::max),
                 });
             }
