@@ -204,8 +204,9 @@ pub fn axis_sd_rad(
 
 /// Robot displacements (robot frame: x towards the AP, y left, z up; metres) for `n`
 /// captures of one plane, symmetric about the nominal position so that the LoS direction
-/// averages to the nominal one: `n_z` heights times `n_y` sideways offsets (`n_y = 2` from
-/// 4 captures).
+/// averages to the nominal one: `n_z` heights times `n_y` sideways offsets (`n_y = 2` for an
+/// even count from 4, so that every height has both sideways offsets; an odd count stays in
+/// one column, which keeps the layout symmetric).
 /// - **Heights** decorrelate the floor and ceiling echoes: an echo off a horizontal surface
 ///   at height difference `h` from both ends (AP and robot at the same height, distance `d`)
 ///   has excess path about `2 h^2 / d`, changing by `2 h dz / d` when the robot rises by dz;
@@ -221,8 +222,8 @@ pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: 
     if n <= 1 {
         return vec![DVec3::ZERO; n];
     }
-    let n_y = if n >= 4 { 2 } else { 1 };
-    let n_z = n.div_ceil(n_y);
+    let n_y = if n >= 4 && n % 2 == 0 { 2 } else { 1 };
+    let n_z = n / n_y;
     let h = floor_clearance_m.max(lambda_m);
     let spread =
         |count: usize| (count as f64 - 1.0) / count as f64 * lambda_m * distance_m / (2.0 * h);
@@ -372,7 +373,7 @@ mod tests {
     #[test]
     fn offsets_are_symmetric_and_spread_the_floor_echo_over_a_cycle() {
         let (lambda, d, h) = (0.0578, 4.5, 1.2);
-        for n in [2usize, 3, 4, 6, 8] {
+        for n in [2usize, 3, 4, 5, 6, 7, 8, 16] {
             let o = offsets_for(n, lambda, d, h);
             assert_eq!(o.len(), n);
             let mean = o.iter().copied().sum::<DVec3>() / n as f64;
@@ -397,7 +398,7 @@ mod tests {
                 .len();
             assert_eq!(
                 heights,
-                if n >= 4 { n.div_ceil(2) } else { n },
+                if n >= 4 && n % 2 == 0 { n / 2 } else { n },
                 "{n}: {o:?}"
             );
             // Spread over a cycle in equal steps, the heights' phasors nearly cancel (exactly
