@@ -117,14 +117,20 @@ impl ShieldingBox {
     }
 
     /// The cone's response in the horizontal cut, dB relative to free space, at each angle
-    /// off the axis (degrees): 0 inside the acceptance, `-leakage_db` outside.
+    /// off the axis (degrees): 0 inside the acceptance, `-leakage_db` outside, whatever model
+    /// the configuration runs with (the cone's condition, not [`Self::amplitude`], which is 1
+    /// when the box is traced or disabled).
     pub fn cone_response_db(config: &ShieldingConfig, angles_deg: &[f64]) -> Vec<(f64, f64)> {
         let b = ShieldingBox::new(config, DVec3::X);
         angles_deg
             .iter()
             .map(|&a| {
                 let (s, c) = a.to_radians().sin_cos();
-                let amp = b.amplitude(-DVec3::new(c, s, 0.0));
+                let amp = if b.blocks(-DVec3::new(c, s, 0.0)) {
+                    b.leakage_amplitude
+                } else {
+                    1.0
+                };
                 (a, 20.0 * amp.max(1e-15).log10())
             })
             .collect()

@@ -313,12 +313,10 @@ fn orientation_heatmap(
     let pose = RobotPose::exact(&ctx.hw, target_of(ap), plane_rad, d);
     let paths = bench.trace_link(ants[tx].position_m, pose.position_m, band.center_freq_hz)?;
     let freqs = band.subcarrier_freqs_hz();
-    let link = LinkPaths::new(
-        paths,
-        &ants[tx].antenna,
-        &freqs,
-        &pose.shielding_box(&ctx.hw),
-    );
+    // A traced box that cannot be traced is an error here as in the scans, not unboxed paths.
+    let shield = pose.shielding_box(&ctx.hw);
+    shield.prepare(band.center_freq_hz)?;
+    let link = LinkPaths::new(paths, &ants[tx].antenna, &freqs, &shield);
     let pattern = ctx.local_pattern(ORIENTATION_BAND)?;
     let n = |step: f64, lo: f64, hi: f64| ((hi - lo) / step).round() as usize;
     let alpha: Vec<f64> = (0..=n(HEATMAP_ALPHA_STEP_DEG, 0.0, 90.0))

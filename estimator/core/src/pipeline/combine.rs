@@ -222,7 +222,7 @@ pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: 
     if n <= 1 {
         return vec![DVec3::ZERO; n];
     }
-    let n_y = if n >= 4 && n % 2 == 0 { 2 } else { 1 };
+    let n_y = if n >= 4 && n.is_multiple_of(2) { 2 } else { 1 };
     let n_z = n / n_y;
     let h = floor_clearance_m.max(lambda_m);
     let spread =
@@ -398,7 +398,7 @@ mod tests {
                 .len();
             assert_eq!(
                 heights,
-                if n >= 4 && n % 2 == 0 { n / 2 } else { n },
+                if n >= 4 && n.is_multiple_of(2) { n / 2 } else { n },
                 "{n}: {o:?}"
             );
             // Spread over a cycle in equal steps, the heights' phasors nearly cancel (exactly
