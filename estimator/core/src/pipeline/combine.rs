@@ -398,7 +398,11 @@ mod tests {
                 .len();
             assert_eq!(
                 heights,
-                if n >= 4 && n.is_multiple_of(2) { n / 2 } else { n },
+                if n >= 4 && n.is_multiple_of(2) {
+                    n / 2
+                } else {
+                    n
+                },
                 "{n}: {o:?}"
             );
             // Spread over a cycle in equal steps, the heights' phasors nearly cancel (exactly
