@@ -730,6 +730,7 @@ pub fn process_planes(
         smoothed: Vec::new(),
         argmax_projection_rad: None,
         fit: None,
+        subcarrier_projection_rad: None,
     };
     let mut out = Vec::with_capacity(n_tx);
     let mut shared = None;
@@ -765,6 +766,10 @@ pub fn process_planes(
             Err(PipelineError::TooFewStates { .. }) => None,
             Err(e) => return Err(e.into()),
         };
+        let subcarrier_projection_rad = match fit {
+            Some(f) => crate::pipeline::subcarrier_projection(input, chains, f.projection_rad)?,
+            None => None,
+        };
         out.push(PlaneResult {
             plane_azimuth_rad: input.plane_azimuth_rad,
             nlos: shared.clone(),
@@ -772,6 +777,7 @@ pub fn process_planes(
             smoothed,
             argmax_projection_rad,
             fit,
+            subcarrier_projection_rad,
         });
     }
     Ok(out)
@@ -1193,6 +1199,7 @@ mod tests {
             smoothed: Vec::new(),
             argmax_projection_rad: Some(-89.0 * DEG),
             fit: None,
+            subcarrier_projection_rad: None,
         };
         // -89 deg and 89 deg are 2 deg apart as lines.
         let (fit, arg) = projection_errors(&r, 89.0 * DEG);

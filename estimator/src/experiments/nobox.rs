@@ -449,8 +449,9 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              plane, {} states, argmax ({} states per trial). Ours: {positions} positions per \
              plane ({} heights x 2 sideways offsets, spread by the wavelength, the distance and \
              the height so that the floor echo turns through a cycle: over {:.1} cm in height \
-             and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per position, the \
-             normalised curves averaged; a third plane when an antenna's averaged curve has a \
+             and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per \
+             subcarrier and position, the mean of the subcarriers' projections per position \
+             and of the positions' per plane; a third plane when an antenna's averaged curve has a \
              contrast below {R12_MIN_CONTRAST} (the listed plane that leaves the flagged \
              antennas' estimated axes the least predicted variance); least squares weighted by the planes' standard \
              errors, a standard error per antenna (2 planes: {} states per trial, {:.1}x the \

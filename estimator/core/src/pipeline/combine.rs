@@ -8,13 +8,25 @@
 //! `W`'s polarisation ellipse, bent from the LoS projection by the echoes' *coherent* sum, an
 //! error of order `|W_i| / |W_los|` rad (a -10 dB echo: up to 18 deg). The echo phases
 //! `phi_i` change with the robot's position by `k` times the change of the excess path
-//! length, while the LoS projection does not. The curve's coefficients are linear in the
-//! coherency matrix `W W^H`, so averaging each position's coefficients (normalised by its
-//! mean power `c0`, which cancels the small path-loss differences) averages `W W^H`: the
-//! cross terms `W_los W_i^H e^{-j phi_i}` shrink as the phases spread, leaving the echoes'
-//! *incoherent* power, an error of order `|W_i|^2 / |W_los|^2` (a -10 dB echo: under 3 deg).
-//! [`offsets_for`] spreads the positions so that the floor and ceiling echoes' phases
-//! cover a full turn.
+//! length, while the LoS projection does not.
+//!
+//! **The mean of the angles, not of the curves.** Averaging the positions' curves averages the
+//! coherency matrix `W W^H`: the cross terms `W_los W_i^H e^{-j phi_i}` shrink as the phases
+//! spread, but the echoes' *incoherent* power stays, a bias of order `|W_i|^2 / |W_los|^2` (a
+//! -6 dB echo polarised 60 deg away: 6.9 deg; normalising each curve by its mean power `c0`
+//! first, as this module did before, leaves 1.3 deg; the ceiling echo of a hall AP near a
+//! wall is that strong). The
+//! projection of one capture is `(arg w+ - arg w-) / 2` with `w+- = W_1 +- j W_2`, each the LoS
+//! term times `1 + sum_i x_i e^{j phi_i}`; over phases spread evenly, `log(1 + x e^{j phi})`
+//! averages to zero when `|x| < 1`, so the *mean of the captures' projections* is the LoS
+//! projection exactly while the LoS outweighs the echoes, to first order where the phases
+//! are spread unevenly. [`combine_captures`] takes that mean; each capture's own projection is
+//! the mean over its subcarriers ([`super::projection::mean_subcarrier_projection`]), which
+//! spreads the phases of the long-delayed echoes as the positions spread the short ones.
+//! [`offsets_for`] spreads the positions so that the floor and ceiling echoes' phases cover
+//! a full turn. Measured in R12 (hall LoS, 5g40, seed 1): median axis error 2.19 -> 2.13 deg,
+//! 90th percentile 7.28 -> 5.82 deg, worst 22.2 -> 15.3 deg (with [`offsets_for`]'s exact
+//! floor-echo slope).
 //!
 //! **Uncertainty.** With one position the fit's residuals see only the noise (the echoes
 //! leave a perfect sinusoid), so [`combine_captures`] reports the noise standard error.
@@ -32,7 +44,7 @@ use super::orientation::{
     fold_line_angle, local_axis, plane_normal, projection_plane_normal, AxisEstimate,
     PlaneObservation,
 };
-use super::projection::ProjectionFit;
+use super::projection::{mean_projection, ProjectionFit};
 
 /// Student's t quantile at 84.13% (one sigma of a normal) for 1..=10 degrees of freedom;
 /// beyond 10 the normal's 1.0 plus the first-order term `1/(4 nu)`.
@@ -123,7 +135,10 @@ pub fn combine_captures(captures: &[(f64, ProjectionFit)]) -> Option<CombinedPla
     if amp <= 0.0 {
         return None;
     }
-    let projection_rad = fold_line_angle(c2.atan2(c1) / 2.0);
+    // The mean of the captures' own projections, not the averaged curve's: the averaged
+    // coherency keeps the echoes' incoherent power (see the module docs), the mean does not.
+    let angles: Vec<f64> = used.iter().map(|(_, f)| f.projection_rad).collect();
+    let projection_rad = mean_projection(&angles, c2.atan2(c1) / 2.0);
     // The noise alone: each capture's standard error, averaged over N captures.
     let noise_sd = used
         .iter()
@@ -208,10 +223,11 @@ pub fn axis_sd_rad(
 /// even count from 4, so that every height has both sideways offsets; an odd count stays in
 /// one column, which keeps the layout symmetric).
 /// - **Heights** decorrelate the floor and ceiling echoes: an echo off a horizontal surface
-///   at height difference `h` from both ends (AP and robot at the same height, distance `d`)
-///   has excess path about `2 h^2 / d`, changing by `2 h dz / d` when the robot rises by dz;
-///   a spread `(n_z - 1)/n_z x lambda d / (2 h)` turns the floor echo's phase through a full
-///   cycle in `n_z` equal steps (the ceiling, farther, turns faster).
+///   at height `h` below both ends (AP and robot at the same height, distance `d`) travels
+///   `sqrt(d^2 + 4 h^2)`, which grows by `2 h dz / sqrt(d^2 + 4 h^2)` when the robot rises by
+///   dz; a spread `(n_z - 1)/n_z x lambda sqrt(d^2 + 4 h^2) / (2 h)` turns the floor echo's
+///   phase through a full cycle in `n_z` equal steps. (The small-angle form `2 h / d` is 33%
+///   too steep at h = 2 m, d = 4.5 m: the phases then covered only 0.65 of a cycle.)
 /// - **Sideways** offsets decorrelate the side walls by the same rule.
 ///
 /// `lambda_m`: the wavelength; `distance_m`: to the AP; `floor_clearance_m`: the antennas'
@@ -225,8 +241,8 @@ pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: 
     let n_y = if n >= 4 && n.is_multiple_of(2) { 2 } else { 1 };
     let n_z = n / n_y;
     let h = floor_clearance_m.max(lambda_m);
-    let spread =
-        |count: usize| (count as f64 - 1.0) / count as f64 * lambda_m * distance_m / (2.0 * h);
+    let slope = (distance_m * distance_m + 4.0 * h * h).sqrt();
+    let spread = |count: usize| (count as f64 - 1.0) / count as f64 * lambda_m * slope / (2.0 * h);
     let (sz, sy) = (spread(n_z), spread(n_y.max(2)));
     let at = |i: usize, count: usize, s: f64| {
         if count <= 1 {
@@ -322,6 +338,59 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(worst > 0.1, "{worst}");
         assert!(c.projection_sd_rad > 0.01, "{c:?}");
+    }
+
+    #[test]
+    fn the_mean_of_the_captures_projections_is_exact_where_the_averaged_curve_is_biased() {
+        // An echo 6 dB below the LoS wave, polarised 60 deg from the projection, its phase
+        // spread evenly over 16 captures. Each capture's normalised curve coefficients are
+        // the point s = (A + B cos psi) / (C + D cos psi) of the unit disk (A = e^{2jp} +
+        // r^2 e^{2jq}, B = 2 r e^{j(p+q)}, C = 1 + r^2, D = 2 r cos(p - q)), whose mean over
+        // psi is A / sqrt(C^2 - D^2) + B / D (1 - C / sqrt(C^2 - D^2)): 1.34 deg off the
+        // projection. The mean of the captures' own projections keeps only the 16th harmonic
+        // of the phase, r^16 / 16 ~ 1e-6 rad.
+        let truth = antennas::axis_from_tilt(0.9, -0.7);
+        let b: f64 = 2.0;
+        let n = plane_normal(b);
+        let scale = (truth - truth.dot(n) * n).length();
+        let true_proj = projection_angle(truth, b).unwrap();
+        let r = 10f64.powf(-6.0 / 20.0);
+        let echo = local_axis(b, true_proj + 60f64.to_radians()) * (r * scale);
+        let fits: Vec<(f64, ProjectionFit)> = (0..16)
+            .map(|k| {
+                (
+                    b,
+                    fit_of(truth, b, Some((echo, 2.0 * PI * k as f64 / 16.0 + 0.4))),
+                )
+            })
+            .collect();
+        let (c1, c2) = fits.iter().fold((0.0, 0.0), |(a, c), (_, f)| {
+            (a + f.c1 / f.c0, c + f.c2 / f.c0)
+        });
+        let averaged = fold_line_angle(c2.atan2(c1) / 2.0 - true_proj);
+        let (p, q) = (0.0_f64, 60f64.to_radians());
+        let e2 = |x: f64| nalgebra::Complex::new(x.cos(), x.sin());
+        let (a, bb) = (e2(2.0 * p) + e2(2.0 * q) * (r * r), e2(p + q) * (2.0 * r));
+        let (cc, d) = (1.0 + r * r, 2.0 * r * (p - q).cos());
+        let root = (cc * cc - d * d).sqrt();
+        let mean = a / root + bb * ((1.0 - cc / root) / d);
+        let expected = mean.im.atan2(mean.re) / 2.0;
+        assert!(expected > 1f64.to_radians(), "{expected}");
+        assert!(
+            (averaged - expected).abs() < 1e-8,
+            "{averaged} vs {expected}"
+        );
+        let c = combine_captures(&fits).unwrap();
+        let err = fold_line_angle(c.projection_rad - true_proj).abs();
+        assert!(err < 1e-5, "{err}");
+    }
+
+    #[test]
+    fn the_mean_projection_unwraps_across_the_fold() {
+        // 89 and -89 deg are 2 deg apart as lines: their mean is the vertical line, +-90 deg.
+        let m = mean_projection(&[89f64.to_radians(), (-89f64).to_radians()], 1.4);
+        assert!(fold_line_angle(m - PI / 2.0).abs() < 1e-12, "{m}");
+        assert!((mean_projection(&[], 0.3) - 0.3).abs() < 1e-15);
     }
 
     #[test]

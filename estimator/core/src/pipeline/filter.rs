@@ -88,3 +88,116 @@ pub fn state_power_ratios(
         })
         .collect()
 }
+
+/// Per state and subcarrier group, the rotating antenna's power over the fixed antenna's
+/// subcarrier-averaged power, averaged over the state's packets: `[state][k]`. The
+/// denominator is the same sum as [`packet_power_ratio`]'s, so each subcarrier's curve is the
+/// rotating antenna's power curve at that frequency times one constant per plane.
+pub fn state_subcarrier_ratios(
+    packets: &[CsiPacket],
+    chains: Chains,
+    packets_per_state: usize,
+) -> Result<Vec<[f64; SUBCARRIERS]>, PipelineError> {
+    if packets_per_state == 0 || !packets.len().is_multiple_of(packets_per_state) {
+        return Err(PipelineError::InvalidInput(format!(
+            "{} packets is not a multiple of packets_per_state = {packets_per_state}",
+            packets.len()
+        )));
+    }
+    for (i, p) in packets.iter().enumerate() {
+        chains.check(p, i)?;
+    }
+    packets
+        .chunks(packets_per_state)
+        .enumerate()
+        .map(|(state, chunk)| {
+            let mut acc = [0.0; SUBCARRIERS];
+            let mut count = 0usize;
+            for p in chunk {
+                let fixed: f64 = (0..SUBCARRIERS)
+                    .map(|k| p.csi(chains.tx, chains.fixed_rx, k).norm_sqr())
+                    .sum::<f64>()
+                    / SUBCARRIERS as f64;
+                if !(fixed > 0.0 && fixed.is_finite()) {
+                    continue;
+                }
+                let row: Vec<f64> = (0..SUBCARRIERS)
+                    .map(|k| p.csi(chains.tx, chains.rotating_rx, k).norm_sqr() / fixed)
+                    .collect();
+                if row.iter().all(|v| v.is_finite()) {
+                    for (a, v) in acc.iter_mut().zip(row) {
+                        *a += v;
+                    }
+                    count += 1;
+                }
+            }
+            if count == 0 {
+                return Err(PipelineError::NoSignal { state });
+            }
+            Ok(acc.map(|a| a / count as f64))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+    use rand::{Rng, SeedableRng};
+
+    fn packet(rng: &mut impl Rng) -> CsiPacket {
+        CsiPacket {
+            timestamp_low: 0,
+            bfee_count: 0,
+            n_rx: 2,
+            n_tx: 1,
+            rssi: [40, 40, 0],
+            noise_dbm: -92,
+            agc: 30,
+            antenna_sel: 0,
+            fake_rate_n_flags: 0,
+            csi: (0..2 * SUBCARRIERS)
+                .map(|_| Complex64::new(rng.gen_range(-20.0..20.0), rng.gen_range(-20.0..20.0)))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn the_subcarrier_ratios_average_to_the_packet_ratio() {
+        // sum_k |H_rot,k|^2 / sum_k |H_fixed,k|^2 is the mean over k of
+        // |H_rot,k|^2 / mean_k |H_fixed,k|^2, packet by packet, hence state by state.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let chains = Chains {
+            tx: 0,
+            rotating_rx: 0,
+            fixed_rx: 1,
+        };
+        let packets: Vec<CsiPacket> = (0..6).map(|_| packet(&mut rng)).collect();
+        let per_state = state_power_ratios(&packets, chains, 3).unwrap();
+        let rows = state_subcarrier_ratios(&packets, chains, 3).unwrap();
+        assert_eq!(rows.len(), 2);
+        for (row, r) in rows.iter().zip(&per_state) {
+            let mean = row.iter().sum::<f64>() / SUBCARRIERS as f64;
+            assert!((mean / r - 1.0).abs() < 1e-12, "{mean} {r}");
+        }
+        // One subcarrier: its own power over the fixed antenna's mean power.
+        let p = &packets[0];
+        let fixed: f64 = (0..SUBCARRIERS)
+            .map(|k| p.csi(0, 1, k).norm_sqr())
+            .sum::<f64>()
+            / SUBCARRIERS as f64;
+        let one = state_subcarrier_ratios(&packets[..1], chains, 1).unwrap();
+        assert!((one[0][7] - p.csi(0, 0, 7).norm_sqr() / fixed).abs() < 1e-12);
+        // A state whose fixed antenna is silent is an error naming the state.
+        let mut silent = packets.clone();
+        for q in &mut silent[3..] {
+            for k in 0..SUBCARRIERS {
+                q.csi[SUBCARRIERS + k] = Complex64::new(0.0, 0.0);
+            }
+        }
+        assert!(matches!(
+            state_subcarrier_ratios(&silent, chains, 3),
+            Err(PipelineError::NoSignal { state: 1 })
+        ));
+    }
+}

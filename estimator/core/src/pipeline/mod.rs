@@ -140,6 +140,10 @@ pub struct PlaneResult {
     pub argmax_projection_rad: Option<f64>,
     /// The fitted curve (needs >= 3 distinct states).
     pub fit: Option<ProjectionFit>,
+    /// The mean of the projections fitted to each subcarrier's curve (`None` without `fit`):
+    /// what [`combine`] averages over a plane's captures, for it keeps no bias from the
+    /// echoes' incoherent power where the subcarrier-averaged curve does.
+    pub subcarrier_projection_rad: Option<f64>,
 }
 
 impl PlaneResult {
@@ -185,6 +189,10 @@ pub fn process_plane(
         Err(PipelineError::TooFewStates { .. }) => None,
         Err(e) => return Err(e),
     };
+    let subcarrier_projection_rad = match fit {
+        Some(f) => subcarrier_projection(input, chains, f.projection_rad)?,
+        None => None,
+    };
     Ok(PlaneResult {
         plane_azimuth_rad: input.plane_azimuth_rad,
         nlos,
@@ -192,7 +200,24 @@ pub fn process_plane(
         smoothed,
         argmax_projection_rad,
         fit,
+        subcarrier_projection_rad,
     })
+}
+
+/// The mean of the capture's per-subcarrier projections
+/// ([`projection::mean_subcarrier_projection`], unwrapped about `reference`, the fit of the
+/// subcarrier-averaged curve); `None` when no subcarrier's curve has a fit.
+pub fn subcarrier_projection(
+    input: &PlaneInput<'_>,
+    chains: Chains,
+    reference: f64,
+) -> Result<Option<f64>, PipelineError> {
+    let rows = filter::state_subcarrier_ratios(input.packets, chains, input.packets_per_state)?;
+    Ok(projection::mean_subcarrier_projection(
+        input.states_rad,
+        &rows,
+        reference,
+    ))
 }
 
 /// The orientation of one AP antenna from K planes.
@@ -273,9 +298,22 @@ pub fn estimate_from_results(
             .filter(|(r, &k)| k == g && !r.is_nlos())
             .map(|(r, _)| r)
             .collect();
+        // Each capture enters with the mean of its subcarriers' projections (the module docs
+        // of [`combine`]); its curve's contrast and noise are the averaged curve's.
         let fits: Vec<(f64, ProjectionFit)> = los
             .iter()
-            .filter_map(|r| r.fit.map(|f| (r.plane_azimuth_rad, f)))
+            .filter_map(|r| {
+                r.fit.map(|f| {
+                    let projection_rad = r.subcarrier_projection_rad.unwrap_or(f.projection_rad);
+                    (
+                        r.plane_azimuth_rad,
+                        ProjectionFit {
+                            projection_rad,
+                            ..f
+                        },
+                    )
+                })
+            })
             .collect();
         combined.push(combine::combine_captures(&fits));
         if let Some((r, a)) = los

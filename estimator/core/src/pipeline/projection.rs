@@ -129,6 +129,54 @@ pub fn fit_projection(states_rad: &[f64], power: &[f64]) -> Result<ProjectionFit
     })
 }
 
+/// Re-centrings of [`mean_projection`] (the unwrapping settles in one or two unless the
+/// angles spread over most of a half turn).
+const MEAN_ANGLE_ITERATIONS: usize = 3;
+
+/// The arithmetic mean of line angles (period pi), each unwrapped about `reference` and then
+/// about the running mean, folded into `[-pi/2, pi/2)`; `reference` for no angles.
+///
+/// Not the circular mean of `e^{2ja}`: for a capture's field `W = W_los + W_echo e^{j psi}`
+/// the mean over psi of the angle is the LoS projection exactly (while the LoS is the stronger:
+/// `log(1 + x e^{j psi})` averages to 0 for `|x| < 1`), the mean of the phasors is not.
+pub fn mean_projection(angles: &[f64], reference: f64) -> f64 {
+    if angles.is_empty() {
+        return fold_line_angle(reference);
+    }
+    let mut m = reference;
+    for _ in 0..MEAN_ANGLE_ITERATIONS {
+        let d = angles.iter().map(|&a| fold_line_angle(a - m)).sum::<f64>() / angles.len() as f64;
+        m = fold_line_angle(m + d);
+    }
+    m
+}
+
+/// The mean ([`mean_projection`], about `reference`) of the projections fitted to each
+/// subcarrier's curve (`rows[state][k]`: the power of state `state` at subcarrier `k`), over
+/// the subcarriers whose curve has a fit of positive contrast; `None` when none has.
+///
+/// Why: an echo delayed by `tau` behind the LoS wave turns its phase by `2 pi tau` per Hz
+/// across the band (a full turn over the 30 subcarriers of 40 MHz at 27 ns, 8 m of excess
+/// path). The subcarrier-averaged curve averages the coherency, which keeps the echo's
+/// incoherent power and bends the projection by about `(E/L)^2`; the mean of the
+/// subcarriers' projections does not keep it.
+pub fn mean_subcarrier_projection(
+    states_rad: &[f64],
+    rows: &[[f64; crate::csi::SUBCARRIERS]],
+    reference: f64,
+) -> Option<f64> {
+    let angles: Vec<f64> = (0..crate::csi::SUBCARRIERS)
+        .filter_map(|k| {
+            let p: Vec<f64> = rows.iter().map(|r| r[k]).collect();
+            fit_projection(states_rad, &p)
+                .ok()
+                .filter(|f| f.contrast > 0.0)
+                .map(|f| f.projection_rad)
+        })
+        .collect();
+    (!angles.is_empty()).then(|| mean_projection(&angles, reference))
+}
+
 /// The paper's estimate: the state of the largest (smoothed) power, folded into
 /// `[-pi/2, pi/2)`. `None` for empty input or non-finite values.
 pub fn argmax_projection(states_rad: &[f64], power: &[f64]) -> Option<f64> {

@@ -562,3 +562,46 @@ fn table_measurer_replays_recorded_scans() {
     };
     assert!(far.run(&mut table).is_err());
 }
+
+#[test]
+fn the_subcarriers_mean_projection_drops_the_echo_power_the_averaged_curve_keeps() {
+    // The LoS wave and an echo 4 dB weaker polarised 60 deg away from its projection, delayed
+    // so that its phase turns through exactly one cycle over the 30 subcarrier groups (40 MHz:
+    // 1.25 MHz apart, so 1 / 37.5 MHz = 26.7 ns). The subcarrier-averaged curve then holds the
+    // echo's incoherent power, which turns its major axis by atan2(r^2 sin 120, 1 + r^2 cos
+    // 120) / 2 = 11.7 deg; the mean of the 30 subcarriers' projections keeps only the 30th
+    // harmonic of the echo phase, r^30 / 30 ~ 3e-8 rad.
+    let truth = antennas::axis_from_tilt(50.0 * DEG, 20.0 * DEG);
+    let b = 35.0 * DEG;
+    let true_proj = projection_angle(truth, b).unwrap();
+    let r = 10f64.powf(-4.0 / 20.0);
+    let mut spec = ScanSpec::los(&[truth], b, 2, 0.0);
+    let los = spec.paths_per_tx[0][0];
+    let scale =
+        (truth - truth.dot(orientation::plane_normal(b)) * orientation::plane_normal(b)).length();
+    let echo = local_axis(b, true_proj + 60.0 * DEG) * (r * scale);
+    spec.paths_per_tx[0].push(SyntheticPath {
+        delay_s: los.delay_s + 1.0 / 37.5e6,
+        field: [echo.x, echo.y, echo.z].map(|v| num_complex::Complex64::new(v, 0.0)),
+        ..los
+    });
+    let packets = scan_packets(&spec, &mut stream(SEED, 12, 0));
+    let input = PlaneInput {
+        plane_azimuth_rad: b,
+        states_rad: &spec.states_rad,
+        packets: &packets,
+        packets_per_state: spec.packets_per_state,
+    };
+    let res = process_plane(&input, 0, &PipelineConfig::paper()).unwrap();
+    let averaged = orientation::fold_line_angle(res.fit.unwrap().projection_rad - true_proj);
+    let expected = (r * r * (120.0 * DEG).sin()).atan2(1.0 + r * r * (120.0 * DEG).cos()) / 2.0;
+    assert!(
+        (averaged.abs() - expected).abs() < 0.05 * DEG,
+        "{} vs {}",
+        averaged / DEG,
+        expected / DEG
+    );
+    let mean = res.subcarrier_projection_rad.unwrap();
+    let err = orientation::fold_line_angle(mean - true_proj).abs();
+    assert!(err < 1e-6, "{err}");
+}
