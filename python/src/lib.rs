@@ -1059,6 +1059,10 @@ fn plane_dict<'py>(py: Python<'py>, p: &PlaneResult) -> PyResult<Bound<'py, PyDi
         "projection_deg",
         p.fit.map(|f| f.projection_rad.to_degrees()),
     )?;
+    d.set_item(
+        "subcarrier_projection_deg",
+        p.subcarrier_projection_rad.map(f64::to_degrees),
+    )?;
     d.set_item("contrast", p.fit.map(|f| f.contrast))?;
     d.set_item(
         "argmax_projection_deg",

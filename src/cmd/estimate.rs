@@ -89,6 +89,9 @@ fn plane_json((p, plane): (&PlaneResult, usize)) -> Value {
         "nlos_limit_db": p.nlos.as_ref().map_or(Value::Null, |c| num(c.limit_db)),
         "projection_deg": p.fit.map_or(Value::Null, |f| num(deg(f.projection_rad))),
         "projection_sd_deg": p.fit.map_or(Value::Null, |f| num(deg(f.projection_sd_rad))),
+        "subcarrier_projection_deg": p
+            .subcarrier_projection_rad
+            .map_or(Value::Null, |a| num(deg(a))),
         "contrast": p.fit.map_or(Value::Null, |f| num(f.contrast)),
         "residual_rel": p.fit.map_or(Value::Null, |f| num(f.residual_rel)),
         "argmax_projection_deg": p.argmax_projection_rad.map_or(Value::Null, |a| num(deg(a))),

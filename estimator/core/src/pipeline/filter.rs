@@ -56,13 +56,12 @@ pub fn packet_power_ratio(packet: &CsiPacket, chains: Chains) -> Option<f64> {
     (fixed > 0.0 && r.is_finite()).then_some(r)
 }
 
-/// Mean power ratio per state: `packets` holds `packets_per_state` consecutive packets for
-/// each state in order. A state whose packets all lack a ratio is an error naming it.
-pub fn state_power_ratios(
+/// Whole states of packets, each with the chains' entries.
+fn check_packets(
     packets: &[CsiPacket],
     chains: Chains,
     packets_per_state: usize,
-) -> Result<Vec<f64>, PipelineError> {
+) -> Result<(), PipelineError> {
     if packets_per_state == 0 || !packets.len().is_multiple_of(packets_per_state) {
         return Err(PipelineError::InvalidInput(format!(
             "{} packets is not a multiple of packets_per_state = {packets_per_state}",
@@ -72,6 +71,17 @@ pub fn state_power_ratios(
     for (i, p) in packets.iter().enumerate() {
         chains.check(p, i)?;
     }
+    Ok(())
+}
+
+/// Mean power ratio per state: `packets` holds `packets_per_state` consecutive packets for
+/// each state in order. A state whose packets all lack a ratio is an error naming it.
+pub fn state_power_ratios(
+    packets: &[CsiPacket],
+    chains: Chains,
+    packets_per_state: usize,
+) -> Result<Vec<f64>, PipelineError> {
+    check_packets(packets, chains, packets_per_state)?;
     packets
         .chunks(packets_per_state)
         .enumerate()
@@ -98,15 +108,7 @@ pub fn state_subcarrier_ratios(
     chains: Chains,
     packets_per_state: usize,
 ) -> Result<Vec<[f64; SUBCARRIERS]>, PipelineError> {
-    if packets_per_state == 0 || !packets.len().is_multiple_of(packets_per_state) {
-        return Err(PipelineError::InvalidInput(format!(
-            "{} packets is not a multiple of packets_per_state = {packets_per_state}",
-            packets.len()
-        )));
-    }
-    for (i, p) in packets.iter().enumerate() {
-        chains.check(p, i)?;
-    }
+    check_packets(packets, chains, packets_per_state)?;
     packets
         .chunks(packets_per_state)
         .enumerate()
