@@ -29,11 +29,14 @@ use crate::pipeline::combine::offsets_for;
 use crate::pipeline::{estimate_from_results, PlaneResult};
 
 /// Positions per plane of ours.
-pub const R12_POSITIONS: usize = 16;
-/// Motor states per position of ours (uniform over 180 deg: 12 deg steps). The fit needs 3;
+pub const R12_POSITIONS: usize = 24;
+/// Motor states per position of ours (uniform over 180 deg: 20 deg steps). The fit needs 3;
 /// with the box removed the echoes, not the noise, set the error, and more positions buy
-/// more than more states (measured: 15 and 45 states at 8 positions gave the same errors).
-pub const R12_STATES: usize = 15;
+/// more than more states. Measured in R12 (seed 1): 15 and 45 states at 8 positions gave
+/// the same errors; at 16 positions 9 states gave hall LoS 5g40 2.03 / 5.64 deg (median /
+/// p90) against 2.13 / 5.82 with 15; the 40% of the states saved buy 24 positions (1.75 /
+/// 5.01, the office 3.86 / 5.82 against 4.29 / 6.67, 504 states on average against 552).
+pub const R12_STATES: usize = 9;
 /// A plane whose combined curve has less modulation depth than this is "flat" for an
 /// antenna (its axis within about 30 deg of the plane's LoS, or its projection drowned by
 /// echoes): ours measures a third plane, and the least squares weighs each plane by its
