@@ -33,9 +33,10 @@ pub const R12_POSITIONS: usize = 24;
 /// Motor states per position of ours (uniform over 180 deg: 20 deg steps). The fit needs 3;
 /// with the box removed the echoes, not the noise, set the error, and more positions buy
 /// more than more states. Measured in R12 (seed 1): 15 and 45 states at 8 positions gave
-/// the same errors; at 16 positions 9 states gave hall LoS 5g40 2.03 / 5.64 deg (median /
-/// p90) against 2.13 / 5.82 with 15; the 40% of the states saved buy 24 positions (1.75 /
-/// 5.01, the office 3.86 / 5.82 against 4.29 / 6.67, 504 states on average against 552).
+/// the same errors; at 16 positions 9 states (up to 3 extra measurements, 418 states on
+/// average) gave hall LoS 5g40 2.03 / 5.64 deg (median / p90) against 2.13 / 5.82 with 15
+/// (one extra, 552 states); the states saved buy 24 positions (1.75 / 5.01, the office
+/// 3.86 / 5.82 against 4.29 / 6.67, 504 states on average).
 pub const R12_STATES: usize = 9;
 /// A plane whose combined curve has less modulation depth than this is "flat" for an
 /// antenna (its axis within about 30 deg of the plane's LoS, or its projection drowned by
