@@ -164,32 +164,30 @@ fn trials_of_ap(
             let mut captures: Vec<(usize, PlaneMeasurement)> = Vec::new();
             let mut used: Vec<usize> = Vec::new();
             let plane_states = positions * hw_ours.scan.motor_angles_rad().len();
+            // Captures `subs` (position numbers) of plane `i` (azimuth `b`), group `g`.
+            let measure = |g: usize,
+                           i: usize,
+                           b: f64,
+                           subs: std::ops::RangeInclusive<usize>,
+                           captures: &mut Vec<(usize, PlaneMeasurement)>|
+             -> Result<(), EstimatorError> {
+                for sub in subs {
+                    captures.push((g, bench.measure_plane(ctx, &job(i, b, sub))?));
+                }
+                Ok(())
+            };
+            // A plane's positions, the first one given when it was already measured.
             let add = |g: usize,
                        i: usize,
                        b: f64,
                        m: Option<PlaneMeasurement>,
                        captures: &mut Vec<(usize, PlaneMeasurement)>|
              -> Result<(), EstimatorError> {
-                let first = match m {
-                    Some(m) => m,
-                    None => bench.measure_plane(ctx, &job(i, b, 1))?,
-                };
-                captures.push((g, first));
-                for sub in 2..=positions {
-                    captures.push((g, bench.measure_plane(ctx, &job(i, b, sub))?));
+                match m {
+                    Some(m) => captures.push((g, m)),
+                    None => measure(g, i, b, 1..=1, captures)?,
                 }
-                Ok(())
-            };
-            // The plane of group g measured again at the shifted layout.
-            let repeat = |g: usize,
-                          i: usize,
-                          b: f64,
-                          captures: &mut Vec<(usize, PlaneMeasurement)>|
-             -> Result<(), EstimatorError> {
-                for sub in positions + 1..=2 * positions {
-                    captures.push((g, bench.measure_plane(ctx, &job(i, b, sub))?));
-                }
-                Ok(())
+                measure(g, i, b, 2..=positions, captures)
             };
             for (g, m) in first.into_iter().enumerate() {
                 let b = m.plane_azimuth_rad;
@@ -282,7 +280,14 @@ fn trials_of_ap(
             let mut spent = used.len();
             match (flat, third, again) {
                 (true, Some(k), Some(g)) if left_again(g) < left(k) => {
-                    repeat(g, used[g], order[used[g]], &mut captures)?;
+                    // The plane again at the shifted layout.
+                    measure(
+                        g,
+                        used[g],
+                        order[used[g]],
+                        positions + 1..=2 * positions,
+                        &mut captures,
+                    )?;
                     spent += 1;
                 }
                 (true, Some(k), _) => {

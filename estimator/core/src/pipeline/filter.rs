@@ -123,9 +123,9 @@ pub fn state_subcarrier_ratios(
                 if !(fixed > 0.0 && fixed.is_finite()) {
                     continue;
                 }
-                let row: Vec<f64> = (0..SUBCARRIERS)
-                    .map(|k| p.csi(chains.tx, chains.rotating_rx, k).norm_sqr() / fixed)
-                    .collect();
+                let row: [f64; SUBCARRIERS] = std::array::from_fn(|k| {
+                    p.csi(chains.tx, chains.rotating_rx, k).norm_sqr() / fixed
+                });
                 if row.iter().all(|v| v.is_finite()) {
                     for (a, v) in acc.iter_mut().zip(row) {
                         *a += v;
