@@ -731,6 +731,7 @@ pub fn process_planes(
         argmax_projection_rad: None,
         fit: None,
         subcarrier_projection_rad: None,
+        field: None,
     };
     let mut out = Vec::with_capacity(n_tx);
     let mut shared = None;
@@ -766,10 +767,8 @@ pub fn process_planes(
             Err(PipelineError::TooFewStates { .. }) => None,
             Err(e) => return Err(e.into()),
         };
-        let subcarrier_projection_rad = match fit {
-            Some(f) => crate::pipeline::subcarrier_projection(input, chains, f.projection_rad)?,
-            None => None,
-        };
+        let (subcarrier_projection_rad, field) =
+            crate::pipeline::capture_projections(input, chains, fit.as_ref())?;
         out.push(PlaneResult {
             plane_azimuth_rad: input.plane_azimuth_rad,
             nlos: shared.clone(),
@@ -778,6 +777,7 @@ pub fn process_planes(
             argmax_projection_rad,
             fit,
             subcarrier_projection_rad,
+            field,
         });
     }
     Ok(out)
@@ -1200,6 +1200,7 @@ mod tests {
             argmax_projection_rad: Some(-89.0 * DEG),
             fit: None,
             subcarrier_projection_rad: None,
+            field: None,
         };
         // -89 deg and 89 deg are 2 deg apart as lines.
         let (fit, arg) = projection_errors(&r, 89.0 * DEG);

@@ -1,6 +1,6 @@
 //! R12: without the shielding box. The paper's pipeline (one position per plane, 90 states,
-//! argmax) against ours (the cos 2a fit at several nearby positions per plane, combined:
-//! [`crate::pipeline::combine`]) on the same APs, in the hall (LoS and NLoS) and the office,
+//! argmax) against ours (several nearby positions per plane, their fields averaged
+//! coherently: [`crate::pipeline::combine`]) on the same APs, in the hall (LoS and NLoS) and the office,
 //! at both bands, with the box removed from the hardware.
 //!
 //! Per trial and AP: the two planes closest to 90 deg apart (NLoS-flagged planes replaced by

@@ -28,8 +28,26 @@
 //! 90th percentile 7.28 -> 5.82 deg, worst 22.2 -> 15.3 deg (with [`offsets_for`]'s exact
 //! floor-echo slope).
 //!
+//! **The mean of the fields, where the CSI gives them.** The mean of the angles needs the LoS
+//! to outweigh the echoes in both circular components, i.e. with their whole amplitude: a
+//! corner AP whose ceiling echo is 5.6 dB below the LoS and polarised 62 deg away, plus the
+//! floor and the wall behind, breaks it at some positions (the capture's angle winds), and
+//! the mean keeps a bias of 5-8 deg. One packet's rotating and fixed chains share its phase
+//! and gain, so their cross product over the states gives each capture's complex in-plane
+//! field up to one factor ([`super::projection::fit_field`]); [`coherent_projection`]
+//! normalises each field by its component along the projection and averages: exact while
+//! the LoS outweighs the echoes' components *along its own polarisation* (the ceiling echo
+//! above: with cos 62 deg = 0.47 of its amplitude), and keeping none of their power.
+//! [`combine_plane`] takes it when every capture has a field, starting from the mean of the
+//! angles, and adds the two's difference to the standard error. Measured in R12 (seed 1,
+//! 24 positions): hall LoS 5g40 median / p90 / worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 /
+//! 8.47 deg, the office 3.86 / 5.82 / 8.62 -> 3.67 / 5.39 / 8.45 deg; behind the hall's pillar
+//! (no LoS, two diffracted waves) the median fell 8.74 -> 5.89 deg and the p90 rose 25.3 ->
+//! 38.9 deg.
+//!
 //! **Uncertainty.** With one position the fit's residuals see only the noise (the echoes
-//! leave a perfect sinusoid), so [`combine_captures`] reports the noise standard error.
+//! leave a perfect sinusoid), so [`combine_plane`] reports the noise standard error (plus
+//! the two methods' difference).
 //! With N >= 2 positions the scatter of the per-position projections measures what the echoes
 //! do: the standard error of the mean is `s / sqrt(N)` times Student's `t` quantile at 84%
 //! with `N - 1` degrees of freedom (so that one sigma covers 68% also for small N), never
@@ -39,12 +57,13 @@
 //! through the least-squares intersection to the axis.
 use glam::DVec3;
 use nalgebra::{Matrix2, Vector2};
+use num_complex::Complex64;
 
 use super::orientation::{
     fold_line_angle, local_axis, plane_normal, projection_plane_normal, AxisEstimate,
     PlaneObservation,
 };
-use super::projection::{mean_projection, ProjectionFit};
+use super::projection::{field_projection, mean_projection, ProjectionFit};
 
 /// Student's t quantile at 84.13% (one sigma of a normal) for 1..=10 degrees of freedom;
 /// beyond 10 the normal's 1.0 plus the first-order term `1/(4 nu)`.
@@ -105,14 +124,44 @@ impl CombinedPlane {
     }
 }
 
-/// Combine the fits of one plane's captures (`(azimuth, fit)` per capture; captures whose
-/// fit has no positive contrast or mean power are left out). `None` when none is left or the
-/// averaged curve is flat.
+/// One capture of a plane, as [`combine_plane`] takes it.
+#[derive(Debug, Clone, Copy)]
+pub struct Capture<'a> {
+    /// The plane's azimuth at this capture, radians.
+    pub azimuth_rad: f64,
+    /// Its power curve's fit (`projection_rad`: the capture's own projection, e.g. the mean
+    /// over its subcarriers).
+    pub fit: ProjectionFit,
+    /// Its in-plane field per subcarrier ([`super::projection::fit_field`]), when the CSI
+    /// gave one.
+    pub field: Option<&'a [[Complex64; 2]]>,
+}
+
+/// Combine the fits of one plane's captures (`(azimuth, fit)` per capture): [`combine_plane`]
+/// without fields, the mean of the captures' projections.
 pub fn combine_captures(captures: &[(f64, ProjectionFit)]) -> Option<CombinedPlane> {
-    let used: Vec<&(f64, ProjectionFit)> = captures
+    let captures: Vec<Capture<'_>> = captures
         .iter()
-        .filter(|(b, f)| {
-            b.is_finite()
+        .map(|&(azimuth_rad, fit)| Capture {
+            azimuth_rad,
+            fit,
+            field: None,
+        })
+        .collect();
+    combine_plane(&captures)
+}
+
+/// Combine one plane's captures (those whose fit has no positive contrast or mean power are
+/// left out). The projection is [`coherent_projection`] of their fields when every capture
+/// left has one, else the mean of their projections ([`mean_projection`], the module docs);
+/// the standard error comes from the scatter of the captures' own projections about it.
+/// `None` when no capture is left or the averaged curve is flat.
+pub fn combine_plane(captures: &[Capture<'_>]) -> Option<CombinedPlane> {
+    let used: Vec<&Capture<'_>> = captures
+        .iter()
+        .filter(|c| {
+            let f = &c.fit;
+            c.azimuth_rad.is_finite()
                 && f.c0 > 0.0
                 && f.contrast > 0.0
                 && f.contrast.is_finite()
@@ -124,11 +173,11 @@ pub fn combine_captures(captures: &[(f64, ProjectionFit)]) -> Option<CombinedPla
         return None;
     }
     let (mut c1, mut c2, mut sb, mut cb) = (0.0, 0.0, 0.0, 0.0);
-    for (b, f) in &used {
-        c1 += f.c1 / f.c0;
-        c2 += f.c2 / f.c0;
-        sb += b.sin();
-        cb += b.cos();
+    for c in &used {
+        c1 += c.fit.c1 / c.fit.c0;
+        c2 += c.fit.c2 / c.fit.c0;
+        sb += c.azimuth_rad.sin();
+        cb += c.azimuth_rad.cos();
     }
     let (c1, c2) = (c1 / n as f64, c2 / n as f64);
     let amp = c1.hypot(c2);
@@ -137,32 +186,134 @@ pub fn combine_captures(captures: &[(f64, ProjectionFit)]) -> Option<CombinedPla
     }
     // The mean of the captures' own projections, not the averaged curve's: the averaged
     // coherency keeps the echoes' incoherent power (see the module docs), the mean does not.
-    let angles: Vec<f64> = used.iter().map(|(_, f)| f.projection_rad).collect();
-    let projection_rad = mean_projection(&angles, c2.atan2(c1) / 2.0);
+    let angles: Vec<f64> = used.iter().map(|c| c.fit.projection_rad).collect();
+    let mean = mean_projection(&angles, c2.atan2(c1) / 2.0);
+    let fields: Option<Vec<&[[Complex64; 2]]>> = used.iter().map(|c| c.field).collect();
+    // Where both exist and disagree, the echoes break what one of them needs (the LoS the
+    // stronger along its own polarisation, or in both circular components): the difference
+    // is a bias neither's scatter shows.
+    let (projection_rad, angles, disagreement) =
+        match fields.and_then(|f| coherent_projection(&f, mean)) {
+            Some(m) if m.capture_rad.len() == n => {
+                let d = fold_line_angle(m.projection_rad - mean).abs();
+                (m.projection_rad, m.capture_rad, d)
+            }
+            _ => (mean, angles, 0.0),
+        };
     // The noise alone: each capture's standard error, averaged over N captures.
     let noise_sd = used
         .iter()
-        .map(|(_, f)| f.projection_sd_rad.powi(2))
+        .map(|c| c.fit.projection_sd_rad.powi(2))
         .sum::<f64>()
         .sqrt()
         / n as f64;
     let spread_sd = if n >= 2 {
-        let ss: f64 = used
+        let ss: f64 = angles
             .iter()
-            .map(|(_, f)| fold_line_angle(f.projection_rad - projection_rad).powi(2))
+            .map(|a| fold_line_angle(a - projection_rad).powi(2))
             .sum();
         let s = (ss / (n - 1) as f64).sqrt();
         (t_one_sigma(n - 1) * s / (n as f64).sqrt()).max(noise_sd)
     } else {
         noise_sd
     };
-    let projection_sd_rad = spread_sd.hypot(depolarisation_sd_rad(amp));
+    let projection_sd_rad = spread_sd
+        .hypot(depolarisation_sd_rad(amp))
+        .hypot(disagreement);
     Some(CombinedPlane {
         plane_azimuth_rad: sb.atan2(cb),
         projection_rad,
         projection_sd_rad,
         contrast: amp,
         captures: n,
+    })
+}
+
+/// A plane's projection from its captures' fields ([`coherent_projection`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldMean {
+    /// The major axis of the mean normalised field, in `[-pi/2, pi/2)`.
+    pub projection_rad: f64,
+    /// Per capture (those with a usable subcarrier), the major axis of its own normalised
+    /// field: their scatter is the projection's.
+    pub capture_rad: Vec<f64>,
+}
+
+/// Passes of [`coherent_projection`] from one start (each re-normalises along the last
+/// estimate; in a wave's basin its direction does not depend on the estimate, so a pass
+/// from inside lands on it).
+const FIELD_ITERATIONS: usize = 4;
+
+/// A subcarrier's field nearly across the current estimate (its normalised cross component
+/// above `1 / FIELD_MIN_ALONG`, 88 deg off) is left out of the mean rather than let dominate.
+const FIELD_MIN_ALONG: f64 = 0.03;
+
+/// The projection of a plane from its captures' in-plane fields (`fields[capture][k]`,
+/// [`super::projection::fit_field`]). From an estimate `e`, each subcarrier's field `J` is
+/// normalised by its own component along `e`, `J / (J . e)` (which drops the unknown factor
+/// of each capture and subcarrier: the fixed antenna's field, the chain offsets), the
+/// normalised fields are averaged over the subcarriers and captures, and their mean's major
+/// axis is the next estimate.
+///
+/// **Why.** The field is `J = L + sum_i E_i z_i` (`z_i = e^{j phi_i}`, the echoes' phases,
+/// which the positions and subcarriers spread). `J / (J . e) = (L + sum E_i z_i) / (L . e +
+/// sum (E_i . e) z_i)` is analytic in the `z_i` on the unit polydisk while
+/// `sum |E_i . e| < |L . e|`, so its mean over evenly spread phases is its value at `z = 0`,
+/// `L / (L . e)`: the LoS projection exactly, whatever the echoes' cross-polar parts. The
+/// mean of the captures' angles ([`mean_projection`]) needs instead the LoS to outweigh the
+/// echoes in both circular components, `|E_i|` as a whole: an echo polarised 60 deg away
+/// counts there with all of its amplitude, here with half. And the coherent mean of fields
+/// keeps no incoherent power at all.
+///
+/// **Which fixed point.** The iteration converges to a wave that outweighs the others along
+/// its own polarisation; where another could too (an echo stronger than the LoS, nearly
+/// across it), the start decides, and no function of the captures' polarisations alone can
+/// tell which wave is the LoS. It starts from `start_rad`, the mean of the captures' angles,
+/// which is the LoS's where the LoS outweighs the echoes in both circular components.
+///
+/// `None` when no capture has a usable subcarrier or the mean field vanishes.
+pub fn coherent_projection(fields: &[&[[Complex64; 2]]], start_rad: f64) -> Option<FieldMean> {
+    let normalised = |e: f64| -> Vec<[Complex64; 2]> {
+        let (s, c) = e.sin_cos();
+        fields
+            .iter()
+            .filter_map(|capture| {
+                let (mut acc, mut n) = ([Complex64::new(0.0, 0.0); 2], 0usize);
+                for &[u, v] in capture.iter() {
+                    let along = u * c + v * s;
+                    let norm = (u.norm_sqr() + v.norm_sqr()).sqrt();
+                    if along.norm() > FIELD_MIN_ALONG * norm && along.norm() > 0.0 {
+                        acc[0] += u / along;
+                        acc[1] += v / along;
+                        n += 1;
+                    }
+                }
+                (n > 0).then(|| [acc[0] / n as f64, acc[1] / n as f64])
+            })
+            .collect()
+    };
+    let mut e = start_rad;
+    let mut captures = Vec::new();
+    for _ in 0..FIELD_ITERATIONS {
+        captures = normalised(e);
+        if captures.is_empty() {
+            return None;
+        }
+        let n = captures.len() as f64;
+        let mean = captures.iter().fold([Complex64::new(0.0, 0.0); 2], |m, j| {
+            [m[0] + j[0] / n, m[1] + j[1] / n]
+        });
+        if mean[0].norm_sqr() + mean[1].norm_sqr() <= 0.0
+            || !mean[0].is_finite()
+            || !mean[1].is_finite()
+        {
+            return None;
+        }
+        e = field_projection(mean);
+    }
+    Some(FieldMean {
+        projection_rad: e,
+        capture_rad: captures.into_iter().map(field_projection).collect(),
     })
 }
 
@@ -504,12 +655,39 @@ mod tests {
         fit_projection(&states, &p).unwrap()
     }
 
-    #[test]
-    fn the_reported_sigma_covers_about_68_percent_on_seeded_runs() {
-        // Seeded trials: random AP axes, two planes 90 deg apart, two echoes per plane 10-16 dB
-        // below the LoS wave with random in-plane polarisation, whose phases are independent
-        // from one position to the next (what the offsets aim for), 8 positions per plane.
+    /// The in-plane field `[U, V]` (along the states 0 and 90 deg of plane `b`) of the LoS
+    /// wave's projection plus echoes (in-plane field vectors with phases), times `factor`.
+    fn field_of(
+        truth: DVec3,
+        b: f64,
+        echoes: &[(DVec3, f64)],
+        factor: Complex64,
+    ) -> [Complex64; 2] {
+        let normal = plane_normal(b);
+        let los = truth - truth.dot(normal) * normal;
+        let component = |axis: DVec3| {
+            let mut f = Complex64::new(axis.dot(los), 0.0);
+            for (w, phi) in echoes {
+                f += Complex64::from_polar(axis.dot(*w), *phi);
+            }
+            f * factor
+        };
+        [
+            component(local_axis(b, 0.0)),
+            component(local_axis(b, PI / 2.0)),
+        ]
+    }
+
+    /// Seeded trials: random AP axes, two planes 90 deg apart, two echoes per plane 10-16 dB
+    /// below the LoS wave with random in-plane polarisation, whose phases are independent
+    /// from one position to the next (what the offsets aim for), 8 positions per plane; with
+    /// `fields`, each capture also carries its field (times a random complex factor: the
+    /// fixed antenna's). The fraction of axis errors within the reported sigma.
+    fn coverage(fields: bool) -> f64 {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        // The fixed antenna's factors draw from their own stream: the trials are the same
+        // with and without fields.
+        let mut factors = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         let (trials, positions) = (400, 8);
         let mut covered = 0;
         for _ in 0..trials {
@@ -528,16 +706,29 @@ mod tests {
                         local_axis(b, a) * 10f64.powf(-db / 20.0) * scale
                     })
                     .collect();
-                let fits: Vec<(f64, ProjectionFit)> = (0..positions)
+                let captures: Vec<(ProjectionFit, [Complex64; 2])> = (0..positions)
                     .map(|_| {
                         let echoes: Vec<(DVec3, f64)> = echo_dirs
                             .iter()
                             .map(|&w| (w, rng.gen_range(-PI..PI)))
                             .collect();
-                        (b, fit_at(truth, b, &echoes, &mut rng))
+                        let factor = Complex64::from_polar(
+                            factors.gen_range(0.5..2.0),
+                            factors.gen_range(-PI..PI),
+                        );
+                        let fit = fit_at(truth, b, &echoes, &mut rng);
+                        (fit, field_of(truth, b, &echoes, factor))
                     })
                     .collect();
-                let c = combine_captures(&fits).unwrap();
+                let inputs: Vec<Capture<'_>> = captures
+                    .iter()
+                    .map(|(fit, field)| Capture {
+                        azimuth_rad: b,
+                        fit: *fit,
+                        field: fields.then_some(std::slice::from_ref(field)),
+                    })
+                    .collect();
+                let c = combine_plane(&inputs).unwrap();
                 obs.push(c.observation());
                 sds.push(c.projection_sd_rad);
             }
@@ -545,9 +736,98 @@ mod tests {
             let sigma = axis_sd_rad(&obs, &sds, &est).unwrap();
             covered += usize::from(axis_error_rad(est.axis, truth) <= sigma);
         }
-        let frac = covered as f64 / trials as f64;
+        covered as f64 / trials as f64
+    }
+
+    #[test]
+    fn the_reported_sigma_covers_about_68_percent_on_seeded_runs() {
         // 400 trials: the fraction is known to about +-2.5%; the echoes' incoherent power
         // leaves a small bias the scatter does not see.
+        let frac = coverage(false);
         assert!((0.58..=0.80).contains(&frac), "{frac}");
+    }
+
+    #[test]
+    fn the_reported_sigma_covers_about_68_percent_with_fields_on_seeded_runs() {
+        let frac = coverage(true);
+        assert!((0.58..=0.80).contains(&frac), "{frac}");
+    }
+
+    /// Two echoes 3.1 dB below the LoS wave, polarised 85 and 70 deg from its projection, their phases on a 16 x 16 grid (each spread evenly and independently),
+    /// each capture's field times an arbitrary complex factor: per capture, `(fit, field)`.
+    fn two_cross_polar_echoes(truth: DVec3, b: f64) -> Vec<(ProjectionFit, [Complex64; 2])> {
+        let n = plane_normal(b);
+        let scale = (truth - truth.dot(n) * n).length();
+        let p = projection_angle(truth, b).unwrap();
+        let e1 = local_axis(b, p + 85f64.to_radians()) * (0.7 * scale);
+        let e2 = local_axis(b, p + 70f64.to_radians()) * (0.7 * scale);
+        (0..256)
+            .map(|k| {
+                let phi1 = 2.0 * PI * (k % 16) as f64 / 16.0 + 0.4;
+                let phi2 = 2.0 * PI * (k / 16) as f64 / 16.0 + 1.1;
+                let echoes = [(e1, phi1), (e2, phi2)];
+                let (states, pw) = powers(truth, b, &echoes, 18);
+                let fit = fit_projection(&states, &pw).unwrap();
+                let factor = Complex64::from_polar(1.0 + 0.01 * k as f64, 0.7 * k as f64);
+                (fit, field_of(truth, b, &echoes, factor))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_coherent_mean_is_exact_where_the_mean_of_angles_is_not() {
+        // Each echo is weaker than the LoS wave, but together (0.7 + 0.7 of it in both
+        // circular components) they outweigh it at some phases, where the capture's angle
+        // winds: the mean of the angles is off (2.2 deg). Along the LoS polarisation they
+        // have 0.7 (cos 85 + cos 70) = 0.30 of it: the normalised field J / (J . e) has no
+        // pole in the polydisk, and its mean over the phases is the LoS's (up to the 16th
+        // harmonics, 0.30^16 ~ 1e-8).
+        let truth = antennas::axis_from_tilt(0.9, -0.7);
+        let b: f64 = 2.0;
+        let true_proj = projection_angle(truth, b).unwrap();
+        let captures = two_cross_polar_echoes(truth, b);
+        // The capture's power curve peaks at its field's major axis.
+        for (fit, field) in &captures {
+            assert!(fold_line_angle(fit.projection_rad - field_projection(*field)).abs() < 1e-9);
+        }
+        let angles: Vec<f64> = captures.iter().map(|(f, _)| f.projection_rad).collect();
+        let by_angles = fold_line_angle(mean_projection(&angles, true_proj) - true_proj);
+        assert!(by_angles.abs() > 1f64.to_radians(), "{by_angles}");
+        let slices: Vec<&[[Complex64; 2]]> = captures
+            .iter()
+            .map(|(_, f)| std::slice::from_ref(f))
+            .collect();
+        let m = coherent_projection(&slices, true_proj + by_angles).unwrap();
+        let err = fold_line_angle(m.projection_rad - true_proj).abs();
+        assert!(err < 1e-7, "{err}");
+        assert_eq!(m.capture_rad.len(), 256);
+    }
+
+    #[test]
+    fn a_plane_with_fields_takes_their_projection_and_the_disagreement_in_its_sd() {
+        // The captures above: the plane takes the fields' projection, and its standard error
+        // covers the mean of the angles' difference from it.
+        let truth = antennas::axis_from_tilt(0.9, -0.7);
+        let b: f64 = 2.0;
+        let true_proj = projection_angle(truth, b).unwrap();
+        let captures = two_cross_polar_echoes(truth, b);
+        let inputs: Vec<Capture<'_>> = captures
+            .iter()
+            .map(|(fit, field)| Capture {
+                azimuth_rad: b,
+                fit: *fit,
+                field: Some(std::slice::from_ref(field)),
+            })
+            .collect();
+        let with = combine_plane(&inputs).unwrap();
+        let without =
+            combine_captures(&captures.iter().map(|(f, _)| (b, *f)).collect::<Vec<_>>()).unwrap();
+        assert!(
+            fold_line_angle(with.projection_rad - true_proj).abs() < 1e-7,
+            "{with:?}"
+        );
+        let gap = fold_line_angle(without.projection_rad - true_proj).abs();
+        assert!(gap > 1f64.to_radians(), "{gap}");
+        assert!(with.projection_sd_rad >= gap, "{with:?}");
     }
 }

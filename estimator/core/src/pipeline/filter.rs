@@ -7,6 +7,8 @@
 //! frequency-selective dip of the fixed antenna on one subcarrier cannot blow it up), then the
 //! mean over the packets of a state. The fixed antenna does not move, so the ratio is the
 //! rotating antenna's power curve times a constant per plane.
+use num_complex::Complex64;
+
 use crate::csi::{CsiPacket, SUBCARRIERS};
 
 use super::PipelineError;
@@ -108,12 +110,47 @@ pub fn state_subcarrier_ratios(
     chains: Chains,
     packets_per_state: usize,
 ) -> Result<Vec<[f64; SUBCARRIERS]>, PipelineError> {
+    state_means(packets, chains, packets_per_state, |rot, _, fixed| {
+        rot.norm_sqr() / fixed
+    })
+}
+
+/// Per state and subcarrier group, the rotating antenna's CSI times the conjugate of the
+/// fixed antenna's, over the fixed antenna's subcarrier-averaged power, averaged over the
+/// state's packets: `[state][k]`. One packet's two chains share the AGC gain, the CFO phase
+/// and the timing slope, so the product cancels them, and the per-chain phase offset is one
+/// constant; the fixed antenna does not move, so within one capture every state's value is
+/// the rotating antenna's complex response times one complex factor per subcarrier (the
+/// fixed antenna's conjugate field). [`super::projection::fit_field`] turns the states into
+/// the in-plane field.
+pub fn state_subcarrier_cross(
+    packets: &[CsiPacket],
+    chains: Chains,
+    packets_per_state: usize,
+) -> Result<Vec<[Complex64; SUBCARRIERS]>, PipelineError> {
+    state_means(packets, chains, packets_per_state, |rot, fix, fixed| {
+        rot * fix.conj() / fixed
+    })
+}
+
+/// Per state, the mean over its packets of `value(H_rot,k, H_fixed,k, fixed power)` per
+/// subcarrier, the fixed power being the packet's subcarrier average (packets where it is
+/// zero, or a value is not finite, are skipped; a state without any is an error naming it).
+fn state_means<T>(
+    packets: &[CsiPacket],
+    chains: Chains,
+    packets_per_state: usize,
+    value: impl Fn(Complex64, Complex64, f64) -> T,
+) -> Result<Vec<[T; SUBCARRIERS]>, PipelineError>
+where
+    T: Copy + Default + std::ops::AddAssign + std::ops::Div<f64, Output = T> + Finite,
+{
     check_packets(packets, chains, packets_per_state)?;
     packets
         .chunks(packets_per_state)
         .enumerate()
         .map(|(state, chunk)| {
-            let mut acc = [0.0; SUBCARRIERS];
+            let mut acc = [T::default(); SUBCARRIERS];
             let mut count = 0usize;
             for p in chunk {
                 let fixed: f64 = (0..SUBCARRIERS)
@@ -123,10 +160,14 @@ pub fn state_subcarrier_ratios(
                 if !(fixed > 0.0 && fixed.is_finite()) {
                     continue;
                 }
-                let row: [f64; SUBCARRIERS] = std::array::from_fn(|k| {
-                    p.csi(chains.tx, chains.rotating_rx, k).norm_sqr() / fixed
+                let row: [T; SUBCARRIERS] = std::array::from_fn(|k| {
+                    value(
+                        p.csi(chains.tx, chains.rotating_rx, k),
+                        p.csi(chains.tx, chains.fixed_rx, k),
+                        fixed,
+                    )
                 });
-                if row.iter().all(|v| v.is_finite()) {
+                if row.iter().all(|v| v.finite()) {
                     for (a, v) in acc.iter_mut().zip(row) {
                         *a += v;
                     }
@@ -139,6 +180,23 @@ pub fn state_subcarrier_ratios(
             Ok(acc.map(|a| a / count as f64))
         })
         .collect()
+}
+
+/// Finite real or complex values.
+trait Finite {
+    fn finite(&self) -> bool;
+}
+
+impl Finite for f64 {
+    fn finite(&self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Finite for Complex64 {
+    fn finite(&self) -> bool {
+        self.is_finite()
+    }
 }
 
 #[cfg(test)]

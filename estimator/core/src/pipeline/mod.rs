@@ -45,6 +45,8 @@
 //! assert!(orientation::axis_error_rad(est.axis, truth) < 1e-9);
 //! ```
 
+use num_complex::Complex64;
+
 use crate::csi::CsiPacket;
 
 pub mod combine;
@@ -144,6 +146,10 @@ pub struct PlaneResult {
     /// what [`combine`] averages over a plane's captures, for it keeps no bias from the
     /// echoes' incoherent power where the subcarrier-averaged curve does.
     pub subcarrier_projection_rad: Option<f64>,
+    /// The capture's in-plane field per subcarrier ([`projection::fit_field`], up to one
+    /// complex factor per subcarrier; `None` without a fit): what [`combine`] averages
+    /// coherently over a plane's captures ([`combine::coherent_projection`]).
+    pub field: Option<Field>,
 }
 
 impl PlaneResult {
@@ -189,10 +195,7 @@ pub fn process_plane(
         Err(PipelineError::TooFewStates { .. }) => None,
         Err(e) => return Err(e),
     };
-    let subcarrier_projection_rad = match fit {
-        Some(f) => subcarrier_projection(input, chains, f.projection_rad)?,
-        None => None,
-    };
+    let (subcarrier_projection_rad, field) = capture_projections(input, chains, fit.as_ref())?;
     Ok(PlaneResult {
         plane_azimuth_rad: input.plane_azimuth_rad,
         nlos,
@@ -201,23 +204,30 @@ pub fn process_plane(
         argmax_projection_rad,
         fit,
         subcarrier_projection_rad,
+        field,
     })
 }
 
-/// The mean of the capture's per-subcarrier projections
-/// ([`projection::mean_subcarrier_projection`], unwrapped about `reference`, the fit of the
-/// subcarrier-averaged curve); `None` when no subcarrier's curve has a fit.
-pub fn subcarrier_projection(
+/// A capture's in-plane field per subcarrier ([`projection::fit_field`]).
+pub type Field = Vec<[Complex64; 2]>;
+
+/// What a capture with a curve fit `fit` gives [`combine`]: the mean of its per-subcarrier
+/// projections ([`projection::mean_subcarrier_projection`], unwrapped about the fit of the
+/// subcarrier-averaged curve) and its in-plane field per subcarrier
+/// ([`projection::fit_field`]); `(None, None)` without a fit, each `None` where no
+/// subcarrier has one.
+pub fn capture_projections(
     input: &PlaneInput<'_>,
     chains: Chains,
-    reference: f64,
-) -> Result<Option<f64>, PipelineError> {
+    fit: Option<&ProjectionFit>,
+) -> Result<(Option<f64>, Option<Field>), PipelineError> {
+    let Some(fit) = fit else {
+        return Ok((None, None));
+    };
     let rows = filter::state_subcarrier_ratios(input.packets, chains, input.packets_per_state)?;
-    Ok(projection::mean_subcarrier_projection(
-        input.states_rad,
-        &rows,
-        reference,
-    ))
+    let mean = projection::mean_subcarrier_projection(input.states_rad, &rows, fit.projection_rad);
+    let cross = filter::state_subcarrier_cross(input.packets, chains, input.packets_per_state)?;
+    Ok((mean, projection::fit_field(input.states_rad, &cross)))
 }
 
 /// The orientation of one AP antenna from K planes.
@@ -298,24 +308,23 @@ pub fn estimate_from_results(
             .filter(|(r, &k)| k == g && !r.is_nlos())
             .map(|(r, _)| r)
             .collect();
-        // Each capture enters with the mean of its subcarriers' projections (the module docs
-        // of [`combine`]); its curve's contrast and noise are the averaged curve's.
-        let fits: Vec<(f64, ProjectionFit)> = los
+        // Each capture enters with its field and the mean of its subcarriers' projections
+        // (the module docs of [`combine`]); its curve's contrast and noise are the averaged
+        // curve's.
+        let captures: Vec<combine::Capture<'_>> = los
             .iter()
             .filter_map(|r| {
-                r.fit.map(|f| {
-                    let projection_rad = r.subcarrier_projection_rad.unwrap_or(f.projection_rad);
-                    (
-                        r.plane_azimuth_rad,
-                        ProjectionFit {
-                            projection_rad,
-                            ..f
-                        },
-                    )
+                r.fit.map(|f| combine::Capture {
+                    azimuth_rad: r.plane_azimuth_rad,
+                    fit: ProjectionFit {
+                        projection_rad: r.subcarrier_projection_rad.unwrap_or(f.projection_rad),
+                        ..f
+                    },
+                    field: r.field.as_deref(),
                 })
             })
             .collect();
-        combined.push(combine::combine_captures(&fits));
+        combined.push(combine::combine_plane(&captures));
         if let Some((r, a)) = los
             .iter()
             .find_map(|r| r.argmax_projection_rad.map(|a| (r, a)))

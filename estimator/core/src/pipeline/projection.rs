@@ -9,6 +9,7 @@
 //! `(c1, c2) = (A/2)(cos 2alpha_p, sin 2alpha_p)`. Least squares over any >= 3 distinct states
 //! (mod 180 deg) recovers `alpha_p = atan2(c2, c1) / 2` exactly on noiseless data.
 use nalgebra::{Matrix3, Vector3};
+use num_complex::Complex64;
 
 use super::orientation::fold_line_angle;
 use super::PipelineError;
@@ -175,6 +176,56 @@ pub fn mean_subcarrier_projection(
         })
         .collect();
     (!angles.is_empty()).then(|| mean_projection(&angles, reference))
+}
+
+/// The in-plane field of one capture per subcarrier, `[U, V]` (complex, up to one factor per
+/// subcarrier): the least-squares fit of `rows[state][k] = U cos a + V sin a` over the states
+/// (`rows` from [`super::filter::state_subcarrier_cross`]). The rotating antenna at state `a`
+/// lies along `cos a` (vertical) plus `sin a` (the plane's horizontal), so `U` and `V` are the
+/// field's components on those axes and `|U cos a + V sin a|^2` is the power curve
+/// [`fit_projection`] fits. `None` with fewer than 2 distinct states (mod 180 deg) or a
+/// non-finite value.
+pub fn fit_field(
+    states_rad: &[f64],
+    rows: &[[Complex64; crate::csi::SUBCARRIERS]],
+) -> Option<Vec<[Complex64; 2]>> {
+    if states_rad.len() != rows.len() {
+        return None;
+    }
+    let (mut cc, mut ss, mut cs) = (0.0, 0.0, 0.0);
+    for &a in states_rad {
+        let (s, c) = a.sin_cos();
+        cc += c * c;
+        ss += s * s;
+        cs += c * s;
+    }
+    let det = cc * ss - cs * cs;
+    // Two states 1e-6 rad apart leave det ~ 1e-12 of cc * ss.
+    if det.is_nan() || det <= DISTINCT_STATE_RAD.powi(2) * cc * ss {
+        return None;
+    }
+    let fields: Vec<[Complex64; 2]> = (0..crate::csi::SUBCARRIERS)
+        .map(|k| {
+            let (mut bc, mut bs) = (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));
+            for (&a, row) in states_rad.iter().zip(rows) {
+                let (s, c) = a.sin_cos();
+                bc += row[k] * c;
+                bs += row[k] * s;
+            }
+            [(bc * ss - bs * cs) / det, (bs * cc - bc * cs) / det]
+        })
+        .collect();
+    fields
+        .iter()
+        .all(|f| f[0].is_finite() && f[1].is_finite())
+        .then_some(fields)
+}
+
+/// The major axis of the polarisation ellipse of the in-plane field `[U, V]`
+/// ([`fit_field`]): the state of the largest power, in `[-pi/2, pi/2)`.
+pub fn field_projection(field: [Complex64; 2]) -> f64 {
+    let [u, v] = field;
+    fold_line_angle(0.5 * (2.0 * (u * v.conj()).re).atan2(u.norm_sqr() - v.norm_sqr()))
 }
 
 /// The paper's estimate: the state of the largest (smoothed) power, folded into

@@ -604,4 +604,20 @@ fn the_subcarriers_mean_projection_drops_the_echo_power_the_averaged_curve_keeps
     let mean = res.subcarrier_projection_rad.unwrap();
     let err = orientation::fold_line_angle(mean - true_proj).abs();
     assert!(err < 1e-6, "{err}");
+    // The capture's field per subcarrier (the cross products with the fixed antenna, which
+    // cancel the packets' phases and gains), normalised along the projection and averaged
+    // over the band, is the LoS's: the echo's part along the LoS polarisation is
+    // r cos 60 deg = 0.32 of the LoS, so its 30 phases leave 0.32^30.
+    let field = res.field.as_deref().unwrap();
+    assert_eq!(field.len(), crate::csi::SUBCARRIERS);
+    let start = res.fit.unwrap().projection_rad;
+    let coherent = combine::coherent_projection(&[field], start).unwrap();
+    let err = orientation::fold_line_angle(coherent.projection_rad - true_proj).abs();
+    assert!(err < 1e-6, "{err}");
+    // Each subcarrier's field alone is bent by the echo, by up to ~asin(r) / 2.
+    let worst = field
+        .iter()
+        .map(|&f| orientation::fold_line_angle(projection::field_projection(f) - true_proj).abs())
+        .fold(0.0, f64::max);
+    assert!(worst > 5.0 * DEG, "{}", worst / DEG);
 }
