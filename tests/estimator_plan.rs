@@ -248,6 +248,9 @@ fn several_captures_per_plane_cancel_an_echo_and_report_a_standard_error() {
         let c = a["combined"].as_array().unwrap();
         assert_eq!(c.len(), 2);
         assert!(c.iter().all(|c| c["captures"] == positions));
+        // Both chains of every packet are in the .dat files: the planes take their fields.
+        assert!(c.iter().all(|c| c["from_fields"] == true), "{a}");
+        assert!(c.iter().all(|c| c["angles_projection_deg"].is_f64()), "{a}");
         assert_eq!(a["planes"].as_array().unwrap().len(), 2 * positions);
     }
     // One position per plane (the first capture): the echo bends the projections.

@@ -106,6 +106,8 @@ fn combined_json(c: &Option<CombinedPlane>) -> Value {
             "azimuth_deg": num(deg(c.plane_azimuth_rad)),
             "projection_deg": num(deg(c.projection_rad)),
             "projection_sd_deg": num(deg(c.projection_sd_rad)),
+            "from_fields": c.from_fields,
+            "angles_projection_deg": num(deg(c.angles_projection_rad)),
             "contrast": num(c.contrast),
             "captures": c.captures,
         }),
@@ -177,10 +179,16 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
             match c {
                 Some(c) => outln!(
                     "      plane {g}: {} of {captures} captures combined, projection {:.2} \
-                     +- {:.2} deg",
+                     +- {:.2} deg ({}; the mean of their angles {:.2} deg)",
                     c.captures,
                     deg(c.projection_rad),
-                    deg(c.projection_sd_rad)
+                    deg(c.projection_sd_rad),
+                    if c.from_fields {
+                        "the mean of their fields"
+                    } else {
+                        "no fields"
+                    },
+                    deg(c.angles_projection_rad)
                 ),
                 None => outln!("      plane {g}: no usable capture of {captures}"),
             }

@@ -101,8 +101,13 @@ pub fn depolarisation_sd_rad(contrast: f64) -> f64 {
 pub struct CombinedPlane {
     /// Circular mean of the captures' azimuths (the plane's normal), radians.
     pub plane_azimuth_rad: f64,
-    /// Projection of the averaged normalised curve, in `[-pi/2, pi/2)`.
+    /// The plane's projection, in `[-pi/2, pi/2)`: the mean of the captures' fields
+    /// ([`coherent_projection`]) when `from_fields`, else the mean of their angles.
     pub projection_rad: f64,
+    /// The mean of the captures' angles ([`mean_projection`]), where the fields' mean starts.
+    pub angles_projection_rad: f64,
+    /// Whether `projection_rad` is the fields' mean (every capture had a field).
+    pub from_fields: bool,
     /// Standard error of `projection_rad` (see the module docs).
     pub projection_sd_rad: f64,
     /// Modulation depth of the averaged curve.
@@ -192,14 +197,12 @@ pub fn combine_plane(captures: &[Capture<'_>]) -> Option<CombinedPlane> {
     // Where both exist and disagree, the echoes break what one of them needs (the LoS the
     // stronger along its own polarisation, or in both circular components): the difference
     // is a bias neither's scatter shows.
-    let (projection_rad, angles, disagreement) =
+    let (projection_rad, angles, from_fields) =
         match fields.and_then(|f| coherent_projection(&f, mean)) {
-            Some(m) if m.capture_rad.len() == n => {
-                let d = fold_line_angle(m.projection_rad - mean).abs();
-                (m.projection_rad, m.capture_rad, d)
-            }
-            _ => (mean, angles, 0.0),
+            Some(m) if m.capture_rad.len() == n => (m.projection_rad, m.capture_rad, true),
+            _ => (mean, angles, false),
         };
+    let disagreement = fold_line_angle(projection_rad - mean).abs();
     // The noise alone: each capture's standard error, averaged over N captures.
     let noise_sd = used
         .iter()
@@ -223,6 +226,8 @@ pub fn combine_plane(captures: &[Capture<'_>]) -> Option<CombinedPlane> {
     Some(CombinedPlane {
         plane_azimuth_rad: sb.atan2(cb),
         projection_rad,
+        angles_projection_rad: mean,
+        from_fields,
         projection_sd_rad,
         contrast: amp,
         captures: n,
@@ -829,5 +834,8 @@ mod tests {
         let gap = fold_line_angle(without.projection_rad - true_proj).abs();
         assert!(gap > 1f64.to_radians(), "{gap}");
         assert!(with.projection_sd_rad >= gap, "{with:?}");
+        assert!(with.from_fields && !without.from_fields);
+        assert_eq!(with.angles_projection_rad, without.projection_rad);
+        assert_eq!(without.angles_projection_rad, without.projection_rad);
     }
 }
