@@ -41,7 +41,7 @@
 //! [`combine_plane`] takes it when every capture has a field, starting from the mean of the
 //! angles, and adds the two's difference to the standard error. Measured in R12 (seed 1,
 //! 24 positions): hall LoS 5g40 median / p90 / worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 /
-//! 8.47 deg, the office 3.86 / 5.82 / 8.62 -> 3.67 / 5.39 / 8.45 deg; behind the hall's pillar
+//! 8.55 deg, the office 3.86 / 5.82 / 8.62 -> 3.67 / 5.39 / 8.45 deg; behind the hall's pillar
 //! (no LoS, two diffracted waves) the median fell 8.74 -> 5.89 deg and the p90 rose 25.3 ->
 //! 38.9 deg.
 //!
@@ -268,7 +268,11 @@ const FIELD_MIN_ALONG: f64 = 0.03;
 /// mean of the captures' angles ([`mean_projection`]) needs instead the LoS to outweigh the
 /// echoes in both circular components, `|E_i|` as a whole: an echo polarised 60 deg away
 /// counts there with all of its amplitude, here with half. And the coherent mean of fields
-/// keeps no incoherent power at all.
+/// keeps no incoherent power at all. Where the mean of the angles is exact, so is this:
+/// with `c+-` an echo's circular components (`|c+-_L| = |L| / 2` for the linear LoS), its
+/// `E . e = c+ e^{j theta} + c- e^{-j theta}`, so `sum |E_i . e| <= sum |c+_i| + sum |c-_i|`,
+/// below `|L|` when each sum is below `|L| / 2`. Where neither holds (no wave dominates:
+/// behind a pillar, two diffracted waves), neither is the LoS projection.
 ///
 /// **Which fixed point.** The iteration converges to a wave that outweighs the others along
 /// its own polarisation; where another could too (an echo stronger than the LoS, nearly
