@@ -179,16 +179,18 @@ fn print_text(plan: &LoadedPlan, estimates: &[AntennaEstimate]) {
             match c {
                 Some(c) => outln!(
                     "      plane {g}: {} of {captures} captures combined, projection {:.2} \
-                     +- {:.2} deg ({}; the mean of their angles {:.2} deg)",
+                     +- {:.2} deg ({})",
                     c.captures,
                     deg(c.projection_rad),
                     deg(c.projection_sd_rad),
                     if c.from_fields {
-                        "the mean of their fields"
+                        format!(
+                            "the mean of their fields; the mean of their angles {:.2} deg",
+                            deg(c.angles_projection_rad)
+                        )
                     } else {
-                        "no fields"
-                    },
-                    deg(c.angles_projection_rad)
+                        "the mean of their angles".to_string()
+                    }
                 ),
                 None => outln!("      plane {g}: no usable capture of {captures}"),
             }

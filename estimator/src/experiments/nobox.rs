@@ -1,7 +1,7 @@
 //! R12: without the shielding box. The paper's pipeline (one position per plane, 90 states,
 //! argmax) against ours (several nearby positions per plane, their fields averaged
-//! coherently: [`crate::pipeline::combine`]) on the same APs, in the hall (LoS and NLoS) and the office,
-//! at both bands, with the box removed from the hardware.
+//! coherently: [`crate::pipeline::combine`]) on the same APs, in the hall (LoS and NLoS) and
+//! the office, at both bands, with the box removed from the hardware.
 //!
 //! Per trial and AP: the two planes closest to 90 deg apart (NLoS-flagged planes replaced by
 //! the next, as in R3-R6), chosen by each method on its own captures. Ours measures each of
@@ -520,9 +520,11 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              plane, {} states, argmax ({} states per trial). Ours: {positions} positions per \
              plane ({} heights x 2 sideways offsets, spread by the wavelength, the distance and \
              the height so that the floor echo turns through a cycle: over {:.1} cm in height \
-             and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, the cos 2a fit per \
-             subcarrier and position, the mean of the subcarriers' projections per position \
-             and of the positions' per plane; a third plane when an antenna's averaged curve has a \
+             and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, each position's \
+             in-plane field per subcarrier (the rotating chain's CSI times the fixed chain's \
+             conjugate, fitted over the states), the plane's projection the major axis of the \
+             mean of the fields normalised along it (started from the mean of the positions' \
+             angles, the two's difference added to the standard error); a third plane when an antenna's averaged curve has a \
              contrast below {R12_MIN_CONTRAST} (the listed plane that leaves the flagged \
              antennas' estimated axes the least predicted variance, or one of the two again at \
              {positions} positions half a height step up when that leaves less); least squares weighted by the planes' standard \

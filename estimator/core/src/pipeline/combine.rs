@@ -762,15 +762,20 @@ mod tests {
         assert!((0.58..=0.80).contains(&frac), "{frac}");
     }
 
-    /// Two echoes 3.1 dB below the LoS wave, polarised 85 and 70 deg from its projection, their phases on a 16 x 16 grid (each spread evenly and independently),
-    /// each capture's field times an arbitrary complex factor: per capture, `(fit, field)`.
-    fn two_cross_polar_echoes(truth: DVec3, b: f64) -> Vec<(ProjectionFit, [Complex64; 2])> {
+    /// The plane (azimuth 2 rad) of an axis at tilt (0.9, -0.7) rad with two echoes 3.1 dB
+    /// below the LoS wave, polarised 85 and 70 deg from its projection, their phases on a
+    /// 16 x 16 grid (each spread evenly and independently), each capture's field times an
+    /// arbitrary complex factor: the azimuth, the true projection and per capture
+    /// `(fit, field)`.
+    fn two_cross_polar_echoes() -> (f64, f64, Vec<(ProjectionFit, [Complex64; 2])>) {
+        let truth = antennas::axis_from_tilt(0.9, -0.7);
+        let b: f64 = 2.0;
         let n = plane_normal(b);
         let scale = (truth - truth.dot(n) * n).length();
         let p = projection_angle(truth, b).unwrap();
         let e1 = local_axis(b, p + 85f64.to_radians()) * (0.7 * scale);
         let e2 = local_axis(b, p + 70f64.to_radians()) * (0.7 * scale);
-        (0..256)
+        let captures = (0..256)
             .map(|k| {
                 let phi1 = 2.0 * PI * (k % 16) as f64 / 16.0 + 0.4;
                 let phi2 = 2.0 * PI * (k / 16) as f64 / 16.0 + 1.1;
@@ -780,7 +785,8 @@ mod tests {
                 let factor = Complex64::from_polar(1.0 + 0.01 * k as f64, 0.7 * k as f64);
                 (fit, field_of(truth, b, &echoes, factor))
             })
-            .collect()
+            .collect();
+        (b, p, captures)
     }
 
     #[test]
@@ -791,10 +797,7 @@ mod tests {
         // have 0.7 (cos 85 + cos 70) = 0.30 of it: the normalised field J / (J . e) has no
         // pole in the polydisk, and its mean over the phases is the LoS's (up to the 16th
         // harmonics, 0.30^16 ~ 1e-8).
-        let truth = antennas::axis_from_tilt(0.9, -0.7);
-        let b: f64 = 2.0;
-        let true_proj = projection_angle(truth, b).unwrap();
-        let captures = two_cross_polar_echoes(truth, b);
+        let (_, true_proj, captures) = two_cross_polar_echoes();
         // The capture's power curve peaks at its field's major axis.
         for (fit, field) in &captures {
             assert!(fold_line_angle(fit.projection_rad - field_projection(*field)).abs() < 1e-9);
@@ -816,10 +819,7 @@ mod tests {
     fn a_plane_with_fields_takes_their_projection_and_the_disagreement_in_its_sd() {
         // The captures above: the plane takes the fields' projection, and its standard error
         // covers the mean of the angles' difference from it.
-        let truth = antennas::axis_from_tilt(0.9, -0.7);
-        let b: f64 = 2.0;
-        let true_proj = projection_angle(truth, b).unwrap();
-        let captures = two_cross_polar_echoes(truth, b);
+        let (b, true_proj, captures) = two_cross_polar_echoes();
         let inputs: Vec<Capture<'_>> = captures
             .iter()
             .map(|(fit, field)| Capture {

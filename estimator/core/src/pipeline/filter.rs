@@ -101,102 +101,81 @@ pub fn state_power_ratios(
         .collect()
 }
 
-/// Per state and subcarrier group, the rotating antenna's power over the fixed antenna's
-/// subcarrier-averaged power, averaged over the state's packets: `[state][k]`. The
-/// denominator is the same sum as [`packet_power_ratio`]'s, so each subcarrier's curve is the
-/// rotating antenna's power curve at that frequency times one constant per plane.
+/// Per state and subcarrier group, from one pass over the packets: the rotating antenna's
+/// power and its CSI times the conjugate of the fixed antenna's, each over the fixed
+/// antenna's subcarrier-averaged power of the same packet, averaged over the state's packets
+/// (`[state][k]`). Packets whose fixed antenna received nothing, or with a non-finite value,
+/// are skipped; a state without any is an error naming it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubcarrierRows {
+    /// `|H_rot,k|^2 / mean_k |H_fixed,k|^2`: the denominator is the same sum as
+    /// [`packet_power_ratio`]'s, so each subcarrier's curve is the rotating antenna's power
+    /// curve at that frequency times one constant per plane.
+    pub power: Vec<[f64; SUBCARRIERS]>,
+    /// `H_rot,k conj(H_fixed,k) / mean_k |H_fixed,k|^2`. One packet's two chains share the
+    /// AGC gain, the CFO phase and the timing slope, so the product cancels them, and the
+    /// per-chain phase offset is one constant; the fixed antenna does not move, so within one
+    /// capture every state's value is the rotating antenna's complex response times one
+    /// complex factor per subcarrier (the fixed antenna's conjugate field).
+    /// [`super::projection::fit_field`] turns the states into the in-plane field.
+    pub cross: Vec<[Complex64; SUBCARRIERS]>,
+}
+
+/// [`SubcarrierRows`] of a capture (`packets_per_state` consecutive packets per state).
+pub fn state_subcarrier_rows(
+    packets: &[CsiPacket],
+    chains: Chains,
+    packets_per_state: usize,
+) -> Result<SubcarrierRows, PipelineError> {
+    check_packets(packets, chains, packets_per_state)?;
+    let states = packets.len() / packets_per_state;
+    let mut rows = SubcarrierRows {
+        power: Vec::with_capacity(states),
+        cross: Vec::with_capacity(states),
+    };
+    for (state, chunk) in packets.chunks(packets_per_state).enumerate() {
+        let mut power = [0.0; SUBCARRIERS];
+        let mut cross = [Complex64::new(0.0, 0.0); SUBCARRIERS];
+        let mut count = 0usize;
+        for p in chunk {
+            let fixed: f64 = (0..SUBCARRIERS)
+                .map(|k| p.csi(chains.tx, chains.fixed_rx, k).norm_sqr())
+                .sum::<f64>()
+                / SUBCARRIERS as f64;
+            if !(fixed > 0.0 && fixed.is_finite()) {
+                continue;
+            }
+            let rot: [Complex64; SUBCARRIERS] =
+                std::array::from_fn(|k| p.csi(chains.tx, chains.rotating_rx, k));
+            let fix: [Complex64; SUBCARRIERS] =
+                std::array::from_fn(|k| p.csi(chains.tx, chains.fixed_rx, k));
+            let pw: [f64; SUBCARRIERS] = std::array::from_fn(|k| rot[k].norm_sqr() / fixed);
+            let cr: [Complex64; SUBCARRIERS] =
+                std::array::from_fn(|k| rot[k] * fix[k].conj() / fixed);
+            if pw.iter().all(|v| v.is_finite()) && cr.iter().all(|v| v.is_finite()) {
+                for k in 0..SUBCARRIERS {
+                    power[k] += pw[k];
+                    cross[k] += cr[k];
+                }
+                count += 1;
+            }
+        }
+        if count == 0 {
+            return Err(PipelineError::NoSignal { state });
+        }
+        rows.power.push(power.map(|a| a / count as f64));
+        rows.cross.push(cross.map(|a| a / count as f64));
+    }
+    Ok(rows)
+}
+
+/// The power rows of [`state_subcarrier_rows`].
 pub fn state_subcarrier_ratios(
     packets: &[CsiPacket],
     chains: Chains,
     packets_per_state: usize,
 ) -> Result<Vec<[f64; SUBCARRIERS]>, PipelineError> {
-    state_means(packets, chains, packets_per_state, |rot, _, fixed| {
-        rot.norm_sqr() / fixed
-    })
-}
-
-/// Per state and subcarrier group, the rotating antenna's CSI times the conjugate of the
-/// fixed antenna's, over the fixed antenna's subcarrier-averaged power, averaged over the
-/// state's packets: `[state][k]`. One packet's two chains share the AGC gain, the CFO phase
-/// and the timing slope, so the product cancels them, and the per-chain phase offset is one
-/// constant; the fixed antenna does not move, so within one capture every state's value is
-/// the rotating antenna's complex response times one complex factor per subcarrier (the
-/// fixed antenna's conjugate field). [`super::projection::fit_field`] turns the states into
-/// the in-plane field.
-pub fn state_subcarrier_cross(
-    packets: &[CsiPacket],
-    chains: Chains,
-    packets_per_state: usize,
-) -> Result<Vec<[Complex64; SUBCARRIERS]>, PipelineError> {
-    state_means(packets, chains, packets_per_state, |rot, fix, fixed| {
-        rot * fix.conj() / fixed
-    })
-}
-
-/// Per state, the mean over its packets of `value(H_rot,k, H_fixed,k, fixed power)` per
-/// subcarrier, the fixed power being the packet's subcarrier average (packets where it is
-/// zero, or a value is not finite, are skipped; a state without any is an error naming it).
-fn state_means<T>(
-    packets: &[CsiPacket],
-    chains: Chains,
-    packets_per_state: usize,
-    value: impl Fn(Complex64, Complex64, f64) -> T,
-) -> Result<Vec<[T; SUBCARRIERS]>, PipelineError>
-where
-    T: Copy + Default + std::ops::AddAssign + std::ops::Div<f64, Output = T> + Finite,
-{
-    check_packets(packets, chains, packets_per_state)?;
-    packets
-        .chunks(packets_per_state)
-        .enumerate()
-        .map(|(state, chunk)| {
-            let mut acc = [T::default(); SUBCARRIERS];
-            let mut count = 0usize;
-            for p in chunk {
-                let fixed: f64 = (0..SUBCARRIERS)
-                    .map(|k| p.csi(chains.tx, chains.fixed_rx, k).norm_sqr())
-                    .sum::<f64>()
-                    / SUBCARRIERS as f64;
-                if !(fixed > 0.0 && fixed.is_finite()) {
-                    continue;
-                }
-                let row: [T; SUBCARRIERS] = std::array::from_fn(|k| {
-                    value(
-                        p.csi(chains.tx, chains.rotating_rx, k),
-                        p.csi(chains.tx, chains.fixed_rx, k),
-                        fixed,
-                    )
-                });
-                if row.iter().all(|v| v.finite()) {
-                    for (a, v) in acc.iter_mut().zip(row) {
-                        *a += v;
-                    }
-                    count += 1;
-                }
-            }
-            if count == 0 {
-                return Err(PipelineError::NoSignal { state });
-            }
-            Ok(acc.map(|a| a / count as f64))
-        })
-        .collect()
-}
-
-/// Finite real or complex values.
-trait Finite {
-    fn finite(&self) -> bool;
-}
-
-impl Finite for f64 {
-    fn finite(&self) -> bool {
-        self.is_finite()
-    }
-}
-
-impl Finite for Complex64 {
-    fn finite(&self) -> bool {
-        self.is_finite()
-    }
+    state_subcarrier_rows(packets, chains, packets_per_state).map(|r| r.power)
 }
 
 #[cfg(test)]

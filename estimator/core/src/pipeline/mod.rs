@@ -224,10 +224,10 @@ pub fn capture_projections(
     let Some(fit) = fit else {
         return Ok((None, None));
     };
-    let rows = filter::state_subcarrier_ratios(input.packets, chains, input.packets_per_state)?;
-    let mean = projection::mean_subcarrier_projection(input.states_rad, &rows, fit.projection_rad);
-    let cross = filter::state_subcarrier_cross(input.packets, chains, input.packets_per_state)?;
-    Ok((mean, projection::fit_field(input.states_rad, &cross)))
+    let rows = filter::state_subcarrier_rows(input.packets, chains, input.packets_per_state)?;
+    let mean =
+        projection::mean_subcarrier_projection(input.states_rad, &rows.power, fit.projection_rad);
+    Ok((mean, projection::fit_field(input.states_rad, &rows.cross)))
 }
 
 /// The orientation of one AP antenna from K planes.

@@ -180,7 +180,7 @@ pub fn mean_subcarrier_projection(
 
 /// The in-plane field of one capture per subcarrier, `[U, V]` (complex, up to one factor per
 /// subcarrier): the least-squares fit of `rows[state][k] = U cos a + V sin a` over the states
-/// (`rows` from [`super::filter::state_subcarrier_cross`]). The rotating antenna at state `a`
+/// (`rows`: [`super::filter::SubcarrierRows::cross`]). The rotating antenna at state `a`
 /// lies along `cos a` (vertical) plus `sin a` (the plane's horizontal), so `U` and `V` are the
 /// field's components on those axes and `|U cos a + V sin a|^2` is the power curve
 /// [`fit_projection`] fits. `None` with fewer than 2 distinct states (mod 180 deg) or a
@@ -192,9 +192,9 @@ pub fn fit_field(
     if states_rad.len() != rows.len() {
         return None;
     }
+    let trig: Vec<(f64, f64)> = states_rad.iter().map(|a| a.sin_cos()).collect();
     let (mut cc, mut ss, mut cs) = (0.0, 0.0, 0.0);
-    for &a in states_rad {
-        let (s, c) = a.sin_cos();
+    for &(s, c) in &trig {
         cc += c * c;
         ss += s * s;
         cs += c * s;
@@ -207,8 +207,7 @@ pub fn fit_field(
     let fields: Vec<[Complex64; 2]> = (0..crate::csi::SUBCARRIERS)
         .map(|k| {
             let (mut bc, mut bs) = (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));
-            for (&a, row) in states_rad.iter().zip(rows) {
-                let (s, c) = a.sin_cos();
+            for (&(s, c), row) in trig.iter().zip(rows) {
                 bc += row[k] * c;
                 bs += row[k] * s;
             }
