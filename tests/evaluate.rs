@@ -286,20 +286,34 @@ fn check_outputs(out: &Path, seed: u64) {
         );
         assert!(data["radio_map"]["nx"].as_u64().unwrap() > 0, "{name}");
     }
-    // csv/: one raw-error file per experiment, every record as wide as the header.
+    // csv/: one raw-error file per experiment (and one of raw samples beside it where the
+    // experiment has both), every record as wide as the header.
     for id in EXPERIMENT_IDS {
-        let p = out
-            .join("csv")
-            .join(format!("{}_errors.csv", id.to_lowercase()));
-        let rows = parse_csv(&std::fs::read_to_string(&p).unwrap());
-        let width = rows[0].len();
-        assert_eq!(rows[0][0], "cell");
-        for r in &rows[1..] {
-            assert_eq!(r.len(), width, "{}: {r:?}", p.display());
-            let v: f64 = r[width - 1].parse().unwrap();
-            assert!(v.is_finite() && v >= 0.0, "{}: {r:?}", p.display());
+        let csv = out.join("csv");
+        let errors = csv.join(format!("{}_errors.csv", id.to_lowercase()));
+        let samples = csv.join(format!("{}_samples.csv", id.to_lowercase()));
+        for p in std::iter::once(&errors).chain(samples.exists().then_some(&samples)) {
+            let rows = parse_csv(&std::fs::read_to_string(p).unwrap());
+            let width = rows[0].len();
+            assert_eq!(rows[0][0], "cell");
+            for r in &rows[1..] {
+                assert_eq!(r.len(), width, "{}: {r:?}", p.display());
+                let v: f64 = r[width - 1].parse().unwrap();
+                assert!(v.is_finite() && v >= 0.0, "{}: {r:?}", p.display());
+            }
         }
     }
+    // R12 has both: its cells' errors (ours and the paper's) and its samples (sigma, the
+    // one-position fit), in two files.
+    let r12 = parse_csv(&std::fs::read_to_string(out.join("csv").join("r12_errors.csv")).unwrap());
+    for estimate in ["fit", "argmax"] {
+        assert!(
+            r12.iter().any(|r| r[2] == estimate && r[3] == "axis"),
+            "r12_errors.csv has no {estimate} axis errors"
+        );
+    }
+    let r12 = parse_csv(&std::fs::read_to_string(out.join("csv").join("r12_samples.csv")).unwrap());
+    assert!(r12.iter().any(|r| r[2] == "axis_sigma_deg"));
 }
 
 #[test]

@@ -518,11 +518,27 @@ pub(crate) fn line_figure(
 // CSV files and radio maps
 // ---------------------------------------------------------------------------------------
 
-/// Raw errors of every cell, one value per line (long format); an experiment with raw
-/// samples (the case studies) writes those instead ([`write_samples_csv`]).
+/// Raw errors of every cell, one value per line (long format), in `{id}_errors.csv`; an
+/// experiment's raw samples ([`write_samples_csv`]) go beside them in `{id}_samples.csv`, or
+/// in `{id}_errors.csv` where its cells hold no errors (the case studies).
 fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()> {
+    let cell_errors = out.cells.iter().any(|c| {
+        [
+            &c.e_errors_deg,
+            &c.a_errors_deg,
+            &c.axis_errors_deg,
+            &c.argmax_e_errors_deg,
+            &c.argmax_axis_errors_deg,
+        ]
+        .iter()
+        .any(|v| !v.is_empty())
+    });
     if !out.samples.is_empty() {
-        return write_samples_csv(dir, id, out);
+        let name = if cell_errors { "samples" } else { "errors" };
+        write_samples_csv(dir, &format!("{}_{name}.csv", id.to_lowercase()), out)?;
+        if !cell_errors {
+            return Ok(());
+        }
     }
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (i, c) in out.cells.iter().enumerate() {
@@ -560,7 +576,7 @@ fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()
 }
 
 /// Raw samples (the case studies' localization and separation errors), one value per line.
-fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()> {
+fn write_samples_csv(dir: &OutputDir, file: &str, out: &ExperimentOutput) -> Result<()> {
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (i, smp) in out.samples.iter().enumerate() {
         for (k, x) in smp.values.iter().enumerate() {
@@ -574,7 +590,7 @@ fn write_samples_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Resul
         }
     }
     crate::write_csv(
-        &dir.csv(&format!("{}_errors.csv", id.to_lowercase())),
+        &dir.csv(file),
         &["cell", "condition", "quantity", "trial", "value"],
         &rows,
     )
