@@ -633,6 +633,11 @@ pub struct PlaneJob<'a> {
     pub distance_m: f64,
     pub experiment: u64,
     pub item: u64,
+    /// The item whose stream draws the robot pose (`None`: `item`). A plane's nearby
+    /// positions share one draw (R12): the robot's SLAM error over a few centimetres of
+    /// travel is one error, as in `anteumbler csi --offset-m`; their NIC noise stays their
+    /// own.
+    pub pose_item: Option<u64>,
     pub people: &'a [rooms::scenario::Person],
     pub start_time_s: f64,
     /// Hardware for this job (`None`: the context's), e.g. another SLAM error (R11).
@@ -664,7 +669,8 @@ impl Bench {
     ) -> Result<PlaneMeasurement, EstimatorError> {
         let band = ctx.band(job.band)?;
         let hw = job.hw.unwrap_or(&ctx.hw);
-        let mut rng = stream_rng(ctx.seed, job.experiment, job.item, POSE_STREAM);
+        let pose_item = job.pose_item.unwrap_or(job.item);
+        let mut rng = stream_rng(ctx.seed, job.experiment, pose_item, POSE_STREAM);
         let mut pose = RobotPose::draw(
             hw,
             job.target_m,

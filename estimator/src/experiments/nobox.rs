@@ -5,8 +5,10 @@
 //!
 //! Per trial and AP: the two planes closest to 90 deg apart (NLoS-flagged planes replaced by
 //! the next, as in R3-R6), chosen by each method on its own captures. Ours measures each of
-//! its planes at [`R12_POSITIONS`] positions ([`offsets_for`]: a few centimetres up, down and
-//! sideways, symmetric about the drawn pose) with [`R12_STATES`] states each, and a third
+//! its planes at [`R12_POSITIONS`] positions ([`offsets_for`]: a few centimetres up, down,
+//! sideways and along the LoS, symmetric about the drawn pose, which they share: a robot's
+//! SLAM error over a few centimetres of travel is one error, as `anteumbler csi --offset-m`
+//! models it) with [`R12_STATES`] states each, and a third
 //! plane when some antenna's curve is flat in one of them ([`R12_MIN_CONTRAST`]): the AP's
 //! listed plane that leaves the flagged antennas' estimated axes the least predicted
 //! variance (the planes' Fisher information, a candidate's standard error scaled from the
@@ -25,14 +27,17 @@ use super::{
 };
 use crate::error::EstimatorError;
 use crate::hardware::HardwareConfig;
-use crate::pipeline::combine::offsets_for;
+use crate::pipeline::combine::{
+    offsets_for, SCATTER_ALONG_WAVELENGTHS, SCATTER_SIDEWAYS_WAVELENGTHS,
+};
 use crate::pipeline::{estimate_from_results, PlaneResult};
 
 /// Positions per plane of ours.
 pub const R12_POSITIONS: usize = 24;
 /// Motor states per position of ours (uniform over 180 deg: 20 deg steps). The fit needs 3;
 /// with the box removed the echoes, not the noise, set the error, and more positions buy
-/// more than more states. Measured in R12 (seed 1): 15 and 45 states at 8 positions gave
+/// more than more states. Measured in R12 (seed 1, before the positions shared their SLAM
+/// draw and had their horizontal scatter): 15 and 45 states at 8 positions gave
 /// the same errors; at 16 positions 9 states (up to 3 extra measurements, 418 states on
 /// average) gave hall LoS 5g40 2.03 / 5.64 deg (median / p90) against 2.13 / 5.82 with 15
 /// (one extra, 552 states); the states saved buy 24 positions (1.75 / 5.01, the office
@@ -146,6 +151,9 @@ fn trials_of_ap(
                 distance_m: d,
                 experiment: exp,
                 item: item(cell, (i << 8) | sub, r),
+                // Ours: one SLAM draw per plane (that of its first position), the paper's
+                // capture its own.
+                pose_item: Some(item(cell, (i << 8) | sub.min(1), r)),
                 people: &[],
                 start_time_s: 0.0,
                 // Position 0 is the paper's capture, 1.. ours.
@@ -519,8 +527,11 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              each method on its own captures); {repeats} repeats. The paper: one position per \
              plane, {} states, argmax ({} states per trial). Ours: {positions} positions per \
              plane ({} heights x 2 sideways offsets, spread by the wavelength, the distance and \
-             the height so that the floor echo turns through a cycle: over {:.1} cm in height \
-             and {:.1} cm sideways at 5g40, 4.5 m, 1.2 m), {} states each, each position's \
+             the height so that the floor echo turns through a cycle, plus a scatter of up to \
+             {SCATTER_ALONG_WAVELENGTHS} wavelengths along the LoS and \
+             {SCATTER_SIDEWAYS_WAVELENGTHS} sideways, mirrored through the pose: over {:.1} cm \
+             in height, {:.1} cm sideways and {:.1} cm along the LoS at 5g40, 4.5 m, 1.2 m; the \
+             robot's SLAM error drawn once per plane, shared by its positions), {} states each, each position's \
              in-plane field per subcarrier (the rotating chain's CSI times the fixed chain's \
              conjugate, fitted over the states), the plane's projection the major axis of the \
              mean of the fields normalised along it (started from the mean of the positions' \
@@ -535,6 +546,7 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
             positions.div_ceil(2),
             100.0 * extent(|o| o.z),
             100.0 * extent(|o| o.y),
+            100.0 * extent(|o| o.x),
             hw_ours.scan.motor_angles_rad().len(),
             ours_states,
             ours_states / paper_states

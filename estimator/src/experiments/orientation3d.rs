@@ -68,6 +68,7 @@ pub(super) fn two_plane_trials(
                     distance_m: d,
                     experiment,
                     item: item(cell, i, r),
+                    pose_item: None,
                     people,
                     // People keep walking from one repeat to the next.
                     start_time_s: r as f64
@@ -157,6 +158,7 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
                 distance_m: ap.distances_m.first().copied().unwrap_or(4.0),
                 experiment: exp,
                 item: item(k, p, r),
+                pose_item: None,
                 people: &[],
                 start_time_s: 0.0,
                 hw: None,

@@ -24,7 +24,7 @@
 //! the mean over its subcarriers ([`super::projection::mean_subcarrier_projection`]), which
 //! spreads the phases of the long-delayed echoes as the positions spread the short ones.
 //! [`offsets_for`] spreads the positions so that the floor and ceiling echoes' phases cover
-//! a full turn. Measured in R12 (hall LoS, 5g40, seed 1): median axis error 2.19 -> 2.13 deg,
+//! a full turn, and scatters them horizontally over a few wavelengths for the walls'. Measured in R12 (hall LoS, 5g40, seed 1): median axis error 2.19 -> 2.13 deg,
 //! 90th percentile 7.28 -> 5.82 deg, worst 22.2 -> 15.3 deg (with [`offsets_for`]'s exact
 //! floor-echo slope).
 //!
@@ -40,7 +40,7 @@
 //! above: with cos 62 deg = 0.47 of its amplitude), and keeping none of their power.
 //! [`combine_plane`] takes it when every capture has a field, starting from the mean of the
 //! angles, and adds the two's difference to the standard error. Measured in R12 (seed 1,
-//! 24 positions): hall LoS 5g40 median / p90 / worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 /
+//! 24 positions, each position's SLAM error drawn on its own): hall LoS 5g40 median / p90 / worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 /
 //! 8.55 deg, the office 3.86 / 5.82 / 8.62 -> 3.67 / 5.39 / 8.45 deg; behind the hall's pillar
 //! (no LoS, two diffracted waves) the median fell 8.74 -> 5.89 deg and the p90 rose 25.3 ->
 //! 38.9 deg.
@@ -389,11 +389,23 @@ pub fn axis_sd_rad(
 ///   phase through a full cycle in `n_z` equal steps. (The small-angle form `2 h / d` is 33%
 ///   too steep at h = 2 m, d = 4.5 m: the phases then covered only 0.65 of a cycle.)
 /// - **Sideways** offsets decorrelate the side walls by the same rule.
+/// - **A horizontal scatter** on top, up to [`SCATTER_ALONG_WAVELENGTHS`] along the LoS and
+///   [`SCATTER_SIDEWAYS_WAVELENGTHS`] sideways (an R2 low-discrepancy sequence, each point
+///   mirrored through the nominal position): an echo arriving `theta` off the LoS changes
+///   phase by `k (u_echo - u_los) . dr`, so the walls behind the robot (`|u_echo - u_los|`
+///   up to 2, along the LoS) and the side walls turn through several cycles, which the height
+///   and sideways steps (tuned to one echo each) do not do for them. Measured in R12 (seed
+///   1, the pose drawn once per plane; median / p90 / worst axis error): hall LoS 5g40
+///   1.62 / 6.71 / 31.65 -> 1.29 / 3.35 / 11.48 deg, 2g20 1.93 / 7.00 / 76.29 -> 1.72 /
+///   3.36 / 22.76, the office 5g40 4.06 / 8.06 / 19.59 -> 3.68 / 5.28 / 7.39.
 ///
 /// `lambda_m`: the wavelength; `distance_m`: to the AP; `floor_clearance_m`: the antennas'
 /// height above the floor (the nearest horizontal reflector, whose echo needs the largest
-/// spread). Measured in R12 (hall, 16 positions): this layout left a smaller tail (90th
-/// percentile) than a Latin hypercube that also moved along the LoS.
+/// spread). Measured in R12 (hall, 16 positions, each position's SLAM error drawn on its
+/// own, a random scatter of about 1.5 wavelengths in itself): the grid left a smaller tail
+/// (90th percentile) than a Latin hypercube that also moved along the LoS. With the error
+/// shared by a plane's positions, as a robot's is, the grid alone leaves the walls behind
+/// and beside the robot at fixed phases, hence the scatter.
 pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: f64) -> Vec<DVec3> {
     if n <= 1 {
         return vec![DVec3::ZERO; n];
@@ -411,13 +423,50 @@ pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: 
             -s / 2.0 + s * i as f64 / (count - 1) as f64
         }
     };
+    // Position k's horizontal scatter: point i of the sequence, or its mirror. Two columns
+    // mirror each other at every height; one column pairs the heights from both ends (the
+    // middle one of an odd count stays put).
+    let scatter = |iz: usize, iy: usize| -> (f64, f64) {
+        let (i, sign) = if n_y == 2 {
+            (iz, if iy == 0 { 1.0 } else { -1.0 })
+        } else {
+            let mirror = n_z - 1 - iz;
+            let sign = match mirror.cmp(&iz) {
+                std::cmp::Ordering::Greater => 1.0,
+                std::cmp::Ordering::Less => -1.0,
+                std::cmp::Ordering::Equal => 0.0,
+            };
+            (iz.min(mirror), sign)
+        };
+        let r2 = |a: f64| 2.0 * ((0.5 + (i + 1) as f64 * a).fract() - 0.5);
+        (
+            sign * SCATTER_ALONG_WAVELENGTHS * lambda_m * r2(R2_ALPHA.0),
+            sign * SCATTER_SIDEWAYS_WAVELENGTHS * lambda_m * r2(R2_ALPHA.1),
+        )
+    };
     (0..n)
         .map(|k| {
             let (iz, iy) = (k % n_z, k / n_z);
-            DVec3::new(0.0, at(iy, n_y, sy), at(iz, n_z, sz))
+            let (dx, dy) = scatter(iz, iy);
+            DVec3::new(dx, at(iy, n_y, sy) + dy, at(iz, n_z, sz))
         })
         .collect()
 }
+
+/// Half-width of [`offsets_for`]'s horizontal scatter along the LoS, in wavelengths. Chosen
+/// on a first version of the scatter (not mirrored; the pose shared with the paper's
+/// capture), R12 hall LoS 5g40, seed 1, median / p90 / worst: 2 gave 1.31 / 3.52 / 7.32 deg
+/// with 1.5 sideways; 3 gave 1.39 / 3.59 / 9.94, 1 (with 1 sideways) 1.40 / 3.49 / 11.46.
+/// The worst is one trial's and moves by several degrees between draws; the p90 held.
+pub const SCATTER_ALONG_WAVELENGTHS: f64 = 2.0;
+/// Half-width of the scatter sideways, in wavelengths (on top of the two columns). Moving
+/// sideways turns the LoS by `dy / d` against the plane; mirrored pairs cancel that to first
+/// order. On the same first version, 2.5 gave 1.33 / 3.56 / 6.63 deg, 0 gave 1.48 / 5.50 /
+/// 16.75.
+pub const SCATTER_SIDEWAYS_WAVELENGTHS: f64 = 1.5;
+/// The R2 sequence's steps (1/g and 1/g^2, g the plastic number's root of x^3 = x + 1): its
+/// points fill the unit square evenly for every count.
+const R2_ALPHA: (f64, f64) = (0.754_877_666_246_692_7, 0.569_840_290_998_053_3);
 
 #[cfg(test)]
 mod tests {
@@ -646,6 +695,34 @@ mod tests {
             assert!(s.hypot(c) / (n as f64) < 0.2, "{n}: {phases:?}");
         }
         assert_eq!(offsets_for(1, 0.05, 4.0, 1.2), vec![DVec3::ZERO]);
+    }
+
+    #[test]
+    fn the_scatter_spreads_the_phases_of_echoes_from_behind_and_beside() {
+        // An echo arriving from horizontal direction a (theta off the AP's direction x)
+        // changes phase by k (a - x) . dr against the LoS: with no motion along the LoS, the
+        // wall straight behind the robot keeps one phase at every position.
+        let (lambda, d, h) = (0.0578, 4.5, 1.2);
+        let o = offsets_for(24, lambda, d, h);
+        let k = 2.0 * PI / lambda;
+        for deg in (60..=180).step_by(5) {
+            let t = f64::from(deg).to_radians();
+            let a = DVec3::new(t.cos(), t.sin(), 0.0) - DVec3::X;
+            let (s, c) = o.iter().fold((0.0, 0.0), |(s, c), v| {
+                let p = k * a.dot(*v);
+                (s + p.sin(), c + p.cos())
+            });
+            assert!(s.hypot(c) / 24.0 < 0.35, "{deg} deg: {}", s.hypot(c) / 24.0);
+        }
+        // The robot stays within the scatter's half-widths of its sideways columns.
+        let column = (lambda * (d * d + 4.0 * h * h).sqrt() / (2.0 * h)) / 4.0;
+        for v in &o {
+            assert!(v.x.abs() <= SCATTER_ALONG_WAVELENGTHS * lambda, "{v}");
+            assert!(
+                v.y.abs() <= column + SCATTER_SIDEWAYS_WAVELENGTHS * lambda + 1e-12,
+                "{v}"
+            );
+        }
     }
 
     /// One position's fit in plane `b`: the LoS field's projection plus echoes (in-plane field
