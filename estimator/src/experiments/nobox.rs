@@ -531,8 +531,8 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              {SCATTER_ALONG_WAVELENGTHS} wavelengths along the LoS and \
              {SCATTER_SIDEWAYS_WAVELENGTHS} sideways, mirrored through the pose: over {:.1} cm \
              in height, {:.1} cm sideways and {:.1} cm along the LoS at 5g40, 4.5 m, 1.2 m; the \
-             robot's SLAM error drawn once per plane, shared by its positions), {} states each, each position's \
-             in-plane field per subcarrier (the rotating chain's CSI times the fixed chain's \
+             robot's SLAM error drawn once per plane, shared by its positions), {} states \
+             each, each position's in-plane field per subcarrier (the rotating chain's CSI times the fixed chain's \
              conjugate, fitted over the states), the plane's projection the major axis of the \
              mean of the fields normalised along it (started from the mean of the positions' \
              angles, the two's difference added to the standard error); a third plane when an antenna's averaged curve has a \

@@ -24,9 +24,10 @@
 //! the mean over its subcarriers ([`super::projection::mean_subcarrier_projection`]), which
 //! spreads the phases of the long-delayed echoes as the positions spread the short ones.
 //! [`offsets_for`] spreads the positions so that the floor and ceiling echoes' phases cover
-//! a full turn, and scatters them horizontally over a few wavelengths for the walls'. Measured in R12 (hall LoS, 5g40, seed 1): median axis error 2.19 -> 2.13 deg,
-//! 90th percentile 7.28 -> 5.82 deg, worst 22.2 -> 15.3 deg (with [`offsets_for`]'s exact
-//! floor-echo slope).
+//! a full turn, and scatters them horizontally over a few wavelengths for the walls'.
+//! Measured in R12 (hall LoS, 5g40, seed 1, before the scatter): median axis error 2.19 ->
+//! 2.13 deg, 90th percentile 7.28 -> 5.82 deg, worst 22.2 -> 15.3 deg (with
+//! [`offsets_for`]'s exact floor-echo slope).
 //!
 //! **The mean of the fields, where the CSI gives them.** The mean of the angles needs the LoS
 //! to outweigh the echoes in both circular components, i.e. with their whole amplitude: a
@@ -40,10 +41,12 @@
 //! above: with cos 62 deg = 0.47 of its amplitude), and keeping none of their power.
 //! [`combine_plane`] takes it when every capture has a field, starting from the mean of the
 //! angles, and adds the two's difference to the standard error. Measured in R12 (seed 1,
-//! 24 positions, each position's SLAM error drawn on its own): hall LoS 5g40 median / p90 / worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 /
-//! 8.55 deg, the office 3.86 / 5.82 / 8.62 -> 3.67 / 5.39 / 8.45 deg; behind the hall's pillar
-//! (no LoS, two diffracted waves) the median fell 8.74 -> 5.89 deg and the p90 rose 25.3 ->
-//! 38.9 deg.
+//! 24 positions, each position's SLAM error drawn on its own): hall LoS 5g40 median / p90 /
+//! worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 / 8.55 deg, the office 3.86 / 5.82 / 8.62 ->
+//! 3.67 / 5.39 / 8.45 deg; behind the hall's pillar (no LoS, two diffracted waves) the
+//! median fell 8.74 -> 5.89 deg and the p90 rose 25.3 -> 38.9 deg. With the error shared by a
+//! plane's positions and [`offsets_for`]'s scatter: hall LoS 5g40 1.29 / 3.35 / 11.48 deg,
+//! the office 3.68 / 5.28 / 7.39 deg.
 //!
 //! **Uncertainty.** With one position the fit's residuals see only the noise (the echoes
 //! leave a perfect sinusoid), so [`combine_plane`] reports the noise standard error (plus
@@ -464,7 +467,7 @@ pub const SCATTER_ALONG_WAVELENGTHS: f64 = 2.0;
 /// order. On the same first version, 2.5 gave 1.33 / 3.56 / 6.63 deg, 0 gave 1.48 / 5.50 /
 /// 16.75.
 pub const SCATTER_SIDEWAYS_WAVELENGTHS: f64 = 1.5;
-/// The R2 sequence's steps (1/g and 1/g^2, g the plastic number's root of x^3 = x + 1): its
+/// The R2 sequence's steps (1/g and 1/g^2, g the plastic number, the real root of x^3 = x + 1): its
 /// points fill the unit square evenly for every count.
 const R2_ALPHA: (f64, f64) = (0.754_877_666_246_692_7, 0.569_840_290_998_053_3);
 
