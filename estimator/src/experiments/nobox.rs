@@ -12,9 +12,13 @@
 //! plane when some antenna's curve is flat in one of them ([`R12_MIN_CONTRAST`]): the AP's
 //! listed plane that leaves the flagged antennas' estimated axes the least predicted
 //! variance (the planes' Fisher information, a candidate's standard error scaled from the
-//! measured planes by [`R12_SD_STEEPNESS`]), or one of the two planes again at as many
-//! positions half a height step up, when that is predicted to leave less (its scatter's
-//! variance halves); the states it spends are counted against the paper's 2 x 90.
+//! measured planes by [`R12_SD_STEEPNESS`]); the states it spends are counted against the
+//! paper's 2 x 90. (It could also measure one of the two planes again, half a height step
+//! up, when that was predicted to leave less: its scatter's variance would halve. That holds
+//! only for errors drawn afresh; from the same pose the echoes' residual mostly repeats.
+//! R12, seed 1 / seed 3, hall LoS 5g40 worst: 11.48 / 11.39 deg with it, 7.55 / 8.16
+//! without (seed 1's three worst trials had each measured a plane again); hall NLoS 2g20
+//! p90 54.3 / 52.7 -> 68.6 / 58.4 deg.)
 use glam::DVec3;
 use rayon::prelude::*;
 use rooms::scenario::{Ap, Condition};
@@ -138,7 +142,7 @@ fn trials_of_ap(
     let d = distance_near(ap, PREFERRED_DISTANCE_M);
     let target = target_of(ap);
     let lambda = common::SPEED_OF_LIGHT_M_S / band_cfg.center_freq_hz;
-    let offsets = with_repeat(offsets_for(positions, lambda, d, target.z));
+    let offsets = offsets_for(positions, lambda, d, target.z);
     let repeats = r12_repeats(ctx);
     let per_repeat = (0..repeats)
         .into_par_iter()
@@ -251,30 +255,6 @@ fn trials_of_ap(
                     })
                     .sum()
             };
-            // What measuring plane group g again would leave: its scatter term halves in
-            // variance.
-            let left_again = |g: usize| -> f64 {
-                flagged
-                    .iter()
-                    .filter_map(|(axis, planes)| {
-                        let e = (*axis)?;
-                        let all: Vec<(f64, f64)> = planes
-                            .iter()
-                            .map(|&(h, b, sd)| {
-                                (
-                                    b,
-                                    if h == g {
-                                        sd / std::f64::consts::SQRT_2
-                                    } else {
-                                        sd
-                                    },
-                                )
-                            })
-                            .collect();
-                        Some(predicted_axis_var(e, &all))
-                    })
-                    .sum()
-            };
             let flat = !flagged.is_empty();
             let third = (0..order.len())
                 .filter(|k| !used.contains(k))
@@ -284,27 +264,12 @@ fn trials_of_ap(
                         .then(far(b).total_cmp(&far(a)))
                         .then(a.cmp(&b))
                 });
-            let again = (0..used.len()).min_by(|&a, &b| left_again(a).total_cmp(&left_again(b)));
             let mut spent = used.len();
-            match (flat, third, again) {
-                (true, Some(k), Some(g)) if left_again(g) < left(k) => {
-                    // The plane again at the shifted layout.
-                    measure(
-                        g,
-                        used[g],
-                        order[used[g]],
-                        positions + 1..=2 * positions,
-                        &mut captures,
-                    )?;
-                    spent += 1;
-                }
-                (true, Some(k), _) => {
-                    let g = used.len();
-                    used.push(k);
-                    add(g, k, order[k], None, &mut captures)?;
-                    spent += 1;
-                }
-                _ => {}
+            if let (true, Some(k)) = (flat, third) {
+                let g = used.len();
+                used.push(k);
+                add(g, k, order[k], None, &mut captures)?;
+                spent += 1;
             }
             let states = spent * plane_states;
             ctx.progress.inc(1);
@@ -334,18 +299,6 @@ fn trials_of_ap(
         })
         .collect::<Result<Vec<_>, EstimatorError>>()?;
     Ok(per_repeat.into_iter().flatten().collect())
-}
-
-/// The layout followed by itself half a height step up, for a plane measured again: the two
-/// together are a layout of twice the heights, in equal steps over the same cycle.
-fn with_repeat(mut offsets: Vec<DVec3>) -> Vec<DVec3> {
-    let mut z: Vec<f64> = offsets.iter().map(|o| o.z).collect();
-    z.sort_by(f64::total_cmp);
-    z.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-    let half_step = z.windows(2).map(|w| w[1] - w[0]).next().unwrap_or(0.0) / 2.0;
-    let again: Vec<DVec3> = offsets.iter().map(|o| *o + DVec3::Z * half_step).collect();
-    offsets.extend(again);
-    offsets
 }
 
 /// How steeply a candidate plane's projection standard error is predicted to grow as the
@@ -537,9 +490,8 @@ pub fn r12(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
              mean of the fields normalised along it (started from the mean of the positions' \
              angles, the two's difference added to the standard error); a third plane when an antenna's averaged curve has a \
              contrast below {R12_MIN_CONTRAST} (the listed plane that leaves the flagged \
-             antennas' estimated axes the least predicted variance, or one of the two again at \
-             {positions} positions half a height step up when that leaves less); least squares weighted by the planes' standard \
-             errors, a standard error per antenna (2 planes: {} states per trial, {:.1}x the \
+             antennas' estimated axes the least predicted variance); least squares weighted by \
+             the planes' standard errors, a standard error per antenna (2 planes: {} states per trial, {:.1}x the \
              paper's; the mean per cell in the table).",
             hw_paper.scan.motor_angles_rad().len(),
             paper_states,
@@ -587,31 +539,6 @@ mod tests {
         );
         // One plane leaves a direction undetermined.
         assert_eq!(predicted_axis_var(truth, &planes[..1]), f64::INFINITY);
-    }
-
-    #[test]
-    fn a_plane_measured_again_doubles_its_heights_in_equal_steps() {
-        let base = offsets_for(16, 0.0578, 4.5, 2.0);
-        let both = with_repeat(base.clone());
-        assert_eq!(both.len(), 32);
-        assert_eq!(&both[..16], &base[..]);
-        let mut z: Vec<f64> = both.iter().map(|o| o.z).collect();
-        z.sort_by(f64::total_cmp);
-        z.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        assert_eq!(z.len(), 16);
-        let step = z[1] - z[0];
-        assert!(
-            z.windows(2).all(|w| (w[1] - w[0] - step).abs() < 1e-12),
-            "{z:?}"
-        );
-        // Sixteen heights in equal steps over the floor echo's cycle: its phasors cancel.
-        let (d, h, lambda) = (4.5_f64, 2.0_f64, 0.0578);
-        let slope = 2.0 * h / (d * d + 4.0 * h * h).sqrt();
-        let (s, c) = z.iter().fold((0.0, 0.0), |(s, c), dz| {
-            let ph = 2.0 * std::f64::consts::PI * slope * dz / lambda;
-            (s + ph.sin(), c + ph.cos())
-        });
-        assert!(s.hypot(c) / 16.0 < 0.05, "{}", s.hypot(c) / 16.0);
     }
 
     #[test]
