@@ -522,24 +522,6 @@ pub(crate) fn line_figure(
 /// experiment's raw samples ([`write_samples_csv`]) go beside them in `{id}_samples.csv`, or
 /// in `{id}_errors.csv` where its cells hold no errors (the case studies).
 fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()> {
-    let cell_errors = out.cells.iter().any(|c| {
-        [
-            &c.e_errors_deg,
-            &c.a_errors_deg,
-            &c.axis_errors_deg,
-            &c.argmax_e_errors_deg,
-            &c.argmax_axis_errors_deg,
-        ]
-        .iter()
-        .any(|v| !v.is_empty())
-    });
-    if !out.samples.is_empty() {
-        let name = if cell_errors { "samples" } else { "errors" };
-        write_samples_csv(dir, &format!("{}_{name}.csv", id.to_lowercase()), out)?;
-        if !cell_errors {
-            return Ok(());
-        }
-    }
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (i, c) in out.cells.iter().enumerate() {
         let params = c
@@ -568,8 +550,16 @@ fn write_raw_csv(dir: &OutputDir, id: &str, out: &ExperimentOutput) -> Result<()
             }
         }
     }
+    let id = id.to_lowercase();
+    if !out.samples.is_empty() {
+        let name = if rows.is_empty() { "errors" } else { "samples" };
+        write_samples_csv(dir, &format!("{id}_{name}.csv"), out)?;
+        if rows.is_empty() {
+            return Ok(());
+        }
+    }
     crate::write_csv(
-        &dir.csv(&format!("{}_errors.csv", id.to_lowercase())),
+        &dir.csv(&format!("{id}_errors.csv")),
         &["cell", "params", "estimate", "error", "trial", "value_deg"],
         &rows,
     )

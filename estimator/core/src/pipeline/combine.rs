@@ -45,8 +45,8 @@
 //! worst 1.75 / 5.01 / 16.48 -> 1.59 / 3.87 / 8.55 deg, the office 3.86 / 5.82 / 8.62 ->
 //! 3.67 / 5.39 / 8.45 deg; behind the hall's pillar (no LoS, two diffracted waves) the
 //! median fell 8.74 -> 5.89 deg and the p90 rose 25.3 -> 38.9 deg. With the error shared by a
-//! plane's positions and [`offsets_for`]'s scatter: hall LoS 5g40 1.29 / 3.35 / 11.48 deg,
-//! the office 3.68 / 5.28 / 7.39 deg.
+//! plane's positions and [`offsets_for`]'s scatter: hall LoS 5g40 1.29 / 3.35 / 11.48 deg
+//! (7.55 worst once R12 stopped measuring a plane again), the office 3.68 / 5.28 / 7.39 deg.
 //!
 //! **Uncertainty.** With one position the fit's residuals see only the noise (the echoes
 //! leave a perfect sinusoid), so [`combine_plane`] reports the noise standard error (plus
@@ -400,7 +400,8 @@ pub fn axis_sd_rad(
 ///   and sideways steps (tuned to one echo each) do not do for them. Measured in R12 (seed
 ///   1, the pose drawn once per plane; median / p90 / worst axis error): hall LoS 5g40
 ///   1.62 / 6.71 / 31.65 -> 1.29 / 3.35 / 11.48 deg, 2g20 1.93 / 7.00 / 76.29 -> 1.72 /
-///   3.36 / 22.76, the office 5g40 4.06 / 8.06 / 19.59 -> 3.68 / 5.28 / 7.39.
+///   3.36 / 22.76, the office 5g40 4.06 / 8.06 / 19.59 -> 3.68 / 5.28 / 7.39 (before R12
+///   stopped measuring a plane again: the hall's worst then fell to 7.55 and 6.31).
 ///
 /// `lambda_m`: the wavelength; `distance_m`: to the AP; `floor_clearance_m`: the antennas'
 /// height above the floor (the nearest horizontal reflector, whose echo needs the largest
@@ -433,13 +434,9 @@ pub fn offsets_for(n: usize, lambda_m: f64, distance_m: f64, floor_clearance_m: 
         let (i, sign) = if n_y == 2 {
             (iz, if iy == 0 { 1.0 } else { -1.0 })
         } else {
+            // (Not `signum`: it gives 1 for 0, which would move the middle point.)
             let mirror = n_z - 1 - iz;
-            let sign = match mirror.cmp(&iz) {
-                std::cmp::Ordering::Greater => 1.0,
-                std::cmp::Ordering::Less => -1.0,
-                std::cmp::Ordering::Equal => 0.0,
-            };
-            (iz.min(mirror), sign)
+            (iz.min(mirror), (mirror as f64 - iz as f64).clamp(-1.0, 1.0))
         };
         let r2 = |a: f64| 2.0 * ((0.5 + (i + 1) as f64 * a).fract() - 0.5);
         (
@@ -467,8 +464,8 @@ pub const SCATTER_ALONG_WAVELENGTHS: f64 = 2.0;
 /// order. On the same first version, 2.5 gave 1.33 / 3.56 / 6.63 deg, 0 gave 1.48 / 5.50 /
 /// 16.75.
 pub const SCATTER_SIDEWAYS_WAVELENGTHS: f64 = 1.5;
-/// The R2 sequence's steps (1/g and 1/g^2, g the plastic number, the real root of x^3 = x + 1): its
-/// points fill the unit square evenly for every count.
+/// The R2 sequence's steps (1/g and 1/g^2, g the plastic number, the real root of
+/// x^3 = x + 1): its points fill the unit square evenly for every count.
 const R2_ALPHA: (f64, f64) = (0.754_877_666_246_692_7, 0.569_840_290_998_053_3);
 
 #[cfg(test)]
