@@ -40,6 +40,7 @@ pub mod aptypes;
 pub mod error;
 pub mod layout;
 pub mod metrics;
+pub mod mom;
 pub mod msi;
 pub mod pattern;
 mod quad;

@@ -1,0 +1,482 @@
+//! A factored problem, its solutions for given sources, and what they radiate.
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use glam::DVec3;
+use nalgebra::{DMatrix, DVector, Dyn, LU};
+use num_complex::Complex64;
+
+use super::fill::{impedance_matrix, surface_impedance_per_m, HALF_MASS};
+use super::mesh::Mesh;
+use super::{KernelChoice, SegmentRef, Source, WireModel, MU0};
+use crate::antenna::CVec3;
+use crate::error::{invalid, AntennaError};
+use crate::pattern::{basis_at, FieldPattern};
+use crate::quad::gauss_legendre;
+use common::SPEED_OF_LIGHT_M_S;
+
+/// Impedance of free space, ohm.
+fn eta0() -> f64 {
+    MU0 * SPEED_OF_LIGHT_M_S
+}
+
+/// The impedance matrix of a [`WireModel`] at one frequency, filled and LU-factored: solve
+/// it for as many excitations as needed.
+#[derive(Clone)]
+pub struct Factored {
+    mesh: Arc<Mesh>,
+    freq_hz: f64,
+    lu: LU<Complex64, Dyn, Dyn>,
+}
+
+impl std::fmt::Debug for Factored {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Factored")
+            .field("freq_hz", &self.freq_hz)
+            .field("unknowns", &self.mesh.bases.len())
+            .finish()
+    }
+}
+
+/// A source's result: the driven segment, its voltage, current and input impedance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SourceResult {
+    pub at: SegmentRef,
+    pub voltage: Complex64,
+    pub current: Complex64,
+}
+
+impl SourceResult {
+    /// `V / I`, ohm.
+    pub fn impedance_ohm(&self) -> Complex64 {
+        self.voltage / self.current
+    }
+}
+
+/// Currents on the wires for one excitation, and everything that follows from them.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    mesh: Arc<Mesh>,
+    freq_hz: f64,
+    coef: Vec<Complex64>,
+    sources: Vec<SourceResult>,
+    /// Ports terminated in an impedance (embedded solutions): segment index and load.
+    terminations: Vec<(usize, Complex64)>,
+}
+
+impl Factored {
+    pub(crate) fn new(
+        mesh: Mesh,
+        _model: &WireModel,
+        freq_hz: f64,
+        kernel: KernelChoice,
+    ) -> Result<Self, AntennaError> {
+        let z = impedance_matrix(&mesh, freq_hz, kernel)?;
+        if z.iter().any(|v| !v.is_finite()) {
+            return Err(invalid(
+                "wires",
+                "the impedance matrix is not finite (overlapping wires or a zero radius?)",
+            ));
+        }
+        let lu = z.lu();
+        Ok(Self {
+            mesh: Arc::new(mesh),
+            freq_hz,
+            lu,
+        })
+    }
+
+    /// The frequency, Hz.
+    pub fn freq_hz(&self) -> f64 {
+        self.freq_hz
+    }
+
+    /// How many unknowns (current basis functions) the problem has.
+    pub fn unknowns(&self) -> usize {
+        self.mesh.bases.len()
+    }
+
+    /// Every segment of the model, in order (wires in order, segments along each).
+    pub fn segments(&self) -> Vec<SegmentRef> {
+        self.mesh.segments.iter().map(|s| s.at).collect()
+    }
+
+    /// Centre and unit direction of a segment, metres.
+    pub fn segment_geometry(&self, at: SegmentRef) -> Option<(DVec3, DVec3)> {
+        let i = self.mesh.segment_index(at)?;
+        let s = &self.mesh.segments[i];
+        Some((s.centre, s.dir))
+    }
+
+    fn index(&self, at: SegmentRef) -> Result<usize, AntennaError> {
+        self.mesh.segment_index(at).ok_or_else(|| {
+            invalid(
+                "segment",
+                format!("no segment {} on a wire of tag {}", at.segment, at.tag),
+            )
+        })
+    }
+
+    fn solve_rhs(&self, rhs: DVector<Complex64>) -> Result<Vec<Complex64>, AntennaError> {
+        let x = self
+            .lu
+            .solve(&rhs)
+            .ok_or_else(|| invalid("wires", "the impedance matrix is singular"))?;
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(invalid("wires", "the currents are not finite"));
+        }
+        Ok(x.iter().copied().collect())
+    }
+
+    /// Currents for unit voltage on each of `segs` (the others shorted), one vector each.
+    fn unit_responses(&self, segs: &[usize]) -> Result<Vec<Vec<Complex64>>, AntennaError> {
+        let n = self.unknowns();
+        segs.iter()
+            .map(|&s| {
+                let mut rhs = DVector::zeros(n);
+                for &(b, w) in &self.mesh.gap_weights[s] {
+                    rhs[b] += Complex64::new(w, 0.0);
+                }
+                self.solve_rhs(rhs)
+            })
+            .collect()
+    }
+
+    /// Solves for delta-gap voltage sources (several on one segment add up).
+    pub fn solve(&self, sources: &[Source]) -> Result<Solution, AntennaError> {
+        if sources.is_empty() {
+            return Err(invalid("sources", "the model has no source"));
+        }
+        let n = self.unknowns();
+        let mut rhs = DVector::zeros(n);
+        let mut idx = Vec::new();
+        for s in sources {
+            if !s.voltage.is_finite() {
+                return Err(invalid("voltage", "a source voltage is not finite"));
+            }
+            let i = self.index(s.at)?;
+            for &(b, w) in &self.mesh.gap_weights[i] {
+                rhs[b] += s.voltage * w;
+            }
+            idx.push(i);
+        }
+        let coef = self.solve_rhs(rhs)?;
+        let sources = sources
+            .iter()
+            .zip(&idx)
+            .map(|(s, &i)| SourceResult {
+                at: s.at,
+                voltage: s.voltage,
+                current: self.mesh.gap_current(&coef, i),
+            })
+            .collect();
+        Ok(Solution {
+            mesh: self.mesh.clone(),
+            freq_hz: self.freq_hz,
+            coef,
+            sources,
+            terminations: Vec::new(),
+        })
+    }
+
+    /// The port impedance matrix `Z` (ohm) of `ports`: `V = Z I` with every other segment
+    /// shorted (no gap). Symmetric by reciprocity.
+    pub fn port_matrix(&self, ports: &[SegmentRef]) -> Result<DMatrix<Complex64>, AntennaError> {
+        let segs = ports
+            .iter()
+            .map(|&p| self.index(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let resp = self.unit_responses(&segs)?;
+        let p = segs.len();
+        let y = DMatrix::from_fn(p, p, |i, j| self.mesh.gap_current(&resp[j], segs[i]));
+        y.try_inverse()
+            .ok_or_else(|| invalid("ports", "the port admittance matrix is singular"))
+    }
+
+    /// The embedded (active) element solution of `ports[driven]`: 1 V on it, every other
+    /// port terminated in `termination_ohm` (a radio chain's input).
+    pub fn embedded(
+        &self,
+        ports: &[SegmentRef],
+        driven: usize,
+        termination_ohm: Complex64,
+    ) -> Result<Solution, AntennaError> {
+        if driven >= ports.len() {
+            return Err(invalid("ports", "the driven port is not in the list"));
+        }
+        let segs = ports
+            .iter()
+            .map(|&p| self.index(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let resp = self.unit_responses(&segs)?;
+        let p = segs.len();
+        // Port voltages v: v_driven = 1, v_j = -Z_L I_j (j != driven), I = Y v.
+        let y = DMatrix::from_fn(p, p, |i, j| self.mesh.gap_current(&resp[j], segs[i]));
+        let mut a = DMatrix::<Complex64>::identity(p, p);
+        for i in 0..p {
+            if i != driven {
+                for j in 0..p {
+                    a[(i, j)] += termination_ohm * y[(i, j)];
+                }
+            }
+        }
+        let mut e = DVector::zeros(p);
+        e[driven] = Complex64::new(1.0, 0.0);
+        let v = a
+            .lu()
+            .solve(&e)
+            .ok_or_else(|| invalid("ports", "the terminated port network is singular"))?;
+        let n = self.unknowns();
+        let mut coef = vec![Complex64::new(0.0, 0.0); n];
+        for j in 0..p {
+            for (c, r) in coef.iter_mut().zip(&resp[j]) {
+                *c += v[j] * r;
+            }
+        }
+        let cur = |s: usize| self.mesh.gap_current(&coef, s);
+        let sources = vec![SourceResult {
+            at: ports[driven],
+            voltage: Complex64::new(1.0, 0.0),
+            current: cur(segs[driven]),
+        }];
+        let terminations = (0..p)
+            .filter(|&j| j != driven)
+            .map(|j| (segs[j], termination_ohm))
+            .collect();
+        Ok(Solution {
+            mesh: self.mesh.clone(),
+            freq_hz: self.freq_hz,
+            coef,
+            sources,
+            terminations,
+        })
+    }
+}
+
+/// Gauss-Legendre points per piece of the radiation integral.
+const RADIATION_POINTS: usize = 4;
+
+impl Solution {
+    /// The frequency, Hz.
+    pub fn freq_hz(&self) -> f64 {
+        self.freq_hz
+    }
+
+    /// The sources with their currents and impedances.
+    pub fn sources(&self) -> &[SourceResult] {
+        &self.sources
+    }
+
+    /// The current at every segment's centre (NEC-2's segment currents), A, along the
+    /// segment's direction.
+    pub fn segment_currents(&self) -> Vec<(SegmentRef, Complex64)> {
+        self.mesh
+            .segments
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.at, self.coef[self.mesh.centre_basis[i]]))
+            .collect()
+    }
+
+    /// The current at a segment's centre, A.
+    pub fn current(&self, at: SegmentRef) -> Option<Complex64> {
+        let i = self.mesh.segment_index(at)?;
+        Some(self.coef[self.mesh.centre_basis[i]])
+    }
+
+    /// Power delivered by the sources, W: `sum 0.5 Re(V I*)`.
+    pub fn input_power_w(&self) -> f64 {
+        self.sources
+            .iter()
+            .map(|s| 0.5 * (s.voltage * s.current.conj()).re)
+            .sum()
+    }
+
+    /// Power dissipated in lumped loads, port terminations and wire losses, W.
+    pub fn dissipated_power_w(&self) -> f64 {
+        let mut p = 0.0;
+        for (i, seg) in self.mesh.segments.iter().enumerate() {
+            let i_c = self.mesh.gap_current(&self.coef, i);
+            for load in &seg.lumped {
+                if let Ok(Some(z)) = load.impedance_ohm(self.freq_hz) {
+                    p += 0.5 * z.re * i_c.norm_sqr();
+                }
+            }
+        }
+        for &(s, z) in &self.terminations {
+            p += 0.5 * z.re * self.mesh.gap_current(&self.coef, s).norm_sqr();
+        }
+        let ends = self.mesh.piece_end_currents(&self.coef);
+        for (ip, piece) in self.mesh.pieces.iter().enumerate() {
+            let [i0, i1] = ends[ip];
+            for (half, &s) in piece.halves.iter().enumerate() {
+                let seg = &self.mesh.segments[s];
+                let Some(sigma) = seg.conductivity else {
+                    continue;
+                };
+                let r = surface_impedance_per_m(self.freq_hz, seg.radius, sigma).re;
+                let m = HALF_MASS[half];
+                let q = m[0][0] * i0.norm_sqr()
+                    + 2.0 * m[0][1] * (i0 * i1.conj()).re
+                    + m[1][1] * i1.norm_sqr();
+                p += 0.5 * r * q * piece.length;
+            }
+        }
+        p
+    }
+
+    /// Radiated power, W: input less dissipated.
+    pub fn radiated_power_w(&self) -> f64 {
+        self.input_power_w() - self.dissipated_power_w()
+    }
+
+    /// Radiation efficiency: radiated over input power.
+    pub fn efficiency(&self) -> f64 {
+        self.radiated_power_w() / self.input_power_w()
+    }
+
+    /// The radiation vector `N = sum integral I(s') s_hat' exp(j k r_hat . (r' - origin))
+    /// ds'` towards unit direction `dir` (A m).
+    fn radiation_vector(&self, dir: DVec3, origin: DVec3) -> CVec3 {
+        let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
+        let ends = self.mesh.piece_end_currents(&self.coef);
+        let gl = gauss_legendre(RADIATION_POINTS);
+        let mut n = [Complex64::new(0.0, 0.0); 3];
+        for (ip, piece) in self.mesh.pieces.iter().enumerate() {
+            let [i0, i1] = ends[ip];
+            if i0.norm_sqr() + i1.norm_sqr() == 0.0 {
+                continue;
+            }
+            let mut acc = Complex64::new(0.0, 0.0);
+            for &(x, w) in &gl {
+                let u = 0.5 * (x + 1.0);
+                let r = piece.start + piece.dir * (u * piece.length) - origin;
+                let cur = i0 * (1.0 - u) + i1 * u;
+                acc += cur * Complex64::from_polar(0.5 * w * piece.length, k * dir.dot(r));
+            }
+            n[0] += acc * piece.dir.x;
+            n[1] += acc * piece.dir.y;
+            n[2] += acc * piece.dir.z;
+        }
+        n
+    }
+
+    /// The far field `r E` (V) at spherical angles of the model's frame, `(E_theta, E_phi)`,
+    /// without the `exp(-j k r)` of the distance: its phase is referred to the origin.
+    pub fn far_field_v(&self, theta_rad: f64, phi_rad: f64) -> (Complex64, Complex64) {
+        let (th, ph) = basis_at(theta_rad, phi_rad);
+        let dir = th.cross(ph);
+        let n = self.radiation_vector(dir, DVec3::ZERO);
+        let w = 2.0 * PI * self.freq_hz;
+        // E = -j w mu0 / (4 pi) (N - (N . r) r); the transverse part is its theta, phi parts.
+        let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI));
+        let dot = |v: DVec3| n[0] * v.x + n[1] * v.y + n[2] * v.z;
+        (c * dot(th), c * dot(ph))
+    }
+
+    /// The far field normalised to gain: `(C_theta, C_phi)` with `|C_theta|^2 + |C_phi|^2`
+    /// the power gain (linear, against the input power), phase referred to the origin.
+    pub fn field_gain_normalised(&self, theta_rad: f64, phi_rad: f64) -> (Complex64, Complex64) {
+        let (et, ep) = self.far_field_v(theta_rad, phi_rad);
+        let s = (4.0 * PI / (2.0 * eta0() * self.input_power_w())).sqrt();
+        (et * s, ep * s)
+    }
+
+    /// Power gain (linear, against the input power) at `(theta, phi)`.
+    pub fn gain(&self, theta_rad: f64, phi_rad: f64) -> f64 {
+        let (a, b) = self.field_gain_normalised(theta_rad, phi_rad);
+        a.norm_sqr() + b.norm_sqr()
+    }
+
+    /// The current-weighted centroid of the wires, `int |I| r ds / int |I| ds` (m): for a
+    /// lone centre-fed dipole its feed, for an embedded element close to its own feed. Used
+    /// as the phase reference of [`Self::pattern`].
+    pub fn current_centroid_m(&self) -> DVec3 {
+        let ends = self.mesh.piece_end_currents(&self.coef);
+        let (mut num, mut den) = (DVec3::ZERO, 0.0);
+        for (ip, piece) in self.mesh.pieces.iter().enumerate() {
+            let [i0, i1] = ends[ip];
+            // Two-point estimate of int |I| along the piece, at its two ends' midpoints.
+            for (u, c) in [(0.25, i0 * 0.75 + i1 * 0.25), (0.75, i0 * 0.25 + i1 * 0.75)] {
+                let w = c.norm() * 0.5 * piece.length;
+                num += (piece.start + piece.dir * (u * piece.length)) * w;
+                den += w;
+            }
+        }
+        if den > 0.0 {
+            num / den
+        } else {
+            DVec3::ZERO
+        }
+    }
+
+    /// This solution's far field as a [`FieldPattern`] in the model's frame, normalised to
+    /// power gain, its phase referred to `reference_m` (a point of the model's frame).
+    pub fn pattern(&self, reference_m: DVec3, name: &str) -> WirePattern {
+        let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
+        let ends = self.mesh.piece_end_currents(&self.coef);
+        let gl = gauss_legendre(RADIATION_POINTS);
+        let w = 2.0 * PI * self.freq_hz;
+        let norm = (4.0 * PI / (2.0 * eta0() * self.input_power_w())).sqrt();
+        let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * norm;
+        let mut points = Vec::new();
+        for (ip, piece) in self.mesh.pieces.iter().enumerate() {
+            let [i0, i1] = ends[ip];
+            if i0.norm_sqr() + i1.norm_sqr() == 0.0 {
+                continue;
+            }
+            for &(x, wq) in &gl {
+                let u = 0.5 * (x + 1.0);
+                let r = (piece.start + piece.dir * (u * piece.length) - reference_m) * k;
+                let cur = (i0 * (1.0 - u) + i1 * u) * (0.5 * wq * piece.length) * c;
+                points.push((r, piece.dir, cur));
+            }
+        }
+        WirePattern {
+            points,
+            name: name.to_string(),
+        }
+    }
+}
+
+/// A far-field pattern computed from wire currents (an embedded element's, a NEC-2 deck's):
+/// `C = -j w mu0 / (4 pi) s sum_i I_i w_i s_hat_i exp(j k r_hat . r_i)`, transverse part,
+/// with `s` the gain normalisation.
+#[derive(Debug, Clone)]
+pub struct WirePattern {
+    /// Quadrature points: position times k (rad), direction, weighted current times the
+    /// field constant.
+    points: Vec<(DVec3, DVec3, Complex64)>,
+    name: String,
+}
+
+impl WirePattern {
+    /// The field as a Cartesian complex vector (transverse to `dir`) towards unit `dir`.
+    pub fn field_vector(&self, dir: DVec3) -> CVec3 {
+        let mut n = [Complex64::new(0.0, 0.0); 3];
+        for (r, s, c) in &self.points {
+            let v = *c * Complex64::from_polar(1.0, dir.dot(*r));
+            n[0] += v * s.x;
+            n[1] += v * s.y;
+            n[2] += v * s.z;
+        }
+        let nd = n[0] * dir.x + n[1] * dir.y + n[2] * dir.z;
+        [n[0] - nd * dir.x, n[1] - nd * dir.y, n[2] - nd * dir.z]
+    }
+}
+
+impl FieldPattern for WirePattern {
+    fn field_local(&self, theta_rad: f64, phi_rad: f64) -> (Complex64, Complex64) {
+        let (th, ph) = basis_at(theta_rad, phi_rad);
+        let v = self.field_vector(th.cross(ph));
+        (
+            v[0] * th.x + v[1] * th.y + v[2] * th.z,
+            v[0] * ph.x + v[1] * ph.y + v[2] * ph.z,
+        )
+    }
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
