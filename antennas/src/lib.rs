@@ -37,6 +37,7 @@
 
 pub mod antenna;
 pub mod aptypes;
+pub mod coupling;
 pub mod error;
 pub mod layout;
 pub mod metrics;

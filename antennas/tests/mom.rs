@@ -611,3 +611,26 @@ fn a_pattern_table_of_a_solution_has_its_gain() {
         s.current_centroid_m()
     );
 }
+
+#[test]
+fn the_realized_gain_is_the_gain_times_the_mismatch() {
+    // A lone dipole behind a 50 ohm source: realized gain = gain 4 R_in R_L / |Z_in + Z_L|^2.
+    let n = 21;
+    let m = WireModel::new(vec![dipole(1, 0.6, 1e-3, n, 0.0, 0.0)]);
+    let f = m.factor(F).unwrap();
+    let zl = Complex64::new(50.0, 0.0);
+    let plain = f.solve(&[one_volt(feed(1, n))]).unwrap();
+    let z = plain.sources()[0].impedance_ohm();
+    let realized = f.realized(&[feed(1, n).into()], 0, zl).unwrap();
+    let mismatch = 4.0 * z.re * zl.re / (z + zl).norm_sqr();
+    let p = realized.realized_pattern(DVec3::ZERO, "realized").unwrap();
+    for th in [0.4, 1.0, PI / 2.0] {
+        let (ct, cp) = p.field_local(th, 0.7);
+        let g = ct.norm_sqr() + cp.norm_sqr();
+        assert!(
+            (g / (plain.gain(th, 0.7) * mismatch) - 1.0).abs() < 1e-9,
+            "{g}"
+        );
+    }
+    assert!(mismatch < 0.99);
+}

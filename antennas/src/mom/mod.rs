@@ -47,7 +47,7 @@ use glam::DVec3;
 use num_complex::Complex64;
 
 pub use fill::KernelChoice;
-pub use solution::{Factored, Solution, WirePattern};
+pub use solution::{Factored, Port, Solution, SourceResult, WirePattern};
 
 use crate::error::{invalid, AntennaError};
 

@@ -39,6 +39,22 @@ impl std::fmt::Debug for Factored {
     }
 }
 
+/// A port: one segment's gap, or several driven together through an ideal lossless feed
+/// network (a collinear's corporate feed): gap `s` sees `c_s` times the port voltage and the
+/// port current is `sum c_s I_s`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Port {
+    pub gaps: Vec<(SegmentRef, f64)>,
+}
+
+impl From<SegmentRef> for Port {
+    fn from(at: SegmentRef) -> Self {
+        Self {
+            gaps: vec![(at, 1.0)],
+        }
+    }
+}
+
 /// A source's result: the driven segment, its voltage, current and input impedance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SourceResult {
@@ -61,8 +77,11 @@ pub struct Solution {
     freq_hz: f64,
     coef: Vec<Complex64>,
     sources: Vec<SourceResult>,
-    /// Ports terminated in an impedance (embedded solutions): segment index and load.
-    terminations: Vec<(usize, Complex64)>,
+    /// Ports terminated in an impedance (embedded solutions): their gaps (segment index,
+    /// coefficient) and load.
+    terminations: Vec<(Vec<(usize, f64)>, Complex64)>,
+    /// The power a source of the port impedance could deliver (realized solutions), W.
+    available_power_w: Option<f64>,
 }
 
 impl Factored {
@@ -129,18 +148,56 @@ impl Factored {
         Ok(x.iter().copied().collect())
     }
 
-    /// Currents for unit voltage on each of `segs` (the others shorted), one vector each.
-    fn unit_responses(&self, segs: &[usize]) -> Result<Vec<Vec<Complex64>>, AntennaError> {
+    fn port_gaps(&self, port: &Port) -> Result<Vec<(usize, f64)>, AntennaError> {
+        if port.gaps.is_empty() {
+            return Err(invalid("ports", "a port needs at least one gap"));
+        }
+        port.gaps
+            .iter()
+            .map(|&(at, c)| {
+                if c.is_finite() {
+                    Ok((self.index(at)?, c))
+                } else {
+                    Err(invalid("ports", "a gap coefficient is not finite"))
+                }
+            })
+            .collect()
+    }
+
+    /// The port current `sum c_s I_s` of basis coefficients `coef`.
+    fn port_current(&self, coef: &[Complex64], gaps: &[(usize, f64)]) -> Complex64 {
+        gaps.iter()
+            .map(|&(s, c)| self.mesh.gap_current(coef, s) * c)
+            .sum()
+    }
+
+    /// Currents for unit voltage on each port (the others shorted), one vector each.
+    fn unit_responses(
+        &self,
+        ports: &[Vec<(usize, f64)>],
+    ) -> Result<Vec<Vec<Complex64>>, AntennaError> {
         let n = self.unknowns();
-        segs.iter()
-            .map(|&s| {
+        ports
+            .iter()
+            .map(|gaps| {
                 let mut rhs = DVector::zeros(n);
-                for &(b, w) in &self.mesh.gap_weights[s] {
-                    rhs[b] += Complex64::new(w, 0.0);
+                for &(s, c) in gaps {
+                    for &(b, w) in &self.mesh.gap_weights[s] {
+                        rhs[b] += Complex64::new(w * c, 0.0);
+                    }
                 }
                 self.solve_rhs(rhs)
             })
             .collect()
+    }
+
+    fn admittance(
+        &self,
+        gaps: &[Vec<(usize, f64)>],
+        resp: &[Vec<Complex64>],
+    ) -> DMatrix<Complex64> {
+        let p = gaps.len();
+        DMatrix::from_fn(p, p, |i, j| self.port_current(&resp[j], &gaps[i]))
     }
 
     /// Solves for delta-gap voltage sources (several on one segment add up).
@@ -177,47 +234,88 @@ impl Factored {
             coef,
             sources,
             terminations: Vec::new(),
+            available_power_w: None,
         })
     }
 
-    /// The port impedance matrix `Z` (ohm) of `ports`: `V = Z I` with every other segment
-    /// shorted (no gap). Symmetric by reciprocity.
+    /// The port impedance matrix `Z` (ohm) of single-gap `ports`: `V = Z I` with every
+    /// other segment shorted (no gap). Symmetric by reciprocity.
     pub fn port_matrix(&self, ports: &[SegmentRef]) -> Result<DMatrix<Complex64>, AntennaError> {
-        let segs = ports
+        let ports: Vec<Port> = ports.iter().map(|&p| p.into()).collect();
+        self.port_matrix_of(&ports)
+    }
+
+    /// [`Self::port_matrix`] for ports of any number of gaps.
+    pub fn port_matrix_of(&self, ports: &[Port]) -> Result<DMatrix<Complex64>, AntennaError> {
+        let gaps = ports
             .iter()
-            .map(|&p| self.index(p))
+            .map(|p| self.port_gaps(p))
             .collect::<Result<Vec<_>, _>>()?;
-        let resp = self.unit_responses(&segs)?;
-        let p = segs.len();
-        let y = DMatrix::from_fn(p, p, |i, j| self.mesh.gap_current(&resp[j], segs[i]));
-        y.try_inverse()
+        let resp = self.unit_responses(&gaps)?;
+        self.admittance(&gaps, &resp)
+            .try_inverse()
             .ok_or_else(|| invalid("ports", "the port admittance matrix is singular"))
     }
 
-    /// The embedded (active) element solution of `ports[driven]`: 1 V on it, every other
-    /// port terminated in `termination_ohm` (a radio chain's input).
+    /// The embedded (active) element solution of `ports[driven]`: 1 V on it from an ideal
+    /// source, every other port terminated in `termination_ohm` (a radio chain's input).
+    /// Its gain is against the power the port accepts.
     pub fn embedded(
         &self,
         ports: &[SegmentRef],
         driven: usize,
         termination_ohm: Complex64,
     ) -> Result<Solution, AntennaError> {
+        let ports: Vec<Port> = ports.iter().map(|&p| p.into()).collect();
+        self.terminated(&ports, driven, termination_ohm, false)
+    }
+
+    /// The realized embedded solution of `ports[driven]`: a 1 V source behind the port
+    /// impedance `port_ohm` on it, every other port terminated in `port_ohm`: how a radio
+    /// chain of that impedance drives (and, by reciprocity, receives through) the port,
+    /// mismatch included. [`Solution::realized_pattern`] normalises its field to the power
+    /// the source has available, so `|C|^2` is the realized gain.
+    pub fn realized(
+        &self,
+        ports: &[Port],
+        driven: usize,
+        port_ohm: Complex64,
+    ) -> Result<Solution, AntennaError> {
+        if !(port_ohm.re > 0.0 && port_ohm.is_finite()) {
+            return Err(invalid(
+                "port_impedance_ohm",
+                "a port impedance needs a positive resistance",
+            ));
+        }
+        self.terminated(ports, driven, port_ohm, true)
+    }
+
+    fn terminated(
+        &self,
+        ports: &[Port],
+        driven: usize,
+        z_l: Complex64,
+        source_behind_load: bool,
+    ) -> Result<Solution, AntennaError> {
         if driven >= ports.len() {
             return Err(invalid("ports", "the driven port is not in the list"));
         }
-        let segs = ports
+        if !z_l.is_finite() {
+            return Err(invalid("ports", "the termination is not finite"));
+        }
+        let gaps = ports
             .iter()
-            .map(|&p| self.index(p))
+            .map(|p| self.port_gaps(p))
             .collect::<Result<Vec<_>, _>>()?;
-        let resp = self.unit_responses(&segs)?;
-        let p = segs.len();
-        // Port voltages v: v_driven = 1, v_j = -Z_L I_j (j != driven), I = Y v.
-        let y = DMatrix::from_fn(p, p, |i, j| self.mesh.gap_current(&resp[j], segs[i]));
+        let resp = self.unit_responses(&gaps)?;
+        let p = gaps.len();
+        // Port voltages v: v_j = delta_j,driven - Z_L I_j for the loaded ports, I = Y v.
+        let y = self.admittance(&gaps, &resp);
         let mut a = DMatrix::<Complex64>::identity(p, p);
         for i in 0..p {
-            if i != driven {
+            if i != driven || source_behind_load {
                 for j in 0..p {
-                    a[(i, j)] += termination_ohm * y[(i, j)];
+                    a[(i, j)] += z_l * y[(i, j)];
                 }
             }
         }
@@ -234,15 +332,20 @@ impl Factored {
                 *c += v[j] * r;
             }
         }
-        let cur = |s: usize| self.mesh.gap_current(&coef, s);
-        let sources = vec![SourceResult {
-            at: ports[driven],
-            voltage: Complex64::new(1.0, 0.0),
-            current: cur(segs[driven]),
-        }];
+        // The driven port's gaps as sources (their voltages c_s v_driven).
+        let sources = gaps[driven]
+            .iter()
+            .map(|&(s, c)| SourceResult {
+                at: self.mesh.segments[s].at,
+                voltage: v[driven] * c,
+                current: self.mesh.gap_current(&coef, s),
+            })
+            .collect();
+        // The driven port's own source impedance is the source's, not the structure's: the
+        // input power is what crosses the gaps.
         let terminations = (0..p)
             .filter(|&j| j != driven)
-            .map(|j| (segs[j], termination_ohm))
+            .map(|j| (gaps[j].clone(), z_l))
             .collect();
         Ok(Solution {
             mesh: self.mesh.clone(),
@@ -250,6 +353,7 @@ impl Factored {
             coef,
             sources,
             terminations,
+            available_power_w: source_behind_load.then(|| 1.0 / (8.0 * z_l.re)),
         })
     }
 }
@@ -304,8 +408,12 @@ impl Solution {
                 }
             }
         }
-        for &(s, z) in &self.terminations {
-            p += 0.5 * z.re * self.mesh.gap_current(&self.coef, s).norm_sqr();
+        for (gaps, z) in &self.terminations {
+            let i: Complex64 = gaps
+                .iter()
+                .map(|&(s, c)| self.mesh.gap_current(&self.coef, s) * c)
+                .sum();
+            p += 0.5 * z.re * i.norm_sqr();
         }
         let ends = self.mesh.piece_end_currents(&self.coef);
         for (ip, piece) in self.mesh.pieces.iter().enumerate() {
@@ -411,14 +519,31 @@ impl Solution {
         }
     }
 
+    /// The power the source could deliver into a matched load, W (realized solutions,
+    /// [`Factored::realized`]).
+    pub fn available_power_w(&self) -> Option<f64> {
+        self.available_power_w
+    }
+
     /// This solution's far field as a [`FieldPattern`] in the model's frame, normalised to
-    /// power gain, its phase referred to `reference_m` (a point of the model's frame).
+    /// power gain (against the input power), its phase referred to `reference_m` (a point
+    /// of the model's frame).
     pub fn pattern(&self, reference_m: DVec3, name: &str) -> WirePattern {
+        self.pattern_against(self.input_power_w(), reference_m, name)
+    }
+
+    /// The far field normalised to realized gain (against the source's available power) for
+    /// a solution of [`Factored::realized`]; `None` for other solutions.
+    pub fn realized_pattern(&self, reference_m: DVec3, name: &str) -> Option<WirePattern> {
+        Some(self.pattern_against(self.available_power_w?, reference_m, name))
+    }
+
+    fn pattern_against(&self, power_w: f64, reference_m: DVec3, name: &str) -> WirePattern {
         let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
         let ends = self.mesh.piece_end_currents(&self.coef);
         let gl = gauss_legendre(RADIATION_POINTS);
         let w = 2.0 * PI * self.freq_hz;
-        let norm = (4.0 * PI / (2.0 * eta0() * self.input_power_w())).sqrt();
+        let norm = (4.0 * PI / (2.0 * eta0() * power_w)).sqrt();
         let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * norm;
         let mut points = Vec::new();
         for (ip, piece) in self.mesh.pieces.iter().enumerate() {
