@@ -38,6 +38,9 @@ enum Command {
     Estimate(cmd::estimate::Args),
     /// Simulate one plane's scan of an AP (all motor states) and write it as a CSI Tool .dat.
     Csi(cmd::csi::Args),
+    /// Solve a NEC-2 card deck (thin-wire method of moments): input impedance per source,
+    /// gain and far field per RP direction.
+    Nec(cmd::nec::Args),
     /// Write one self-contained HTML page (3-D, offline): the scene by material, a
     /// scenario's APs and robot positions, a link's paths, a radio map.
     View(cmd::view::Args),
@@ -56,6 +59,7 @@ fn main() {
         Command::Estimate(args) => cmd::estimate::run(args),
         Command::Csi(args) => cmd::csi::run(args),
         Command::View(args) => cmd::view::run(args),
+        Command::Nec(args) => cmd::nec::run(args),
     };
     if let Err(err) = result {
         // A reader that closed the pipe (`| head`) has all it wanted: exit quietly.

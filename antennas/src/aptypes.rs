@@ -225,6 +225,16 @@ pub fn local_dipole(freq_hz: f64) -> Result<FiniteDipole, AntennaError> {
     FiniteDipole::from_length_m(LOCAL_DIPOLE_LENGTH_M, freq_hz)
 }
 
+/// Total length of a local dipole named in the registry (`local_dipole`,
+/// `local_dipole_80mm`), metres: what its wire model needs; `None` for other names.
+pub fn local_dipole_length_m(name: &str) -> Option<f64> {
+    match name {
+        "local_dipole" => Some(LOCAL_DIPOLE_LENGTH_M),
+        "local_dipole_80mm" => Some(2.0 * LOCAL_DIPOLE_LENGTH_M),
+        _ => None,
+    }
+}
+
 /// The alternative reading of the local antenna: two 4 cm arms, 80 mm in all.
 pub fn local_dipole_80mm(freq_hz: f64) -> Result<FiniteDipole, AntennaError> {
     FiniteDipole::from_length_m(2.0 * LOCAL_DIPOLE_LENGTH_M, freq_hz)

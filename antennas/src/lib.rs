@@ -52,7 +52,9 @@ pub mod wire;
 pub use antenna::{
     axis_from_tilt, spherical_basis, world_from_tilt, world_from_tilt_roll, Antenna, CVec3,
 };
-pub use aptypes::{local_dipole, local_dipole_80mm, ApAntennaType, LOCAL_DIPOLE_LENGTH_M};
+pub use aptypes::{
+    local_dipole, local_dipole_80mm, local_dipole_length_m, ApAntennaType, LOCAL_DIPOLE_LENGTH_M,
+};
 pub use error::AntennaError;
 pub use layout::{Layout, MountedAntenna, Separation};
 pub use metrics::{

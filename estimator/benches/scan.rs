@@ -14,7 +14,7 @@ use estimator::platform::{
 
 struct Setup {
     hw: HardwareConfig,
-    pattern: Arc<dyn antennas::FieldPattern>,
+    pattern: Arc<estimator::coupling::LocalPair>,
     people: Vec<rooms::scenario::Person>,
     poses: Vec<(RobotPose, PoseLinks)>,
 }
@@ -31,7 +31,7 @@ fn setup(ap_id: &str, planes_deg: &[f64], with_people: bool) -> Setup {
         .num_rays(100_000)
         .build()
         .unwrap();
-    let ap_antennas = scenario_ap_antennas(ap, band.center_freq_hz).unwrap();
+    let ap_antennas = scenario_ap_antennas(ap, band.center_freq_hz, Some(&hw.coupling)).unwrap();
     let poses = planes_deg
         .iter()
         .map(|&b| {
@@ -50,8 +50,7 @@ fn setup(ap_id: &str, planes_deg: &[f64], with_people: bool) -> Setup {
     } else {
         Vec::new()
     };
-    let pattern =
-        antennas::pattern_by_name(&hw.local_antennas.antenna, band.center_freq_hz).unwrap();
+    let pattern = estimator::coupling::LocalPair::for_hardware(&hw, band.center_freq_hz).unwrap();
     Setup {
         hw,
         pattern,
@@ -67,7 +66,7 @@ fn run(s: &Setup) -> usize {
         let spec = ScanSpec {
             hw: &s.hw,
             band,
-            local_pattern: s.pattern.clone(),
+            local: s.pattern.clone(),
             seed: 1,
             experiment: 0,
             item: i as u64,

@@ -31,6 +31,34 @@ pub struct HardwareConfig {
     pub local_antennas: LocalAntennaConfig,
     pub shielding: ShieldingConfig,
     pub robot: RobotConfig,
+    /// Mutual coupling of the antennas that sit close together (the AP's, the robot's
+    /// pair); files without the section get [`CouplingConfig::default`].
+    #[serde(default)]
+    pub coupling: CouplingConfig,
+}
+
+/// Mutual coupling ([`antennas::coupling`]): the AP's antennas and the robot's two local
+/// dipoles as wires solved together, each channel through the realized embedded pattern of
+/// its port (driven behind `port_impedance_ohm`, the other ports terminated in it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CouplingConfig {
+    /// `false`: every antenna by its isolated pattern (`--no-coupling`).
+    pub enabled: bool,
+    /// Input impedance of every radio chain (the NIC's and the AP's), ohm.
+    pub port_impedance_ohm: f64,
+    /// Wire radius of the local dipoles, metres.
+    pub local_wire_radius_m: f64,
+}
+
+impl Default for CouplingConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            port_impedance_ohm: 50.0,
+            local_wire_radius_m: 0.5e-3,
+        }
+    }
 }
 
 /// The NIC and its impairments (see `reference/intel5300-csi.md`).
@@ -650,6 +678,32 @@ impl HardwareConfig {
             0.0,
         )?;
         at_least("robot.gyro_angle_error_deg", r.gyro_angle_error_deg, 0.0)?;
+
+        let c = &self.coupling;
+        positive("coupling.port_impedance_ohm", c.port_impedance_ohm)?;
+        positive("coupling.local_wire_radius_m", c.local_wire_radius_m)?;
+        if c.enabled && antennas::local_dipole_length_m(&self.local_antennas.antenna).is_none() {
+            return Err(err(
+                "coupling.enabled",
+                format!(
+                    "local_antennas.antenna = {:?} has no wire model (coupling needs local_dipole \
+                     or local_dipole_80mm; set enabled = false for other patterns)",
+                    self.local_antennas.antenna
+                ),
+            ));
+        }
+        if c.enabled {
+            let l = antennas::local_dipole_length_m(&self.local_antennas.antenna).unwrap_or(0.0);
+            if c.local_wire_radius_m * 20.0 > l {
+                return Err(err(
+                    "coupling.local_wire_radius_m",
+                    format!(
+                        "{} m is not thin against the {l} m dipole",
+                        c.local_wire_radius_m
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -23,6 +23,7 @@
 #![forbid(unsafe_code)]
 
 pub mod casestudy;
+pub mod coupling;
 pub mod error;
 pub mod experiments;
 pub mod hardware;

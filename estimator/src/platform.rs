@@ -22,7 +22,7 @@
 
 use std::sync::Arc;
 
-use antennas::{Antenna, FieldPattern};
+use antennas::Antenna;
 use glam::{DMat3, DVec3};
 use num_complex::Complex64;
 use rand::Rng;
@@ -30,9 +30,10 @@ use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use rooms::C0;
 
+use crate::coupling::LocalPair;
 use crate::csi::{CsiPacket, SUBCARRIERS};
 use crate::error::EstimatorError;
-use crate::hardware::{BandConfig, HardwareConfig};
+use crate::hardware::{BandConfig, CouplingConfig, HardwareConfig};
 use crate::nic::{stream_rng, ChannelSnapshot, NicModel, PacketMeta};
 use crate::people::{people_at, polyline_loss_db, Cylinder};
 use crate::shielding::ShieldingBox;
@@ -403,8 +404,9 @@ pub fn trace_pose<C: rt::RayCaster>(
 pub struct ScanSpec<'a> {
     pub hw: &'a HardwareConfig,
     pub band: &'a BandConfig,
-    /// Local antennas' pattern (both antennas), e.g. `antennas::pattern_by_name("local_dipole", f_c)`.
-    pub local_pattern: Arc<dyn FieldPattern>,
+    /// The local antennas' patterns per motor state ([`LocalPair::for_hardware`]; isolated:
+    /// [`LocalPair::isolated`] of e.g. `antennas::pattern_by_name("local_dipole", f_c)`).
+    pub local: Arc<LocalPair>,
     pub seed: u64,
     pub experiment: u64,
     /// The scan's item number (one per (AP, plane, distance, repeat)).
@@ -462,33 +464,42 @@ pub fn synthesize_scan(
         .collect();
     let beta = pose.plane_azimuth_true_rad();
     let pc1 = DVec3::from_array(hw.local_antennas.antenna_1_phase_centre_local_m);
-    let ant2 = Antenna::new(spec.local_pattern.clone()).with_rotation(local_antenna_frame(
-        hw.local_antennas.antenna_2_tilt_deg.to_radians(),
-        beta,
-    ));
-    // Local antenna 2 is fixed: its weighted paths (without people, its channel) are the
-    // same for every state.
+    let frame2 = local_antenna_frame(hw.local_antennas.antenna_2_tilt_deg.to_radians(), beta);
+    let ant2_at = |s: usize| Antenna::new(spec.local.antenna_2(s).clone()).with_rotation(frame2);
+    // Local antenna 2 is fixed: isolated, its weighted paths (without people, its channel)
+    // are the same for every state; coupled, its pattern follows antenna 1's state.
     let dynamic = !spec.people.is_empty();
-    let fixed: Vec<Vec<Complex64>> = if dynamic {
+    let coupled = spec.local.is_coupled();
+    let fixed_terms = |ant2: &Antenna| -> Vec<Vec<Complex64>> {
+        if dynamic {
+            links
+                .links
+                .iter()
+                .map(|l| l[1].weighted(ant2, DVec3::ZERO))
+                .collect()
+        } else {
+            Vec::new()
+        }
+    };
+    let fixed_channels = |ant2: &Antenna| -> Vec<[Complex64; SUBCARRIERS]> {
         links
             .links
             .iter()
-            .map(|l| l[1].weighted(&ant2, DVec3::ZERO))
+            .map(|l| {
+                let mut buf = [Complex64::new(0.0, 0.0); SUBCARRIERS];
+                if !dynamic {
+                    l[1].channel(ant2, DVec3::ZERO, &mut buf);
+                }
+                buf
+            })
             .collect()
-    } else {
-        Vec::new()
     };
-    let fixed_h: Vec<[Complex64; SUBCARRIERS]> = links
-        .links
-        .iter()
-        .map(|l| {
-            let mut buf = [Complex64::new(0.0, 0.0); SUBCARRIERS];
-            if !dynamic {
-                l[1].channel(&ant2, DVec3::ZERO, &mut buf);
-            }
-            buf
-        })
-        .collect();
+    let (scan_fixed, scan_fixed_h) = if coupled {
+        (Vec::new(), Vec::new())
+    } else {
+        let ant2 = ant2_at(0);
+        (fixed_terms(&ant2), fixed_channels(&ant2))
+    };
     let dt = hw.scan.packet_interval_s();
 
     let states: Vec<Vec<CsiPacket>> = true_angles
@@ -496,7 +507,15 @@ pub fn synthesize_scan(
         .enumerate()
         .map(|(s, &alpha)| {
             let frame = local_antenna_frame(alpha, beta);
-            let ant1 = Antenna::new(spec.local_pattern.clone()).with_rotation(frame);
+            let ant1 = Antenna::new(spec.local.antenna_1(s).clone()).with_rotation(frame);
+            let state_fixed;
+            let (fixed, fixed_h) = if coupled {
+                let ant2 = ant2_at(s);
+                state_fixed = (fixed_terms(&ant2), fixed_channels(&ant2));
+                (&state_fixed.0, &state_fixed.1)
+            } else {
+                (&scan_fixed, &scan_fixed_h)
+            };
             let mut h = ChannelSnapshot::zeros(n_tx, n_rx);
             let put = |h: &mut ChannelSnapshot, tx: usize, which: usize, buf: &[Complex64]| {
                 let start = h.index(tx, chains[which], 0);
@@ -557,9 +576,15 @@ pub fn synthesize_scan(
 /// The AP antennas of a scenario AP at the band's frequency: patterns from the antennas
 /// registry, layout and separation from the scenario, each antenna's tilt, pivoting at its
 /// base (element centres via [`Antenna::phase_centre_world_m`]).
+///
+/// With `coupling`, the antennas of a type with a wire model are solved together as the
+/// layout places them and each radiates its realized embedded pattern
+/// ([`crate::coupling::coupled_ap_patterns`]); positions and rotations stay the isolated
+/// ones, so the traced geometry is the same either way.
 pub fn scenario_ap_antennas(
     ap: &rooms::scenario::Ap,
     freq_hz: f64,
+    coupling: Option<&CouplingConfig>,
 ) -> Result<Vec<ApAntenna>, EstimatorError> {
     let base = antennas::by_name(&ap.antenna_type, freq_hz)?;
     let layout = match ap.layout {
@@ -572,13 +597,32 @@ pub fn scenario_ap_antennas(
     };
     let mounted = layout.antennas(&base, &ap.orientations_rad(), separation, freq_hz, 0.0)?;
     let centre = ap.position();
-    Ok(mounted
+    let mut out: Vec<ApAntenna> = mounted
         .into_iter()
         .map(|m| ApAntenna {
             position_m: centre + m.element_centre_offset_m(),
             antenna: m.antenna,
         })
-        .collect())
+        .collect();
+    if let Some(c) = coupling {
+        let placed: Vec<(DVec3, Antenna)> = out
+            .iter()
+            .map(|a| (a.position_m, a.antenna.clone()))
+            .collect();
+        let coupled = crate::coupling::coupled_ap_patterns(&ap.antenna_type, &placed, freq_hz, c)
+            .map_err(|e| match e {
+            EstimatorError::Antenna(inner) => {
+                EstimatorError::invalid(format!("AP {} (coupling)", ap.id), inner.to_string())
+            }
+            other => other,
+        })?;
+        if let Some(patterns) = coupled {
+            for (a, p) in out.iter_mut().zip(patterns) {
+                a.antenna.pattern = p;
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// A stable item number for one robot position: FNV-1a (64 bit) over the AP id and the bits
@@ -659,7 +703,8 @@ pub fn simulate_plane_scan(req: &PlaneScanRequest<'_>) -> Result<PlaneScan, Esti
     let tracer = rt::Tracer::new(&scene)?;
     let mut params = req.trace;
     params.freq_hz = band.center_freq_hz;
-    let ap_antennas = scenario_ap_antennas(ap, band.center_freq_hz)?;
+    let coupling = req.hw.coupling.enabled.then_some(&req.hw.coupling);
+    let ap_antennas = scenario_ap_antennas(ap, band.center_freq_hz, coupling)?;
     let mut target = ap.position();
     if let Some(h) = ap.robot_height_m {
         // The scenario fixes the robot's height for this AP.
@@ -681,8 +726,7 @@ pub fn simulate_plane_scan(req: &PlaneScanRequest<'_>) -> Result<PlaneScan, Esti
     );
     pose.displace(req.offset_m);
     let links = trace_pose(&tracer, &params, &ap_antennas, &pose, req.hw, band)?;
-    let local_pattern =
-        antennas::pattern_by_name(&req.hw.local_antennas.antenna, band.center_freq_hz)?;
+    let local = LocalPair::for_hardware(req.hw, band.center_freq_hz)?;
     let people: Vec<rooms::scenario::Person> = if req.people {
         req.scenario
             .person
@@ -696,7 +740,7 @@ pub fn simulate_plane_scan(req: &PlaneScanRequest<'_>) -> Result<PlaneScan, Esti
     let spec = ScanSpec {
         hw: req.hw,
         band,
-        local_pattern,
+        local,
         seed: req.seed,
         experiment: req.experiment,
         item: req.item,

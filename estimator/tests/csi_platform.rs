@@ -261,7 +261,9 @@ fn free_space_scan(
     let spec = ScanSpec {
         hw,
         band,
-        local_pattern: Arc::new(ShortDipole),
+        local: Arc::new(estimator::coupling::LocalPair::isolated(Arc::new(
+            ShortDipole,
+        ))),
         seed: 1,
         experiment: 2,
         item: 3,
@@ -398,7 +400,9 @@ fn a_person_on_the_los_attenuates_every_packet_by_the_knife_edge_loss() {
         let spec = ScanSpec {
             hw: &hw,
             band,
-            local_pattern: Arc::new(ShortDipole),
+            local: Arc::new(estimator::coupling::LocalPair::isolated(Arc::new(
+                ShortDipole,
+            ))),
             seed: 0,
             experiment: 0,
             item: 0,
@@ -455,7 +459,9 @@ fn a_walking_persons_loss_follows_its_track_packet_by_packet() {
     let spec = |people| ScanSpec {
         hw: &hw,
         band,
-        local_pattern: Arc::new(ShortDipole),
+        local: Arc::new(estimator::coupling::LocalPair::isolated(Arc::new(
+            ShortDipole,
+        ))),
         seed: 0,
         experiment: 0,
         item: 0,

@@ -74,6 +74,13 @@ pub struct Settings {
     /// The mechanisms the side-by-side runs leave out, one baseline each.
     #[serde(default = "default_without")]
     pub without: Vec<Contrast>,
+    /// Mutual coupling on (`false`: isolated patterns, `--no-coupling`).
+    #[serde(default = "yes")]
+    pub coupling: bool,
+    /// Experiments also run without coupling (when `without` has it): by default the
+    /// paper's R1-R6.
+    #[serde(default = "default_coupling_side_by_side")]
+    pub coupling_side_by_side: Vec<String>,
     /// Diffuse scattering on ([`experiments::EVAL_DIFFUSE_RAYS`] rays per AP antenna).
     #[serde(default)]
     pub diffuse: bool,
@@ -87,7 +94,15 @@ pub struct Settings {
 }
 
 fn default_without() -> Vec<Contrast> {
-    vec![Contrast::Diffraction]
+    vec![Contrast::Diffraction, Contrast::Coupling]
+}
+
+/// The paper's rows, shown with and without coupling.
+pub fn default_coupling_side_by_side() -> Vec<String> {
+    ["R1", "R2", "R3", "R4", "R5", "R6"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
 }
 
 fn yes() -> bool {
@@ -109,6 +124,8 @@ impl Default for Settings {
             only: Vec::new(),
             side_by_side: vec!["R1".into(), "R4".into(), "R6".into()],
             without: default_without(),
+            coupling: true,
+            coupling_side_by_side: default_coupling_side_by_side(),
             diffuse: false,
             solids: true,
             box_study: true,
@@ -298,10 +315,13 @@ impl Sweep {
     pub fn new(settings: Settings) -> Result<Self> {
         let scenarios = rooms::scenario::Scenario::all_or_one(&settings.scenario)
             .map_err(estimator::EstimatorError::from)?;
-        let hw = match &settings.hardware {
+        let mut hw = match &settings.hardware {
             Some(p) => HardwareConfig::load(p)?,
             None => HardwareConfig::paper(),
         };
+        if !settings.coupling {
+            hw.coupling.enabled = false;
+        }
         if settings.repeats == Some(0) {
             return Err(ReportsError::invalid("--repeats", "must be at least 1"));
         }
@@ -324,6 +344,18 @@ impl Sweep {
         };
         known("--only", &settings.only)?;
         known("--side-by-side", &side_by_side)?;
+        let coupling_side_by_side: Vec<String> = match settings.coupling_side_by_side.as_slice() {
+            [one] if one.eq_ignore_ascii_case("none") => Vec::new(),
+            ids => ids.to_vec(),
+        };
+        known("--side-by-side-coupling", &coupling_side_by_side)?;
+        let side_by_side_of = |c: Contrast| -> &[String] {
+            if c == Contrast::Coupling {
+                &coupling_side_by_side
+            } else {
+                &side_by_side
+            }
+        };
         let selected = |ids: &[String], id: &str| ids.iter().any(|s| s.eq_ignore_ascii_case(id));
         let config = RunConfig {
             seed: settings.seed,
@@ -342,9 +374,9 @@ impl Sweep {
             orientation_band: None,
         };
         let mut baselines = Vec::new();
-        if !side_by_side.is_empty() {
+        {
             for &c in &settings.without {
-                if baselines.iter().any(|(b, _)| *b == c) {
+                if baselines.iter().any(|(b, _)| *b == c) || side_by_side_of(c).is_empty() {
                     continue;
                 }
                 let base = match c {
@@ -360,11 +392,19 @@ impl Sweep {
                         diffuse_rays: 0,
                         ..config.clone()
                     }),
+                    Contrast::Coupling => config.hw.coupling.enabled.then(|| {
+                        let mut hw = config.hw.clone();
+                        hw.coupling.enabled = false;
+                        RunConfig {
+                            hw,
+                            ..config.clone()
+                        }
+                    }),
                 };
                 match base {
                     Some(b) => baselines.push((c, b)),
                     // Diffraction is left out by default; a run without it has no baseline.
-                    None if c == Contrast::Diffraction => {}
+                    None if matches!(c, Contrast::Diffraction | Contrast::Coupling) => {}
                     None => {
                         return Err(ReportsError::invalid(
                             format!("--without {}", c.name()),
@@ -383,7 +423,7 @@ impl Sweep {
             units.extend(
                 chosen
                     .iter()
-                    .filter(|s| selected(&side_by_side, s.id))
+                    .filter(|s| selected(side_by_side_of(*c), s.id))
                     .map(|&spec| Unit {
                         spec,
                         without: Some(*c),

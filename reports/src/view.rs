@@ -309,7 +309,8 @@ impl ViewData {
             if ap_id.is_some_and(|id| id != ap.id) {
                 continue;
             }
-            let ants = estimator::experiments::ap_antennas(ap, freq_hz)
+            // Positions and axes only: the isolated antennas have the same.
+            let ants = estimator::experiments::ap_antennas(ap, freq_hz, None)
                 .map_err(|e| ReportsError::invalid(format!("view: AP {}", ap.id), e.to_string()))?;
             let antennas = ants
                 .iter()

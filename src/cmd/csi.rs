@@ -47,6 +47,10 @@ pub struct Args {
     /// in a copy of the hardware file).
     #[arg(long, allow_hyphen_values = true, value_name = "DX,DY,DZ")]
     pub offset_m: Option<String>,
+    /// Every antenna by its isolated pattern (the hardware file's `[coupling] enabled =
+    /// false`): no mutual coupling between the AP's antennas or the robot's pair.
+    #[arg(long)]
+    pub no_coupling: bool,
     #[command(flatten)]
     pub mechanisms: super::Mechanisms,
     /// Output `.dat` file.
@@ -59,10 +63,13 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scenario = rooms::scenario::Scenario::from_arg(&args.scenario)?;
-    let hw = match &args.hardware {
+    let mut hw = match &args.hardware {
         Some(p) => HardwareConfig::load(p)?,
         None => HardwareConfig::paper(),
     };
+    if args.no_coupling {
+        hw.coupling.enabled = false;
+    }
     let trace = args
         .mechanisms
         .apply(

@@ -59,9 +59,23 @@ pub struct Args {
     pub compare: Option<PathBuf>,
     /// The mechanisms the side-by-side runs leave out, one baseline each (comma-separated):
     /// `diffraction` (as `--max-edges 0`), `solids` (as `--no-solids`), `diffuse` (needs
-    /// `--diffuse`).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "diffraction")]
+    /// `--diffuse`), `coupling` (isolated antenna patterns, as `--no-coupling`; its
+    /// experiments are `--side-by-side-coupling`'s).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "diffraction,coupling"
+    )]
     pub without: Vec<Without>,
+    /// The experiments also run without mutual coupling (with `--without coupling`); `none`
+    /// for none.
+    #[arg(long, value_delimiter = ',', default_value = "R1,R2,R3,R4,R5,R6")]
+    pub side_by_side_coupling: Vec<String>,
+    /// Every antenna by its isolated pattern: no mutual coupling between the AP's antennas
+    /// or the robot's pair (the hardware file's `[coupling] enabled = false`).
+    #[arg(long)]
+    pub no_coupling: bool,
     /// Diffuse scattering (effective roughness, S and the lobe per material; 5000 rays per AP
     /// antenna, the diffuse paths merged into clusters for the scans). Off by default: it
     /// makes the run about three times slower.
@@ -101,6 +115,7 @@ pub enum Without {
     Diffraction,
     Solids,
     Diffuse,
+    Coupling,
 }
 
 impl Without {
@@ -109,6 +124,7 @@ impl Without {
             Without::Diffraction => Contrast::Diffraction,
             Without::Solids => Contrast::Solids,
             Without::Diffuse => Contrast::Diffuse,
+            Without::Coupling => Contrast::Coupling,
         }
     }
 }
@@ -163,6 +179,8 @@ impl Args {
             only: self.only.clone(),
             side_by_side: self.side_by_side.clone(),
             without: self.without.iter().map(|w| w.contrast()).collect(),
+            coupling: !self.no_coupling,
+            coupling_side_by_side: self.side_by_side_coupling.clone(),
             diffuse: self.diffuse,
             solids: !self.no_solids,
             box_study: !self.no_box_study,

@@ -5,6 +5,7 @@ pub mod csi;
 pub mod estimate;
 pub mod evaluate;
 pub mod merge;
+pub mod nec;
 pub mod paths;
 pub mod radiomap;
 pub mod scene;

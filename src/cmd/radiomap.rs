@@ -30,6 +30,10 @@ pub struct Args {
     /// Output PNG file.
     #[arg(long)]
     pub out: PathBuf,
+    /// Every antenna by its isolated pattern (the hardware file's `[coupling] enabled =
+    /// false`): no mutual coupling between the AP's antennas or the robot's pair.
+    #[arg(long)]
+    pub no_coupling: bool,
     #[command(flatten)]
     pub mechanisms: super::Mechanisms,
 }
@@ -39,7 +43,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.antenna == 0 {
         anyhow::bail!("--antenna counts from 1");
     }
-    let hw = HardwareConfig::paper();
+    let mut hw = HardwareConfig::paper();
+    hw.coupling.enabled = !args.no_coupling;
     let height = match args.height_m {
         Some(h) => h,
         None => scenario

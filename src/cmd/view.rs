@@ -41,6 +41,9 @@ pub struct Args {
     /// With --radiomap: which of the AP's antennas transmits (1-based).
     #[arg(long, default_value_t = 1, requires = "radiomap")]
     pub antenna: usize,
+    /// With --radiomap: the AP's antennas by their isolated patterns (no mutual coupling).
+    #[arg(long, requires = "radiomap")]
+    pub no_coupling: bool,
     /// With --radiomap: height of the map, m (default: the AP's height).
     #[arg(long, requires = "radiomap", allow_hyphen_values = true)]
     pub height_m: Option<f64>,
@@ -111,7 +114,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.radiomap && args.antenna == 0 {
         bail!("--antenna counts from 1");
     }
-    let hw = HardwareConfig::paper();
+    let mut hw = HardwareConfig::paper();
+    hw.coupling.enabled = !args.no_coupling;
     let band = hw.band("5g40")?;
     let (scene, name) = match (&scenario, &args.scene) {
         (Some(s), _) => (s.scene()?, s.name.clone()),

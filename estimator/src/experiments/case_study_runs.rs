@@ -408,8 +408,25 @@ pub fn measure_orientations(
             })
         })
         .collect::<Result<Vec<_>, EstimatorError>>()?;
-    let local_pattern =
-        antennas::pattern_by_name(&hw.local_antennas.antenna, ctx.band.center_freq_hz)?;
+    // Coupling: the three antennas solved together as the deployment places them.
+    let mut ap_ants = ap_ants;
+    if hw.coupling.enabled {
+        let placed: Vec<(DVec3, Antenna)> = ap_ants
+            .iter()
+            .map(|a| (a.position_m, a.antenna.clone()))
+            .collect();
+        if let Some(p) = crate::coupling::coupled_ap_patterns(
+            ap.antenna_type.name(),
+            &placed,
+            ctx.band.center_freq_hz,
+            &hw.coupling,
+        )? {
+            for (a, p) in ap_ants.iter_mut().zip(p) {
+                a.antenna.pattern = p;
+            }
+        }
+    }
+    let local = crate::coupling::LocalPair::for_hardware(&hw, ctx.band.center_freq_hz)?;
     let b0 = ap.broadside.y.atan2(ap.broadside.x);
     let planes = [b0 - 45f64.to_radians(), b0 + 45f64.to_radians()];
     let sep_item = (separation_m * 1e4).round() as u64;
@@ -437,7 +454,7 @@ pub fn measure_orientations(
             let spec = ScanSpec {
                 hw: &hw,
                 band: &ctx.band,
-                local_pattern: local_pattern.clone(),
+                local: local.clone(),
                 seed: ctx.config.seed,
                 experiment: ORIENTATION_EXPERIMENT,
                 item,

@@ -438,6 +438,8 @@ pub struct Context<'a> {
     synth_ns: AtomicU64,
     pipeline_ns: AtomicU64,
     patterns: HashMap<String, Arc<dyn FieldPattern>>,
+    /// The local pair per band as the hardware builds it (coupled or isolated).
+    pairs: HashMap<String, Arc<crate::coupling::LocalPair>>,
     /// The SpotFi case study (R9 and R10 share it), computed on first use.
     spotfi: std::sync::OnceLock<case_study_runs::SpotFiOutcome>,
 }
@@ -529,9 +531,12 @@ impl<'a> Context<'a> {
             .map(|s| Bench::with_solids(s, trace, solids))
             .collect::<Result<Vec<_>, _>>()?;
         let mut patterns = HashMap::new();
+        let mut pairs = HashMap::new();
         for band in &hw.bands {
             let p = antennas::pattern_by_name(&hw.local_antennas.antenna, band.center_freq_hz)?;
             patterns.insert(band.name.clone(), p);
+            let pair = crate::coupling::LocalPair::for_hardware(&hw, band.center_freq_hz)?;
+            pairs.insert(band.name.clone(), pair);
         }
         let pipeline = PipelineConfig {
             rotating_rx: hw.nic.chain_local_antenna_1 as usize,
@@ -551,6 +556,7 @@ impl<'a> Context<'a> {
             synth_ns: AtomicU64::new(0),
             pipeline_ns: AtomicU64::new(0),
             patterns,
+            pairs,
             spotfi: std::sync::OnceLock::new(),
         })
     }
@@ -560,7 +566,28 @@ impl<'a> Context<'a> {
         self.hw.band(name)
     }
 
-    /// The local antennas' pattern on `band`.
+    /// The local pair on `band` as the hardware builds it (coupled or isolated).
+    pub fn local_pair(
+        &self,
+        band: &str,
+    ) -> Result<Arc<crate::coupling::LocalPair>, EstimatorError> {
+        self.pairs
+            .get(band)
+            .cloned()
+            .ok_or_else(|| EstimatorError::invalid("band", format!("{band} not in the hardware")))
+    }
+
+    /// The AP's antennas at `band`'s centre frequency, coupled when the hardware says so.
+    pub fn ap_antennas(
+        &self,
+        ap: &rooms::scenario::Ap,
+        band: &str,
+    ) -> Result<Vec<ApAntenna>, EstimatorError> {
+        let f = self.band(band)?.center_freq_hz;
+        ap_antennas(ap, f, self.hw.coupling.enabled.then_some(&self.hw.coupling))
+    }
+
+    /// The local antennas' isolated pattern on `band`.
     pub fn local_pattern(&self, band: &str) -> Result<Arc<dyn FieldPattern>, EstimatorError> {
         self.patterns
             .get(band)
@@ -686,7 +713,7 @@ impl Bench {
         let spec = ScanSpec {
             hw,
             band,
-            local_pattern: ctx.local_pattern(job.band)?,
+            local: ctx.local_pair(job.band)?,
             seed: ctx.seed,
             experiment: job.experiment,
             item: job.item,
@@ -789,13 +816,14 @@ pub fn process_planes(
     Ok(out)
 }
 
-/// The AP's antennas at `freq_hz` with the scenario's type, layout and orientations, or the
-/// overrides given (type name, layout, separation, orientations in radians).
+/// The AP's antennas at `freq_hz` with the scenario's type, layout and orientations
+/// (solved together when `coupling` is given: [`crate::platform::scenario_ap_antennas`]).
 pub fn ap_antennas(
     ap: &rooms::scenario::Ap,
     freq_hz: f64,
+    coupling: Option<&crate::hardware::CouplingConfig>,
 ) -> Result<Vec<ApAntenna>, EstimatorError> {
-    crate::platform::scenario_ap_antennas(ap, freq_hz)
+    crate::platform::scenario_ap_antennas(ap, freq_hz, coupling)
 }
 
 /// The APs of every scenario for which `member` holds, in scenario order (only the first in

@@ -135,7 +135,11 @@ fn trials_of_ap(
 ) -> Result<Vec<AntennaTrial>, EstimatorError> {
     let exp = experiment_number("R12");
     let band_cfg = ctx.band(band)?;
-    let ants = ap_antennas(ap, band_cfg.center_freq_hz)?;
+    let ants = ap_antennas(
+        ap,
+        band_cfg.center_freq_hz,
+        ctx.hw.coupling.enabled.then_some(&ctx.hw.coupling),
+    )?;
     bench.prepare(&ants.iter().map(|a| a.position_m).collect::<Vec<_>>())?;
     let truths = true_axes(ap);
     let order = plane_order_90(&ap.plane_azimuths_deg);

@@ -49,7 +49,11 @@ pub(super) fn two_plane_trials(
     hw: Option<&crate::hardware::HardwareConfig>,
 ) -> Result<Vec<Trial>, EstimatorError> {
     let band = ctx.band(&ctx.orientation_band)?;
-    let ants = ap_antennas(ap, band.center_freq_hz)?;
+    let ants = ap_antennas(
+        ap,
+        band.center_freq_hz,
+        ctx.hw.coupling.enabled.then_some(&ctx.hw.coupling),
+    )?;
     let positions: Vec<DVec3> = ants.iter().map(|a| a.position_m).collect();
     bench.prepare(&positions)?;
     let truths = true_axes(ap);
@@ -132,7 +136,11 @@ pub fn r3(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     let band = ctx.band(&ctx.orientation_band)?;
     let mut ants_of = Vec::new();
     for (bench, ap) in &aps {
-        let ants = ap_antennas(ap, band.center_freq_hz)?;
+        let ants = ap_antennas(
+            ap,
+            band.center_freq_hz,
+            ctx.hw.coupling.enabled.then_some(&ctx.hw.coupling),
+        )?;
         bench.prepare(&ants.iter().map(|a| a.position_m).collect::<Vec<_>>())?;
         ants_of.push(ants);
     }
@@ -311,7 +319,11 @@ fn orientation_heatmap(
     estimate_deg: Option<(f64, f64)>,
 ) -> Result<OrientationHeatmap, EstimatorError> {
     let band = ctx.band(&ctx.orientation_band)?;
-    let ants = ap_antennas(ap, band.center_freq_hz)?;
+    let ants = ap_antennas(
+        ap,
+        band.center_freq_hz,
+        ctx.hw.coupling.enabled.then_some(&ctx.hw.coupling),
+    )?;
     let d = ap.distances_m.first().copied().unwrap_or(4.0);
     let pose = RobotPose::exact(&ctx.hw, target_of(ap), plane_rad, d);
     let paths = bench.trace_link(ants[tx].position_m, pose.position_m, band.center_freq_hz)?;

@@ -83,7 +83,11 @@ pub fn radio_map_grids(
             ),
         )
     })?;
-    let ants = super::ap_antennas(ap, band.center_freq_hz)?;
+    let ants = super::ap_antennas(
+        ap,
+        band.center_freq_hz,
+        hw.coupling.enabled.then_some(&hw.coupling),
+    )?;
     let tx = ants.get(antenna).ok_or_else(|| {
         EstimatorError::invalid(
             format!("AP {ap_id} antenna"),

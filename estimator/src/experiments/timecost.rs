@@ -275,7 +275,11 @@ pub fn r7(ctx: &Context<'_>) -> Result<ExperimentOutput, EstimatorError> {
     let exp = experiment_number("R7");
     let (bench, ap) = ctx.baseline_ap()?;
     let band = ctx.band(R7_BAND)?;
-    let ants = ap_antennas(ap, band.center_freq_hz)?;
+    let ants = ap_antennas(
+        ap,
+        band.center_freq_hz,
+        ctx.hw.coupling.enabled.then_some(&ctx.hw.coupling),
+    )?;
     bench.prepare(&ants.iter().map(|a| a.position_m).collect::<Vec<_>>())?;
     let truths = true_axes(ap);
     let first = plane_order_90(&ap.plane_azimuths_deg)

@@ -53,6 +53,9 @@ pub enum Contrast {
     Solids,
     /// Diffuse scattering.
     Diffuse,
+    /// Mutual coupling of the AP's antennas and of the robot's pair (isolated patterns,
+    /// `--no-coupling`).
+    Coupling,
 }
 
 impl Contrast {
@@ -62,6 +65,7 @@ impl Contrast {
             Contrast::Diffraction => "diffraction",
             Contrast::Solids => "solids",
             Contrast::Diffuse => "diffuse",
+            Contrast::Coupling => "coupling",
         }
     }
 
@@ -76,6 +80,7 @@ impl Contrast {
             Contrast::Diffraction => "edge diffraction",
             Contrast::Solids => "solid objects",
             Contrast::Diffuse => "diffuse scattering",
+            Contrast::Coupling => "mutual coupling",
         }
     }
 
@@ -89,6 +94,9 @@ impl Contrast {
                 "the same experiment with the solids as slabs (`--no-solids`, same seed)"
             }
             Contrast::Diffuse => "the same experiment without diffuse scattering (same seed)",
+            Contrast::Coupling => {
+                "the same experiment with isolated antenna patterns (`--no-coupling`, same seed)"
+            }
         }
     }
 }
@@ -614,6 +622,9 @@ fn radio_maps(
                 Contrast::Diffraction => {
                     (bench.trace.max_edges > 0).then_some((base.contrast, None))
                 }
+                // The map is of one AP antenna's power with a vertical receiver: coupling
+                // changes its pattern, not the room; the orientation rows show it.
+                Contrast::Coupling => None,
                 _ => base.ctx.benches.get(b).map(|o| (base.contrast, Some(o))),
             })
             .collect();
@@ -667,6 +678,7 @@ fn radio_maps(
                 }
                 Contrast::Diffuse => format!("diffuse scattering {}", diffuse_text(&bench.trace)),
                 Contrast::Solids => format!("solid objects: {}", solids_text(bench)),
+                Contrast::Coupling => "mutual coupling".to_string(),
             };
             if maps.iter().all(|m: &DrawnMap| m.bench != b) {
                 maps.push(DrawnMap {
@@ -733,7 +745,11 @@ fn views(dir: &OutputDir, ctx: &Context<'_>, maps: &[DrawnMap]) -> Result<String
         };
         let mut what = Vec::new();
         if let Some(ap) = ap {
-            let ants = estimator::experiments::ap_antennas(ap, freq_hz)?;
+            let ants = estimator::experiments::ap_antennas(
+                ap,
+                freq_hz,
+                ctx.hw.coupling.enabled.then_some(&ctx.hw.coupling),
+            )?;
             let robot = ap.robot_positions().into_iter().next();
             if let (Some(tx), Some(robot)) = (ants.first(), robot) {
                 let rx_ant = antennas::Antenna::new(
