@@ -37,6 +37,8 @@ fn csi_command_writes_a_scan_whose_ratio_peaks_at_the_projection() {
         "--out",
         out.to_str().unwrap(),
         "--json",
+        // The cos^2 law is the isolated antennas' (coupling bends the curve: below).
+        "--no-coupling",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON document");
@@ -169,4 +171,61 @@ fn csi_command_rejects_bad_arguments_with_one_line() {
         );
     }
     assert!(!std::path::Path::new(out).exists());
+}
+
+#[test]
+fn coupling_reaches_the_scan_and_no_coupling_turns_it_off() {
+    // The same seed, pose and noise: only the antennas' patterns differ, so the power
+    // ratios differ where coupling bends the curve, and `--no-coupling` twice agrees.
+    let dir = scratch_dir("csi-coupling");
+    let scan = |name: &str, extra: &[&str]| -> Vec<Vec<f64>> {
+        let out = dir.join(name);
+        let mut args = vec![
+            "csi",
+            "--scenario",
+            "hall",
+            "--ap",
+            "AP2",
+            "--plane-deg",
+            "-90",
+            "--samples",
+            "20000",
+            "--seed",
+            "4",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        doc["per_state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                s["power_ratio_db"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect()
+            })
+            .collect()
+    };
+    let coupled = scan("coupled.dat", &[]);
+    let isolated = scan("isolated.dat", &["--no-coupling"]);
+    let again = scan("isolated2.dat", &["--no-coupling"]);
+    assert_eq!(isolated, again);
+    let most = coupled
+        .iter()
+        .flatten()
+        .zip(isolated.iter().flatten())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        most > 0.5,
+        "coupling changed the ratios by at most {most} dB"
+    );
 }

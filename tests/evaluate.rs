@@ -7,8 +7,8 @@ use serde_json::Value;
 use crate::support::{anteumbler, scratch_dir};
 
 /// The experiments every run must report.
-const EXPERIMENT_IDS: [&str; 12] = [
-    "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11", "R12",
+const EXPERIMENT_IDS: [&str; 13] = [
+    "R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11", "R12", "R13",
 ];
 /// The conditions of the case studies R8 and R9, and the variants of R10.
 const R8_CONDITIONS: [&str; 2] = ["tilted", "corrected"];

@@ -9,8 +9,9 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use antennas::coupling::{embedded_tables, Placed, WireElement};
-use antennas::{Antenna, ApAntennaType, FieldPattern};
+use antennas::{Antenna, ApAntennaType, CVec3, FieldPattern};
 use glam::{DMat3, DVec3};
+use num_complex::Complex64;
 use rayon::prelude::*;
 
 use crate::error::EstimatorError;
@@ -45,6 +46,12 @@ impl LocalPair {
             return Ok(Arc::new(Self::isolated(p)));
         }
         coupled_pair(hw, freq_hz)
+    }
+
+    /// The coupled pair of `hw`'s geometry at `freq_hz`, solved afresh (not cached: a sweep
+    /// over geometries, R13, would fill the cache with pairs it needs once).
+    pub fn solve_coupled(hw: &HardwareConfig, freq_hz: f64) -> Result<Self, EstimatorError> {
+        solve_pair(hw, freq_hz)
     }
 
     /// Whether the patterns change from state to state (coupled).
@@ -116,6 +123,23 @@ fn coupled_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<Arc<LocalPair>, Est
     if let Some(p) = pair_cache().lock().map_err(poisoned)?.get(&key) {
         return Ok(p.clone());
     }
+    let pair = Arc::new(solve_pair(hw, freq_hz)?);
+    pair_cache()
+        .lock()
+        .map_err(poisoned)?
+        .insert(key, pair.clone());
+    Ok(pair)
+}
+
+fn solve_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<LocalPair, EstimatorError> {
+    let la = &hw.local_antennas;
+    let length = antennas::local_dipole_length_m(&la.antenna).ok_or_else(|| {
+        EstimatorError::invalid(
+            "coupling.enabled",
+            format!("local antenna {:?} has no wire model", la.antenna),
+        )
+    })?;
+    let motor = hw.scan.motor_angles_rad();
     let element = WireElement::dipole(length, hw.coupling.local_wire_radius_m, freq_hz)?;
     let name = format!("{}+coupled", la.antenna);
     let per_state = motor
@@ -148,11 +172,6 @@ fn coupled_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<Arc<LocalPair>, Est
         pair.antenna_1.push(a);
         pair.antenna_2.push(b);
     }
-    let pair = Arc::new(pair);
-    pair_cache()
-        .lock()
-        .map_err(poisoned)?
-        .insert(key, pair.clone());
     Ok(pair)
 }
 
@@ -217,4 +236,135 @@ pub fn coupled_ap_patterns(
         .map_err(poisoned)?
         .insert(key, tables.clone());
     Ok(Some(tables))
+}
+
+/// The pair's two antennas' fields towards a reference direction at every motor state, in
+/// the plane's basis `(z, t)` (`t` the horizontal in-plane axis, [`crate::pipeline::
+/// orientation::local_axis`]): what a calibration of the pair measures once against a known
+/// antenna in an open space, along the horizontal boresight.
+#[derive(Debug, Clone)]
+pub struct PairCalibration {
+    states_rad: Vec<f64>,
+    c1: Vec<[Complex64; 2]>,
+    c2: Vec<[Complex64; 2]>,
+}
+
+/// Field vector of a receive pattern in the world, dotted with a complex world vector.
+fn received(ant: &Antenna, towards: DVec3, e: &CVec3) -> Complex64 {
+    let c = ant.field_world(towards);
+    c[0] * e[0] + c[1] * e[1] + c[2] * e[2]
+}
+
+impl PairCalibration {
+    /// The calibration of `pair` along the horizontal boresight (the plane of azimuth 0, the
+    /// known antenna in front: the wave arrives along +x).
+    pub fn at_boresight(pair: &LocalPair, hw: &HardwareConfig) -> Self {
+        let states_rad = hw.scan.motor_angles_rad();
+        let toward = DVec3::new(-1.0, 0.0, 0.0);
+        let basis = [
+            [
+                Complex64::new(0.0, 0.0),
+                Complex64::new(0.0, 0.0),
+                Complex64::new(1.0, 0.0),
+            ],
+            [
+                Complex64::new(0.0, 0.0),
+                Complex64::new(1.0, 0.0),
+                Complex64::new(0.0, 0.0),
+            ],
+        ];
+        let f2 = local_antenna_frame(hw.local_antennas.antenna_2_tilt_deg.to_radians(), 0.0);
+        let mut c1 = Vec::with_capacity(states_rad.len());
+        let mut c2 = Vec::with_capacity(states_rad.len());
+        for (s, &a) in states_rad.iter().enumerate() {
+            let a1 =
+                Antenna::new(pair.antenna_1(s).clone()).with_rotation(local_antenna_frame(a, 0.0));
+            let a2 = Antenna::new(pair.antenna_2(s).clone()).with_rotation(f2);
+            c1.push(basis.map(|b| received(&a1, toward, &b)));
+            c2.push(basis.map(|b| received(&a2, toward, &b)));
+        }
+        Self { states_rad, c1, c2 }
+    }
+
+    /// The ratio the calibrated pair predicts at state `s` for a linearly polarised wave at
+    /// angle `theta` in the plane (`cos theta z + sin theta t`).
+    fn model(&self, s: usize, theta: f64) -> f64 {
+        let (st, ct) = theta.sin_cos();
+        let h1 = self.c1[s][0] * ct + self.c1[s][1] * st;
+        let h2 = self.c2[s][0] * ct + self.c2[s][1] * st;
+        h1.norm_sqr() / h2.norm_sqr().max(f64::MIN_POSITIVE)
+    }
+
+    /// Misfit of a measured ratio curve against the model at `theta`, the scale free.
+    fn misfit(&self, ratios: &[f64], theta: f64) -> f64 {
+        let m: Vec<f64> = (0..ratios.len()).map(|s| self.model(s, theta)).collect();
+        let num: f64 = ratios.iter().zip(&m).map(|(r, m)| r * m).sum();
+        let den: f64 = m.iter().map(|m| m * m).sum();
+        let k = if den > 0.0 { num / den } else { 0.0 };
+        ratios
+            .iter()
+            .zip(&m)
+            .map(|(r, m)| (r - k * m).powi(2))
+            .sum()
+    }
+
+    /// The projection angle (radians, `[-pi/2, pi/2)`) whose calibrated curve best explains
+    /// `ratios` (linear power ratios per motor state, this calibration's states): a search
+    /// over a 0.5 deg grid, then golden-section refinement. `None` when the lengths differ.
+    pub fn projection_rad(&self, ratios: &[f64]) -> Option<f64> {
+        if ratios.len() != self.states_rad.len() || ratios.iter().any(|r| !r.is_finite()) {
+            return None;
+        }
+        let step = 0.5f64.to_radians();
+        let n = (std::f64::consts::PI / step).round() as usize;
+        let (mut best, mut best_v) = (0.0, f64::INFINITY);
+        for i in 0..n {
+            let th = -std::f64::consts::FRAC_PI_2 + i as f64 * step;
+            let v = self.misfit(ratios, th);
+            if v < best_v {
+                best = th;
+                best_v = v;
+            }
+        }
+        let (mut lo, mut hi) = (best - step, best + step);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..40 {
+            let a = hi - g * (hi - lo);
+            let b = lo + g * (hi - lo);
+            if self.misfit(ratios, a) < self.misfit(ratios, b) {
+                hi = b;
+            } else {
+                lo = a;
+            }
+        }
+        Some(crate::pipeline::orientation::fold_line_angle(
+            0.5 * (lo + hi),
+        ))
+    }
+}
+
+/// The noiseless line-of-sight power ratio `|H_1|^2 / |H_2|^2` of the pair at every motor
+/// state, in the plane of azimuth `beta`, for a wave travelling along `k_world` with the
+/// complex field `e_world` (no multipath, no NIC): where coupling's bias shows alone.
+pub fn los_ratio_curve(
+    pair: &LocalPair,
+    hw: &HardwareConfig,
+    beta_rad: f64,
+    k_world: DVec3,
+    e_world: &CVec3,
+) -> Vec<f64> {
+    let f2 = local_antenna_frame(hw.local_antennas.antenna_2_tilt_deg.to_radians(), beta_rad);
+    hw.scan
+        .motor_angles_rad()
+        .iter()
+        .enumerate()
+        .map(|(s, &a)| {
+            let a1 = Antenna::new(pair.antenna_1(s).clone())
+                .with_rotation(local_antenna_frame(a, beta_rad));
+            let a2 = Antenna::new(pair.antenna_2(s).clone()).with_rotation(f2);
+            let h1 = received(&a1, -k_world, e_world);
+            let h2 = received(&a2, -k_world, e_world);
+            h1.norm_sqr() / h2.norm_sqr().max(f64::MIN_POSITIVE)
+        })
+        .collect()
 }

@@ -344,7 +344,9 @@ impl Sweep {
         };
         known("--only", &settings.only)?;
         known("--side-by-side", &side_by_side)?;
+        // `--side-by-side none` runs no side-by-side at all, coupling's included.
         let coupling_side_by_side: Vec<String> = match settings.coupling_side_by_side.as_slice() {
+            _ if side_by_side.is_empty() => Vec::new(),
             [one] if one.eq_ignore_ascii_case("none") => Vec::new(),
             ids => ids.to_vec(),
         };
@@ -375,6 +377,7 @@ impl Sweep {
         };
         let mut baselines = Vec::new();
         {
+            // Each contrast runs its own list of experiments (coupling: R1-R6 by default).
             for &c in &settings.without {
                 if baselines.iter().any(|(b, _)| *b == c) || side_by_side_of(c).is_empty() {
                     continue;

@@ -69,7 +69,7 @@ pub struct Args {
     )]
     pub without: Vec<Without>,
     /// The experiments also run without mutual coupling (with `--without coupling`); `none`
-    /// for none.
+    /// for none (`--side-by-side none` turns these off too).
     #[arg(long, value_delimiter = ',', default_value = "R1,R2,R3,R4,R5,R6")]
     pub side_by_side_coupling: Vec<String>,
     /// Every antenna by its isolated pattern: no mutual coupling between the AP's antennas

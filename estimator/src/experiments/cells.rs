@@ -357,6 +357,21 @@ macro_rules! cell_params {
     };
 }
 
+cell_struct! {
+    /// R13: one band, AP element spacing, robot pair spacing and method (`isolated`,
+    /// `coupled`, `ap_only`, `calibrated`, `joint`).
+    CouplingCell {
+        params {
+            band: String,
+            /// `half_wavelength` or `wavelength`.
+            ap_separation: String,
+            pair_spacing_cm: f64,
+            method: String,
+        }
+        measures {}
+    }
+}
+
 cell_params! {
     Baseline(BaselineCell) => baseline,
     Projection(ProjectionCell) => projection,
@@ -370,6 +385,7 @@ cell_params! {
     SpotFi(SpotFiCell) => spotfi,
     OrientationError(OrientationErrorCell) => orientation_error,
     Slam(SlamCell) => slam,
+    Coupling(CouplingCell) => coupling,
 }
 
 #[cfg(test)]

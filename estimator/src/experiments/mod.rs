@@ -1,5 +1,5 @@
-//! The paper's experiments (`reference/paper-results.md` R1-R11, and R12 without the box) on the embedded
-//! scenarios with a hardware configuration (the paper's by default).
+//! The paper's experiments (`reference/paper-results.md` R1-R11; R12 without the box, R13
+//! mutual coupling) on the embedded scenarios with a hardware configuration (the paper's by default).
 //!
 //! Each experiment is a function `fn(&Context) -> Result<ExperimentOutput, EstimatorError>`
 //! listed in [`REGISTRY`] by id; it runs its cells (parameter combinations) x repeats
@@ -57,6 +57,7 @@ mod baseline;
 pub mod case_study_runs;
 pub mod casestudies;
 pub mod cells;
+pub mod coupling;
 mod environments;
 mod nobox;
 mod orientation3d;
@@ -68,8 +69,9 @@ pub mod shielding;
 mod timecost;
 
 pub use cells::{
-    AntennaTypeCell, BaselineCell, CellParams, EnvironmentCell, LayoutCell, LocApCell,
-    OrientationErrorCell, ProjectionCell, SlamCell, SpacingCell, SpotFiCell, StrategyCell,
+    AntennaTypeCell, BaselineCell, CellParams, CouplingCell, EnvironmentCell, LayoutCell,
+    LocApCell, OrientationErrorCell, ProjectionCell, SlamCell, SpacingCell, SpotFiCell,
+    StrategyCell,
 };
 pub use radiomap::{
     floor_plan_segments, radio_map_grid, radio_map_grids, FloorSegment, Layer, RadioMapGrid,
@@ -1051,6 +1053,11 @@ pub const REGISTRY: &[ExperimentSpec] = &[
         title: "Without the shielding box",
         run: nobox::r12,
     },
+    ExperimentSpec {
+        id: "R13",
+        title: "Mutual coupling: bias and corrections",
+        run: coupling::r13,
+    },
 ];
 
 /// The experiment number used in the random streams: the digits of the id ("R11" -> 11).
@@ -1196,7 +1203,7 @@ mod tests {
         let ids: Vec<&str> = REGISTRY.iter().map(|s| s.id).collect();
         assert_eq!(
             ids,
-            ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11", "R12"]
+            ["R1", "R2", "R3", "R4", "R5", "R6", "R7", "R8", "R9", "R10", "R11", "R12", "R13"]
         );
     }
 

@@ -115,6 +115,59 @@ pub fn comparison_markdown(this: &Results, other: &Results, heading: &str, label
     s
 }
 
+/// The paper's figure each of R1-R6 is judged against: `(error key, value in degrees,
+/// what it is)` (`reference/paper-results.md`: R3's medians at 90 deg spacing, the other
+/// rows' bounds on their medians).
+pub fn paper_median(id: &str) -> Option<(&'static str, f64, &'static str)> {
+    Some(match id {
+        "R1" => ("median_e_error_deg", 6.0, "bound on every error"),
+        "R2" => ("median_e_error_deg", 7.0, "bound on the projection errors"),
+        "R3" => ("median_a_error_deg", 4.0, "median A_angle at 90° spacing"),
+        "R4" | "R5" => ("median_a_error_deg", 6.0, "bound on the medians"),
+        "R6" => ("median_a_error_deg", 8.0, "bound on the medians"),
+        _ => return None,
+    })
+}
+
+/// One sentence per experiment of `this` and `other` that the paper has a figure for: the
+/// median over the rows of the experiment's error median, `other -> this`, and whether that
+/// moved towards the paper's figure or away from it.
+pub fn movement_sentences(this: &Results, other: &Results, what: &str) -> String {
+    let pooled = |rows: &[Map<String, Value>], key: &str| -> Option<f64> {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter_map(|r| r.get(key).and_then(Value::as_f64))
+            .filter(|x| x.is_finite())
+            .collect();
+        common::stats::quantile(&v, 0.5)
+    };
+    let mut out = String::new();
+    for (id, ours) in &this.experiments {
+        let (Some(theirs), Some((key, paper, kind))) =
+            (other.experiments.get(id), paper_median(id))
+        else {
+            continue;
+        };
+        let (Some(before), Some(after)) = (pooled(&theirs.rows, key), pooled(&ours.rows, key))
+        else {
+            continue;
+        };
+        let way = if (after - paper).abs() < (before - paper).abs() {
+            "towards"
+        } else {
+            "away from"
+        };
+        out.push_str(&format!(
+            "- **{id}**: the median over its rows of `{key}` moved from {before:.2}° to              {after:.2}° with {what}, {way} the paper's {paper}° ({kind}).\n"
+        ));
+    }
+    if !out.is_empty() {
+        out.insert_str(0, "\n");
+        out.push('\n');
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -19,6 +19,7 @@ pub mod baseline;
 pub mod casestudies;
 pub mod claims;
 pub mod compare;
+pub mod coupling;
 pub mod environments;
 pub mod nobox;
 pub mod orientation3d;
@@ -148,6 +149,13 @@ pub fn write_report_full(
             &format!("With and without {}", base.contrast.words()),
             base.contrast.how(),
         ));
+        if base.contrast == Contrast::Coupling {
+            report.preamble.push_str(&compare::movement_sentences(
+                &report.results(),
+                &other,
+                base.contrast.words(),
+            ));
+        }
     }
     if let Some((label, other)) = compare {
         let md = compare::comparison_markdown(
@@ -333,6 +341,7 @@ pub fn section(dir: &OutputDir, id: &str, title: &str, out: &ExperimentOutput) -
         "R10" => casestudies::r10(dir, out, &mut s)?,
         "R11" => sensitivity::r11(dir, out, &mut s)?,
         "R12" => nobox::r12(dir, out, &mut s)?,
+        "R13" => coupling::r13(dir, out, &mut s)?,
         _ => generic_table(out, &mut s)?,
     }
     Ok(s)
