@@ -191,6 +191,7 @@ def csi(
     diffuse_rays: int = 20000,
     offset_m: Optional[tuple[float, float, float]] = None,
     out: Optional[_Path] = None,
+    coupling: bool = True,
 ) -> Capture: ...
 def read_dat(path: _Path) -> Capture: ...
 def write_dat(path: _Path, capture: Capture) -> None: ...
@@ -221,6 +222,7 @@ def list_units(
     only: Sequence[str] = (),
     side_by_side: Optional[Sequence[str]] = None,
     box_study: bool = True,
+    coupling: bool = True,
 ) -> list[str]: ...
 def evaluate(
     out: _Path,
@@ -236,6 +238,7 @@ def evaluate(
     only: Sequence[str] = (),
     side_by_side: Optional[Sequence[str]] = None,
     box_study: bool = True,
+    coupling: bool = True,
 ) -> list[str]: ...
 def merge(dirs: Sequence[_Path], out: _Path) -> None: ...
 def code_version() -> str: ...

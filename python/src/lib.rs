@@ -939,7 +939,7 @@ impl PyCapture {
     scenario, ap, plane_deg, *, band = "5g40", distance_m = None, seed = 0, hardware = None,
     max_depth = 3, samples = 100_000, people = true, diffraction = false, max_edges = 2,
     diffraction_depth = None, diffuse = false, diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS,
-    offset_m = None, out = None
+    offset_m = None, out = None, coupling = true
 ))]
 fn csi(
     py: Python<'_>,
@@ -960,14 +960,19 @@ fn csi(
     diffuse_rays: usize,
     offset_m: Option<[f64; 3]>,
     out: Option<PathBuf>,
+    coupling: bool,
 ) -> PyResult<PyCapture> {
     use estimator::platform::{scan_item, simulate_plane_scan, PlaneScanRequest};
     let offset_m = position("offset_m", offset_m.unwrap_or([0.0; 3]))?;
     let scenario = rooms::scenario::Scenario::from_arg(scenario).map_err(py_err)?;
-    let hw = match &hardware {
+    let mut hw = match &hardware {
         Some(p) => estimator::hardware::HardwareConfig::load(p).map_err(py_err)?,
         None => estimator::hardware::HardwareConfig::paper(),
     };
+    // As `anteumbler csi --no-coupling`: `coupling = False` gives the isolated patterns.
+    if !coupling {
+        hw.coupling.enabled = false;
+    }
     let trace = trace_params(
         rt::TraceParams::builder().max_depth(max_depth),
         Some((samples, false)),
@@ -1218,6 +1223,7 @@ fn settings(
     only: Vec<String>,
     side_by_side: Option<Vec<String>>,
     box_study: bool,
+    coupling: bool,
 ) -> PyResult<reports::sweep::Settings> {
     if max_edges > 2 {
         return Err(bad(format!("max_edges: {max_edges} (expected 0, 1 or 2)")));
@@ -1234,6 +1240,7 @@ fn settings(
         only,
         side_by_side: side_by_side.unwrap_or(defaults.side_by_side),
         box_study,
+        coupling,
         ..defaults
     })
 }
@@ -1246,7 +1253,7 @@ fn settings(
 #[pyo3(signature = (
     *, scenario = "all", hardware = None, seed = 1, quick = false, repeats = None,
     packets_per_state = None, max_edges = 2, only = Vec::new(), side_by_side = None,
-    box_study = true
+    box_study = true, coupling = true
 ))]
 fn list_units(
     scenario: &str,
@@ -1259,6 +1266,7 @@ fn list_units(
     only: Vec<String>,
     side_by_side: Option<Vec<String>>,
     box_study: bool,
+    coupling: bool,
 ) -> PyResult<Vec<String>> {
     let s = settings(
         scenario,
@@ -1271,6 +1279,7 @@ fn list_units(
         only,
         side_by_side,
         box_study,
+        coupling,
     )?;
     let sweep = reports::sweep::Sweep::new(s).map_err(py_err)?;
     Ok(sweep.units().iter().map(|u| u.key()).collect())
@@ -1284,7 +1293,7 @@ fn list_units(
 #[pyo3(signature = (
     out, *, shard = None, scenario = "all", hardware = None, seed = 1, quick = false,
     repeats = None, packets_per_state = None, max_edges = 2, only = Vec::new(),
-    side_by_side = None, box_study = true
+    side_by_side = None, box_study = true, coupling = true
 ))]
 fn evaluate(
     py: Python<'_>,
@@ -1300,6 +1309,7 @@ fn evaluate(
     only: Vec<String>,
     side_by_side: Option<Vec<String>>,
     box_study: bool,
+    coupling: bool,
 ) -> PyResult<Vec<String>> {
     let s = settings(
         scenario,
@@ -1312,6 +1322,7 @@ fn evaluate(
         only,
         side_by_side,
         box_study,
+        coupling,
     )?;
     let shard = shard
         .map(|(k, n)| reports::sweep::Shard::parse(&format!("{k}/{n}")))

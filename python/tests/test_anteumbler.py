@@ -166,6 +166,14 @@ def test_csi_writes_dat_that_reads_back_identically(cli, tmp_path):
     cli("csi", "--scenario", "hall", "--ap", "AP2", "--plane-deg", "30", "--seed", "4",
         "--samples", "20000", "--out", cli_dat)
     assert cli_dat.read_bytes() == first.read_bytes()
+    # coupling=False is the CLI's --no-coupling: the same bytes again, and not the coupled ones.
+    iso = tmp_path / "iso.dat"
+    au.csi("hall", "AP2", 30.0, seed=4, samples=20000, out=iso, coupling=False)
+    cli_iso = tmp_path / "cli_iso.dat"
+    cli("csi", "--scenario", "hall", "--ap", "AP2", "--plane-deg", "30", "--seed", "4",
+        "--samples", "20000", "--out", cli_iso, "--no-coupling")
+    assert cli_iso.read_bytes() == iso.read_bytes()
+    assert iso.read_bytes() != first.read_bytes()
 
 
 def test_a_capture_from_arrays_round_trips(tmp_path):

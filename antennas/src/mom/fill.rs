@@ -33,10 +33,17 @@ pub const EXACT_KERNEL_BELOW_SLENDERNESS: f64 = 8.0;
 /// Pieces whose centres are closer than this many times the sum of their lengths get the
 /// near rule.
 const NEAR_FACTOR: f64 = 1.5;
-/// Outer points of the near rule (graded towards the ends).
-const NEAR_OUTER: usize = 10;
+/// Outer points of the near rule for pieces that touch (graded towards the ends, where the
+/// inner integral varies on the scale of the radius).
+const NEAR_OUTER: usize = 8;
+/// Outer points of the near rule for near pieces that do not touch (plain Gauss: the inner
+/// integral is smooth along the outer piece).
+const NEAR_OUTER_APART: usize = 4;
 /// Points of the smooth part of the near rule's inner integral.
-const NEAR_INNER: usize = 6;
+const NEAR_INNER: usize = 3;
+/// Pieces whose centres are this many times the sum of their lengths apart take the
+/// midpoint rule (its error is of the order of `(span / d)^2` of a term that small).
+const MIDPOINT_FACTOR: f64 = 10.0;
 /// Points in the circumferential average of the exact kernel.
 const RING_POINTS: usize = 10;
 
@@ -47,6 +54,7 @@ type PairIntegrals = [[Complex64; 2]; 2];
 struct Rules {
     far: [Vec<(f64, f64)>; 3],
     outer: Vec<(f64, f64)>,
+    outer_apart: Vec<(f64, f64)>,
     inner: Vec<(f64, f64)>,
     ring: Vec<(f64, f64)>,
 }
@@ -74,8 +82,9 @@ impl Rules {
             .map(|(x, w)| (PI * x * x, w * 2.0 * x))
             .collect();
         Self {
-            far: [unit_rule(2), unit_rule(3), unit_rule(4)],
+            far: [unit_rule(1), unit_rule(2), unit_rule(3)],
             outer,
+            outer_apart: unit_rule(NEAR_OUTER_APART),
             inner: unit_rule(NEAR_INNER),
             ring,
         }
@@ -152,11 +161,17 @@ fn near_pair(
     k: f64,
     rules: &Rules,
     exact_radius: Option<f64>,
+    touching: bool,
 ) -> PairIntegrals {
     let zero = Complex64::new(0.0, 0.0);
     let mut out = [[zero; 2]; 2];
     let h = q.length;
-    for &(u, wu) in &rules.outer {
+    let outer = if touching {
+        &rules.outer
+    } else {
+        &rules.outer_apart
+    };
+    for &(u, wu) in outer {
         let r = p.start + p.dir * (u * p.length);
         let rel = r - q.start;
         let z0 = rel.dot(q.dir);
@@ -285,9 +300,9 @@ pub(crate) fn impedance_matrix(
             let d = (centres[ip] - centres[iq]).length();
             let span = p.length + q.length;
             let mut kk = if d >= NEAR_FACTOR * span {
-                let rule = if d >= 6.0 * span {
+                let rule = if d >= MIDPOINT_FACTOR * span {
                     &rules.far[0]
-                } else if d >= 3.0 * span {
+                } else if d >= 4.0 * span {
                     &rules.far[1]
                 } else {
                     &rules.far[2]
@@ -303,7 +318,14 @@ pub(crate) fn impedance_matrix(
                             mesh.part_slenderness[p.part] < EXACT_KERNEL_BELOW_SLENDERNESS
                         }
                     };
-                near_pair(p, q, a2, k, &rules, exact.then_some(p.radius))
+                let tol = 1e-9 * span;
+                let q_end = q.start + q.dir * q.length;
+                let p_end = p.start + p.dir * p.length;
+                let touching = ip == iq
+                    || [(p.start, q.start), (p.start, q_end), (p_end, q.start), (p_end, q_end)]
+                        .iter()
+                        .any(|(a, b)| (*a - *b).length() <= tol);
+                near_pair(p, q, a2, k, &rules, exact.then_some(p.radius), touching)
             };
             if ip == iq {
                 // The rule is not symmetric in (u, v); the exact integral is.
@@ -312,14 +334,16 @@ pub(crate) fn impedance_matrix(
                 kk[1][0] = m;
             }
             let total = kk[0][0] + kk[0][1] + kk[1][0] + kk[1][1];
-            let dot = p.dir.dot(q.dir);
+            // The vector potential's part per shape pair, and the scalar potential's (the
+            // shapes' slopes are +-1 / length).
+            let cv = c_vec * p.dir.dot(q.dir);
+            let vec_part = [[cv * kk[0][0], cv * kk[0][1]], [cv * kk[1][0], cv * kk[1][1]]];
+            let sca = c_sca * total / (p.length * q.length);
             for &(m, rm, sm) in &mesh.on_piece[ip] {
-                let dm = if rm { 1.0 } else { -1.0 } / p.length;
                 for &(nb, rn, sn) in &mesh.on_piece[iq] {
-                    let dn = if rn { 1.0 } else { -1.0 } / q.length;
-                    let val = (c_vec * (dot * kk[rm as usize][rn as usize])
-                        + c_sca * (dm * dn) * total)
-                        * (sm * sn);
+                    let sign = sm * sn;
+                    let slopes = if rm == rn { sign } else { -sign };
+                    let val = vec_part[rm as usize][rn as usize] * sign + sca * slopes;
                     z[(m, nb)] += val;
                     if ip != iq {
                         z[(nb, m)] += val;

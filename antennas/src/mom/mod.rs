@@ -28,10 +28,11 @@
 //! segment's centre node, and a finite conductivity adds the wire's internal impedance per
 //! unit length `z_s = (1 + j) / (2 pi a) sqrt(w mu / (2 sigma))` along the whole current.
 //!
-//! Integrals: Gauss-Legendre for pieces far apart; for near pieces the static part `1 / R`
-//! of the inner integral is exact (it carries the near-singularity) and the smooth rest
-//! `(exp(-j k R) - 1) / R` is numerical, with the outer points graded towards the pieces'
-//! ends where the inner integral varies on the scale of the radius. Where a segment is short
+//! Integrals: Gauss-Legendre for pieces far apart (three points a side, two beyond four
+//! times their lengths, the midpoint beyond ten); for near pieces the static part `1 / R` of
+//! the inner integral is exact (it carries the near-singularity) and the smooth rest
+//! `(exp(-j k R) - 1) / R` is numerical, with the outer points graded towards the ends of
+//! pieces that touch, where the inner integral varies on the scale of the radius. Where a segment is short
 //! against its radius (length below 8 radii) the self and neighbour terms use the exact
 //! kernel instead (the current on the surface, averaged round the circumference), which stays
 //! accurate down to lengths of about two radii; see [`KernelChoice`].
