@@ -384,7 +384,6 @@ fn bad_decks_name_the_line_at_fault() {
         ),
         ("CE\nGH 1 5 1 0 90 0.001\n".into(), 2, "unsupported card GH"),
         ("CE\nSP 0 0 1 1 1 0 0 1\n".into(), 2, "unsupported card SP"),
-        (format!("{w}EK\n"), 4, "unsupported card EK"),
         (format!("{w}ZZ 1 2\n"), 4, "unknown card ZZ"),
         ("CE\nG\n".into(), 2, "unknown card G"),
         // GW.
@@ -769,4 +768,24 @@ proptest! {
     fn plausible_decks_write_back(text in plausible_deck()) {
         check(&text)?;
     }
+}
+
+#[test]
+fn decks_as_other_tools_write_them_parse() {
+    // 4nec2 / xnec2c style: leading-dot numbers, tabs, GN -1 (free space), EK, PT.
+    let text = "CM dipole\nCE\nGW\t1\t21\t0\t0\t-.25\t0\t0\t.25\t.001\nGE\t0\nGN -1\nEK\nPT -1\nEX 0 1 11 0 1 0\nFR 0 1 0 0 299.792458 0\nRP 0 19 1 1000 0 0 10 0\nEN\n";
+    let deck = parse_deck(text, Path::new("tool.nec")).unwrap();
+    assert_eq!(deck.model.wires.len(), 1);
+    assert_eq!(deck.model.wires[0].segments, 21);
+    assert!((deck.model.wires[0].start_m.z + 0.25).abs() < 1e-15);
+    assert_eq!(deck.sources.len(), 1);
+    assert_eq!(deck.patterns[0].count(), 19);
+    // A real ground is still refused.
+    let err = parse_deck(
+        &text.replace("GN -1", "GN 1 0 0 0 13 0.005"),
+        Path::new("g.nec"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("line 5") && err.contains("ground"), "{err}");
 }

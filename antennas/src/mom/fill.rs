@@ -322,9 +322,14 @@ pub(crate) fn impedance_matrix(
                 let q_end = q.start + q.dir * q.length;
                 let p_end = p.start + p.dir * p.length;
                 let touching = ip == iq
-                    || [(p.start, q.start), (p.start, q_end), (p_end, q.start), (p_end, q_end)]
-                        .iter()
-                        .any(|(a, b)| (*a - *b).length() <= tol);
+                    || [
+                        (p.start, q.start),
+                        (p.start, q_end),
+                        (p_end, q.start),
+                        (p_end, q_end),
+                    ]
+                    .iter()
+                    .any(|(a, b)| (*a - *b).length() <= tol);
                 near_pair(p, q, a2, k, &rules, exact.then_some(p.radius), touching)
             };
             if ip == iq {
@@ -337,7 +342,10 @@ pub(crate) fn impedance_matrix(
             // The vector potential's part per shape pair, and the scalar potential's (the
             // shapes' slopes are +-1 / length).
             let cv = c_vec * p.dir.dot(q.dir);
-            let vec_part = [[cv * kk[0][0], cv * kk[0][1]], [cv * kk[1][0], cv * kk[1][1]]];
+            let vec_part = [
+                [cv * kk[0][0], cv * kk[0][1]],
+                [cv * kk[1][0], cv * kk[1][1]],
+            ];
             let sca = c_sca * total / (p.length * q.length);
             for &(m, rm, sm) in &mesh.on_piece[ip] {
                 for &(nb, rn, sn) in &mesh.on_piece[iq] {

@@ -23,8 +23,9 @@
 //! | `RP` | 0 ntheta nphi xnda theta0 phi0 dtheta dphi | a [`RadiationRequest`] |
 //! | `XQ` | option | execute: option 1, 2, 3 adds NEC-2's stock pattern cut(s) |
 //! | `EN` | | end: nothing after it is read |
+//! | `GN -1`, `EK`, `PT`, `PQ` | | read and ignored: free space, NEC-2's kernel switch (the solver picks its kernel per wire), print control |
 //!
-//! Every other NEC-2 card (`GA`, `GH`, `GX`, `GR`, `SP`, `NT`, `TL`, `GN`, `EK`, `PT`, ...)
+//! Every other NEC-2 card (`GA`, `GH`, `GX`, `GR`, `SP`, `NT`, `TL`, `GN` with a ground, ...)
 //! is rejected as an unsupported card, and any other name as an unknown card. Geometry cards
 //! after `GE`, and `LD`/`EX`/`FR`/`RP`/`XQ` before it, are errors.
 //!
@@ -333,18 +334,15 @@ const UNSUPPORTED: &[(&str, &str)] = &[
     ("SP", "surface patches"),
     ("SM", "surface patches"),
     ("SC", "surface patches"),
-    ("GN", "ground not supported"),
+    ("GN", "ground not supported; GN -1, free space, is read"),
     ("GD", "ground not supported"),
     ("NT", "networks"),
     ("TL", "transmission lines"),
-    ("EK", "the extended thin-wire kernel"),
     ("KH", "interaction approximation"),
     ("NE", "near fields"),
     ("NH", "near fields"),
     ("NX", "next structure"),
     ("CP", "coupling"),
-    ("PQ", "print control"),
-    ("PT", "print control"),
     ("PL", "plot files"),
     ("WG", "numerical Green's function files"),
     ("SY", "symbols"),
@@ -423,6 +421,13 @@ impl Reader {
                 };
                 self.previous = Some(program);
             }
+            // Cards other tools write that change nothing here: `GN -1` is free space (NEC-2's
+            // "no ground"), `EK` switches NEC-2's extended kernel (this solver picks its kernel
+            // per wire by its segments' length against the radius), `PT` and `PQ` only
+            // control printing.
+            "GN" if Fields::read(name, rest, CONTROL_INTS, CONTROL_FLOATS)
+                .is_ok_and(|f| f.int(0) == -1) => {}
+            "EK" | "PT" | "PQ" => {}
             _ => {
                 let shown = name.trim_end().escape_debug().to_string();
                 return Err(match UNSUPPORTED.iter().find(|(n, _)| *n == name) {
