@@ -95,6 +95,21 @@ fn bad_hardware_files_name_the_field() {
             "packet_rate_hz = 0.1",
             "scan.packet_rate_hz",
         ),
+        (
+            "port_impedance_ohm = 50.0",
+            "port_impedance_ohm = -50.0",
+            "coupling.port_impedance_ohm",
+        ),
+        (
+            "local_wire_radius_m = 0.0005",
+            "local_wire_radius_m = 0.01",
+            "coupling.local_wire_radius_m",
+        ),
+        (
+            "antenna = \"local_dipole\"",
+            "antenna = \"short_dipole\"",
+            "coupling.enabled",
+        ),
     ];
     for (from, to, field) in cases {
         let text = PAPER_HARDWARE_TOML.replacen(from, to, 1);
@@ -107,6 +122,14 @@ fn bad_hardware_files_name_the_field() {
         }
     }
     assert!(HardwareConfig::load("/nonexistent/hw.toml").is_err());
+    // A file without the coupling section gets it on, at 50 ohm; an unknown key in it is an
+    // error that names it.
+    let start = PAPER_HARDWARE_TOML.find("[coupling]").unwrap();
+    let old = HardwareConfig::from_toml_str(&PAPER_HARDWARE_TOML[..start], "old.toml").unwrap();
+    assert!(old.coupling.enabled && old.coupling.port_impedance_ohm == 50.0);
+    let typo = PAPER_HARDWARE_TOML.replace("enabled = true\n# Input", "enabeld = true\n# Input");
+    let e = HardwareConfig::from_toml_str(&typo, "hw.toml").unwrap_err();
+    assert!(e.to_string().contains("enabeld"), "{e}");
 }
 
 fn all_off(hw: &mut HardwareConfig) {
