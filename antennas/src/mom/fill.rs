@@ -280,7 +280,9 @@ pub(crate) fn impedance_matrix(
     let c_sca = Complex64::new(0.0, -1.0 / (w * eps0 * 4.0 * PI));
     let rules = Rules::new();
     let n = mesh.bases.len();
-    let mut z = DMatrix::<Complex64>::zeros(n, n);
+    // Column-major like nalgebra's, filled through a plain slice (no per-entry index
+    // arithmetic of the matrix type in the hot loop).
+    let mut zv = vec![Complex64::new(0.0, 0.0); n * n];
     let pieces = &mesh.pieces;
     let centres: Vec<DVec3> = pieces
         .iter()
@@ -297,12 +299,29 @@ pub(crate) fn impedance_matrix(
                 continue;
             }
             let a2 = 0.5 * (p.radius * p.radius + q.radius * q.radius);
-            let d = (centres[ip] - centres[iq]).length();
+            let d2 = (centres[ip] - centres[iq]).length_squared();
+            let d = d2.sqrt();
             let span = p.length + q.length;
+            if d >= MIDPOINT_FACTOR * span {
+                // The midpoint rule: every shape pair sees the same kernel value, a quarter
+                // of the product of the lengths each; the slopes are +-1 / length.
+                let g = kernel(k, (d2 + a2).sqrt());
+                let hh = p.length * q.length;
+                let vec_part = c_vec * (p.dir.dot(q.dir) * 0.25 * hh) * g;
+                let sca = c_sca * g;
+                for &(m, rm, sm) in &mesh.on_piece[ip] {
+                    for &(nb, rn, sn) in &mesh.on_piece[iq] {
+                        let sign = sm * sn;
+                        let slopes = if rm == rn { sign } else { -sign };
+                        let val = vec_part * sign + sca * slopes;
+                        zv[m + nb * n] += val;
+                        zv[nb + m * n] += val;
+                    }
+                }
+                continue;
+            }
             let mut kk = if d >= NEAR_FACTOR * span {
-                let rule = if d >= MIDPOINT_FACTOR * span {
-                    &rules.far[0]
-                } else if d >= 4.0 * span {
+                let rule = if d >= 4.0 * span {
                     &rules.far[1]
                 } else {
                     &rules.far[2]
@@ -352,9 +371,9 @@ pub(crate) fn impedance_matrix(
                     let sign = sm * sn;
                     let slopes = if rm == rn { sign } else { -sign };
                     let val = vec_part[rm as usize][rn as usize] * sign + sca * slopes;
-                    z[(m, nb)] += val;
+                    zv[m + nb * n] += val;
                     if ip != iq {
-                        z[(nb, m)] += val;
+                        zv[nb + m * n] += val;
                     }
                 }
             }
@@ -370,7 +389,7 @@ pub(crate) fn impedance_matrix(
             let zs = surface_impedance_per_m(freq_hz, seg.radius, sigma) * p.length;
             for &(m, rm, sm) in &mesh.on_piece[ip] {
                 for &(nb, rn, sn) in &mesh.on_piece[ip] {
-                    z[(m, nb)] += zs * (HALF_MASS[half][rm as usize][rn as usize] * sm * sn);
+                    zv[m + nb * n] += zs * (HALF_MASS[half][rm as usize][rn as usize] * sm * sn);
                 }
             }
         }
@@ -382,13 +401,13 @@ pub(crate) fn impedance_matrix(
             if let Some(zl) = load.impedance_ohm(freq_hz)? {
                 for &(m, wm) in &mesh.gap_weights[s] {
                     for &(nb, wn) in &mesh.gap_weights[s] {
-                        z[(m, nb)] += zl * (wm * wn);
+                        zv[m + nb * n] += zl * (wm * wn);
                     }
                 }
             }
         }
     }
-    Ok(z)
+    Ok(DMatrix::from_vec(n, n, zv))
 }
 
 #[cfg(test)]

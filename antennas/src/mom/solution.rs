@@ -358,8 +358,18 @@ impl Factored {
     }
 }
 
-/// Gauss-Legendre points per piece of the radiation integral.
-const RADIATION_POINTS: usize = 4;
+/// Gauss-Legendre points per piece of the radiation integral: two while the phase turns by
+/// less than half a radian along the piece (the rule is exact for a cubic; the error is
+/// below 1e-4 of the piece's field), three below 1.5, four beyond.
+fn radiation_points(k_length: f64) -> usize {
+    if k_length < 0.5 {
+        2
+    } else if k_length < 1.5 {
+        3
+    } else {
+        4
+    }
+}
 
 impl Solution {
     /// The frequency, Hz.
@@ -449,7 +459,7 @@ impl Solution {
     fn radiation_vector(&self, dir: DVec3, origin: DVec3) -> CVec3 {
         let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
         let ends = self.mesh.piece_end_currents(&self.coef);
-        let gl = gauss_legendre(RADIATION_POINTS);
+        let rules: Vec<Vec<(f64, f64)>> = (0..=4).map(gauss_legendre).collect();
         let mut n = [Complex64::new(0.0, 0.0); 3];
         for (ip, piece) in self.mesh.pieces.iter().enumerate() {
             let [i0, i1] = ends[ip];
@@ -457,7 +467,7 @@ impl Solution {
                 continue;
             }
             let mut acc = Complex64::new(0.0, 0.0);
-            for &(x, w) in &gl {
+            for &(x, w) in &rules[radiation_points(k * piece.length)] {
                 let u = 0.5 * (x + 1.0);
                 let r = piece.start + piece.dir * (u * piece.length) - origin;
                 let cur = i0 * (1.0 - u) + i1 * u;
@@ -541,7 +551,7 @@ impl Solution {
     fn pattern_against(&self, power_w: f64, reference_m: DVec3, name: &str) -> WirePattern {
         let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
         let ends = self.mesh.piece_end_currents(&self.coef);
-        let gl = gauss_legendre(RADIATION_POINTS);
+        let rules: Vec<Vec<(f64, f64)>> = (0..=4).map(gauss_legendre).collect();
         let w = 2.0 * PI * self.freq_hz;
         let norm = (4.0 * PI / (2.0 * eta0() * power_w)).sqrt();
         let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * norm;
@@ -551,7 +561,7 @@ impl Solution {
             if i0.norm_sqr() + i1.norm_sqr() == 0.0 {
                 continue;
             }
-            for &(x, wq) in &gl {
+            for &(x, wq) in &rules[radiation_points(k * piece.length)] {
                 let u = 0.5 * (x + 1.0);
                 let r = (piece.start + piece.dir * (u * piece.length) - reference_m) * k;
                 let cur = (i0 * (1.0 - u) + i1 * u) * (0.5 * wq * piece.length) * c;
