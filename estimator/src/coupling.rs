@@ -181,9 +181,11 @@ fn poisoned<T>(_: T) -> EstimatorError {
 
 /// The key of a cached AP layout.
 type ApKey = (String, Vec<u64>);
+/// Cached AP layouts: each antenna's embedded pattern.
+type ApCache = Mutex<HashMap<ApKey, Vec<Arc<dyn FieldPattern>>>>;
 
-fn ap_cache() -> &'static Mutex<HashMap<ApKey, Vec<Arc<dyn FieldPattern>>>> {
-    static CACHE: OnceLock<Mutex<HashMap<ApKey, Vec<Arc<dyn FieldPattern>>>>> = OnceLock::new();
+fn ap_cache() -> &'static ApCache {
+    static CACHE: OnceLock<ApCache> = OnceLock::new();
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 

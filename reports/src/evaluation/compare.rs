@@ -162,7 +162,7 @@ pub fn movement_sentences(this: &Results, other: &Results, what: &str) -> String
         ));
     }
     if !out.is_empty() {
-        out.insert_str(0, "\n");
+        out.insert(0, '\n');
         out.push('\n');
     }
     out
