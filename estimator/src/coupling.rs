@@ -97,14 +97,20 @@ pub fn pair_geometry(hw: &HardwareConfig, alpha_rad: f64) -> [(DMat3, DVec3); 2]
     [(f1, c1), (f2, c2)]
 }
 
-fn coupled_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<Arc<LocalPair>, EstimatorError> {
-    let la = &hw.local_antennas;
-    let length = antennas::local_dipole_length_m(&la.antenna).ok_or_else(|| {
+/// The local dipoles' total length, from the hardware file's antenna name.
+fn local_length_m(hw: &HardwareConfig) -> Result<f64, EstimatorError> {
+    let name = &hw.local_antennas.antenna;
+    antennas::local_dipole_length_m(name).ok_or_else(|| {
         EstimatorError::invalid(
             "coupling.enabled",
-            format!("local antenna {:?} has no wire model", la.antenna),
+            format!("local antenna {name:?} has no wire model"),
         )
-    })?;
+    })
+}
+
+fn coupled_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<Arc<LocalPair>, EstimatorError> {
+    let la = &hw.local_antennas;
+    let length = local_length_m(hw)?;
     let motor = hw.scan.motor_angles_rad();
     let mut key: PairKey = vec![
         freq_hz.to_bits(),
@@ -133,12 +139,7 @@ fn coupled_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<Arc<LocalPair>, Est
 
 fn solve_pair(hw: &HardwareConfig, freq_hz: f64) -> Result<LocalPair, EstimatorError> {
     let la = &hw.local_antennas;
-    let length = antennas::local_dipole_length_m(&la.antenna).ok_or_else(|| {
-        EstimatorError::invalid(
-            "coupling.enabled",
-            format!("local antenna {:?} has no wire model", la.antenna),
-        )
-    })?;
+    let length = local_length_m(hw)?;
     let motor = hw.scan.motor_angles_rad();
     let element = WireElement::dipole(length, hw.coupling.local_wire_radius_m, freq_hz)?;
     let name = format!("{}+coupled", la.antenna);

@@ -100,30 +100,26 @@ pub(crate) fn r13(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> R
             ),
         )?;
     }
-    // The headline: the orientation band at the hardware file's spacing (3 cm), lambda/2.
-    let at = |method: &str| {
+    // The headline: the orientation band at the hardware file's spacing (3 cm).
+    let at = |separation: &str, method: &str| {
         cells
             .iter()
             .find(|(_, p)| {
                 Some(&p.band) == bands.first()
-                    && p.ap_separation == "half_wavelength"
+                    && p.ap_separation == separation
                     && (p.pair_spacing_cm - 3.0).abs() < 1e-9
                     && p.method == method
             })
             .and_then(|(c, _)| median(&c.axis_errors_deg))
     };
-    let (iso, cpl, cal, joint) = (at("isolated"), at("coupled"), at("calibrated"), at("joint"));
-    let at_l = |method: &str| {
-        cells
-            .iter()
-            .find(|(_, p)| {
-                Some(&p.band) == bands.first()
-                    && p.ap_separation == "wavelength"
-                    && (p.pair_spacing_cm - 3.0).abs() < 1e-9
-                    && p.method == method
-            })
-            .and_then(|(c, _)| median(&c.axis_errors_deg))
-    };
+    let half = |method: &str| at("half_wavelength", method);
+    let at_l = |method: &str| at("wavelength", method);
+    let (iso, cpl, cal, joint) = (
+        half("isolated"),
+        half("coupled"),
+        half("calibrated"),
+        half("joint"),
+    );
     s.headline = format!(
         "3 cm pair, AP λ/2: coupled {}° (isolated {}°), calibrated {}°, joint {}°",
         fmt_deg(cpl),
