@@ -1094,18 +1094,27 @@ mod tests {
         };
         let b = Sweep::new(no_edges).unwrap();
         assert_ne!(a.fingerprint(), b.fingerprint());
-        // Without diffraction there is no side-by-side baseline. The quick box study adds R1
-        // and R3 (at both bands) under each model.
+        // Without diffraction there is no diffraction baseline; R1-R6 also run without
+        // coupling. The quick box study adds R1 and R3 (at both bands) under each model.
         let study = 6;
-        assert_eq!(a.units().len(), REGISTRY.len() + 3 + study);
-        assert_eq!(b.units().len(), REGISTRY.len() + study);
+        let coupling = 6;
+        assert_eq!(a.units().len(), REGISTRY.len() + 3 + coupling + study);
+        assert_eq!(b.units().len(), REGISTRY.len() + coupling + study);
         let no_box = Sweep::new(Settings {
             box_study: false,
             ..quick(1)
         })
         .unwrap();
-        assert_eq!(no_box.units().len(), REGISTRY.len() + 3);
+        assert_eq!(no_box.units().len(), REGISTRY.len() + 3 + coupling);
         assert_ne!(a.fingerprint(), no_box.fingerprint());
+        // Without coupling there is no coupling baseline, and the run is another one.
+        let isolated = Sweep::new(Settings {
+            coupling: false,
+            ..quick(1)
+        })
+        .unwrap();
+        assert_eq!(isolated.units().len(), REGISTRY.len() + 3 + study);
+        assert_ne!(a.fingerprint(), isolated.fingerprint());
         // A box disabled in the hardware: the study runs with it enabled, the same units.
         let text = estimator::hardware::PAPER_HARDWARE_TOML.replacen(
             "enabled = true\naperture_m",
@@ -1122,6 +1131,6 @@ mod tests {
             ..quick(1)
         })
         .unwrap();
-        assert_eq!(unboxed.units().len(), REGISTRY.len() + 3 + study);
+        assert_eq!(unboxed.units().len(), REGISTRY.len() + 3 + coupling + study);
     }
 }
