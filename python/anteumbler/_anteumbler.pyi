@@ -171,6 +171,7 @@ def radiomap(
     diffraction_depth: Optional[int] = None,
     diffuse: bool = False,
     diffuse_rays: int = 20000,
+    coupling: bool = True,
 ) -> RadioMap: ...
 def csi(
     scenario: str,

@@ -650,7 +650,7 @@ impl PyRadioMap {
 #[pyo3(signature = (
     scenario, ap, *, antenna = 1, band = "5g40", height_m = None, cell_m = 0.25,
     diffraction = false, max_edges = 2, diffraction_depth = None, diffuse = false,
-    diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS
+    diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS, coupling = true
 ))]
 fn radiomap(
     py: Python<'_>,
@@ -665,6 +665,7 @@ fn radiomap(
     diffraction_depth: Option<u32>,
     diffuse: bool,
     diffuse_rays: usize,
+    coupling: bool,
 ) -> PyResult<PyRadioMap> {
     if antenna == 0 {
         return Err(bad("antenna: counts from 1".into()));
@@ -692,7 +693,10 @@ fn radiomap(
         diffraction_depth,
         diffuse.then_some(diffuse_rays),
     )?;
-    let hw = estimator::hardware::HardwareConfig::paper();
+    // As `anteumbler radiomap --no-coupling`: `coupling = False` gives the AP's antennas
+    // their isolated patterns.
+    let mut hw = estimator::hardware::HardwareConfig::paper();
+    hw.coupling.enabled = coupling;
     let grid = py
         .allow_threads(|| -> anyhow::Result<_> {
             let bench = estimator::experiments::Bench::new(scenario, trace)?;

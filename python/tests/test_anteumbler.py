@@ -256,6 +256,11 @@ def test_radiomap_is_a_grid():
     assert np.all(np.diff(m.x_m) > 0) and np.all(np.diff(m.y_m) > 0)
     assert np.isfinite(m.power_dbm).sum() > m.power_dbm.size // 2
     assert m.tx_m.shape == (3,)
+    # The AP's antennas solved together or alone: the same room, other patterns.
+    iso = au.radiomap("office", "AP7", cell_m=1.0, coupling=False)
+    assert iso.power_dbm.shape == m.power_dbm.shape
+    both = np.isfinite(iso.power_dbm) & np.isfinite(m.power_dbm)
+    assert np.abs(iso.power_dbm[both] - m.power_dbm[both]).max() > 0.1
 
 
 def test_shards_from_python_merge_to_the_cli_run(cli, tmp_path):
