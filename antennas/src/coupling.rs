@@ -371,7 +371,7 @@ pub fn embedded_patterns(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pattern::{FiniteDipole, ShortDipole};
+    use crate::pattern::FiniteDipole;
 
     #[test]
     fn every_ap_type_has_a_wire_model_that_radiates_like_its_isolated_model() {
@@ -421,7 +421,6 @@ mod tests {
                 assert!((ct / c90).arg().abs() < 0.01, "{}", (ct / c90).arg());
             }
         }
-        let _ = ShortDipole;
     }
 
     #[test]

@@ -7,6 +7,7 @@ use num_complex::Complex64;
 
 use antennas::mom::nec::{parse_deck, NecDeck};
 use antennas::mom::Solution;
+use antennas::FieldPattern;
 
 /// Grid of `--pattern-out` (2 deg in theta, poles included; 5 deg in phi), as the shipped
 /// AP tables.
@@ -56,10 +57,12 @@ fn solve(deck: &NecDeck) -> anyhow::Result<Vec<FreqResult>> {
                 .model
                 .solve(f, &deck.sources)
                 .with_context(|| format!("solving at {:.6} MHz", f * 1e-6))?;
+            // One quadrature for every direction (gain-normalised, phase at the origin).
+            let field = solution.pattern(glam::DVec3::ZERO, "deck");
             let pattern = directions
                 .iter()
                 .map(|&(th, ph)| {
-                    let (et, ep) = solution.field_gain_normalised(th.to_radians(), ph.to_radians());
+                    let (et, ep) = field.field_local(th.to_radians(), ph.to_radians());
                     let g = et.norm_sqr() + ep.norm_sqr();
                     let gain_dbi = if g > 0.0 { 10.0 * g.log10() } else { -999.99 };
                     (th, ph, gain_dbi, et, ep)

@@ -52,7 +52,7 @@ const RING_POINTS: usize = 10;
 type PairIntegrals = [[Complex64; 2]; 2];
 
 struct Rules {
-    far: [Vec<(f64, f64)>; 3],
+    far: [Vec<(f64, f64)>; 2],
     outer: Vec<(f64, f64)>,
     outer_apart: Vec<(f64, f64)>,
     inner: Vec<(f64, f64)>,
@@ -82,7 +82,7 @@ impl Rules {
             .map(|(x, w)| (PI * x * x, w * 2.0 * x))
             .collect();
         Self {
-            far: [unit_rule(1), unit_rule(2), unit_rule(3)],
+            far: [unit_rule(2), unit_rule(3)],
             outer,
             outer_apart: unit_rule(NEAR_OUTER_APART),
             inner: unit_rule(NEAR_INNER),
@@ -322,9 +322,9 @@ pub(crate) fn impedance_matrix(
             }
             let mut kk = if d >= NEAR_FACTOR * span {
                 let rule = if d >= 4.0 * span {
-                    &rules.far[1]
+                    &rules.far[0]
                 } else {
-                    &rules.far[2]
+                    &rules.far[1]
                 };
                 far_pair(p, q, a2, k, rule)
             } else {

@@ -211,7 +211,7 @@ impl WireModel {
         }
         self.validate()?;
         let mesh = mesh::Mesh::build(self)?;
-        Factored::new(mesh, self, freq_hz, kernel)
+        Factored::new(mesh, freq_hz, kernel)
     }
 
     /// Solves for `sources` at `freq_hz` (fill, factor, solve).

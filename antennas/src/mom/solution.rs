@@ -9,7 +9,7 @@ use num_complex::Complex64;
 
 use super::fill::{impedance_matrix, surface_impedance_per_m, HALF_MASS};
 use super::mesh::Mesh;
-use super::{KernelChoice, SegmentRef, Source, WireModel, MU0};
+use super::{KernelChoice, SegmentRef, Source, MU0};
 use crate::antenna::CVec3;
 use crate::error::{invalid, AntennaError};
 use crate::pattern::{basis_at, FieldPattern};
@@ -21,7 +21,7 @@ fn eta0() -> f64 {
     MU0 * SPEED_OF_LIGHT_M_S
 }
 
-/// The impedance matrix of a [`WireModel`] at one frequency, filled and LU-factored: solve
+/// The impedance matrix of a [`WireModel`](super::WireModel) at one frequency, filled and LU-factored: solve
 /// it for as many excitations as needed.
 #[derive(Clone)]
 pub struct Factored {
@@ -87,7 +87,6 @@ pub struct Solution {
 impl Factored {
     pub(crate) fn new(
         mesh: Mesh,
-        _model: &WireModel,
         freq_hz: f64,
         kernel: KernelChoice,
     ) -> Result<Self, AntennaError> {
@@ -454,43 +453,12 @@ impl Solution {
         self.radiated_power_w() / self.input_power_w()
     }
 
-    /// The radiation vector `N = sum integral I(s') s_hat' exp(j k r_hat . (r' - origin))
-    /// ds'` towards unit direction `dir` (A m).
-    fn radiation_vector(&self, dir: DVec3, origin: DVec3) -> CVec3 {
-        let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
-        let ends = self.mesh.piece_end_currents(&self.coef);
-        let rules: Vec<Vec<(f64, f64)>> = (0..=4).map(gauss_legendre).collect();
-        let mut n = [Complex64::new(0.0, 0.0); 3];
-        for (ip, piece) in self.mesh.pieces.iter().enumerate() {
-            let [i0, i1] = ends[ip];
-            if i0.norm_sqr() + i1.norm_sqr() == 0.0 {
-                continue;
-            }
-            let mut acc = Complex64::new(0.0, 0.0);
-            for &(x, w) in &rules[radiation_points(k * piece.length)] {
-                let u = 0.5 * (x + 1.0);
-                let r = piece.start + piece.dir * (u * piece.length) - origin;
-                let cur = i0 * (1.0 - u) + i1 * u;
-                acc += cur * Complex64::from_polar(0.5 * w * piece.length, k * dir.dot(r));
-            }
-            n[0] += acc * piece.dir.x;
-            n[1] += acc * piece.dir.y;
-            n[2] += acc * piece.dir.z;
-        }
-        n
-    }
-
     /// The far field `r E` (V) at spherical angles of the model's frame, `(E_theta, E_phi)`,
-    /// without the `exp(-j k r)` of the distance: its phase is referred to the origin.
+    /// without the `exp(-j k r)` of the distance: its phase is referred to the origin. (For
+    /// many directions, [`Self::pattern`] sets the quadrature up once.)
     pub fn far_field_v(&self, theta_rad: f64, phi_rad: f64) -> (Complex64, Complex64) {
-        let (th, ph) = basis_at(theta_rad, phi_rad);
-        let dir = th.cross(ph);
-        let n = self.radiation_vector(dir, DVec3::ZERO);
-        let w = 2.0 * PI * self.freq_hz;
-        // E = -j w mu0 / (4 pi) (N - (N . r) r); the transverse part is its theta, phi parts.
-        let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI));
-        let dot = |v: DVec3| n[0] * v.x + n[1] * v.y + n[2] * v.z;
-        (c * dot(th), c * dot(ph))
+        self.quadrature(DVec3::ZERO, 1.0, "far field")
+            .field_local(theta_rad, phi_rad)
     }
 
     /// The far field normalised to gain: `(C_theta, C_phi)` with `|C_theta|^2 + |C_phi|^2`
@@ -549,12 +517,18 @@ impl Solution {
     }
 
     fn pattern_against(&self, power_w: f64, reference_m: DVec3, name: &str) -> WirePattern {
+        let norm = (4.0 * PI / (2.0 * eta0() * power_w)).sqrt();
+        self.quadrature(reference_m, norm, name)
+    }
+
+    /// The radiation integral's points: `E = -j w mu0 / (4 pi) sum I_i w_i s_hat_i
+    /// exp(j k r_hat . (r_i - reference))`, transverse part, times `scale`.
+    fn quadrature(&self, reference_m: DVec3, scale: f64, name: &str) -> WirePattern {
         let k = 2.0 * PI * self.freq_hz / SPEED_OF_LIGHT_M_S;
         let ends = self.mesh.piece_end_currents(&self.coef);
         let rules: Vec<Vec<(f64, f64)>> = (0..=4).map(gauss_legendre).collect();
         let w = 2.0 * PI * self.freq_hz;
-        let norm = (4.0 * PI / (2.0 * eta0() * power_w)).sqrt();
-        let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * norm;
+        let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * scale;
         let mut points = Vec::new();
         for (ip, piece) in self.mesh.pieces.iter().enumerate() {
             let [i0, i1] = ends[ip];

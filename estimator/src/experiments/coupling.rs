@@ -22,7 +22,9 @@
 
 use antennas::coupling::{embedded_patterns, Placed};
 use antennas::{CVec3, FieldPattern};
-use glam::{DMat3, DVec3};
+use std::sync::Arc;
+
+use glam::DVec3;
 use rayon::prelude::*;
 
 use super::{experiment_number, Cell, Context, ExperimentOutput, TrialErrors, DEG};
@@ -89,10 +91,10 @@ fn ap_fields(
         })
         .collect();
     let z = hw.coupling.port_impedance_ohm;
-    let patterns: Vec<Box<dyn FieldPattern>> = if coupled {
+    let patterns: Vec<Arc<dyn FieldPattern>> = if coupled {
         embedded_patterns(&placed, freq_hz, z, "ap")?
             .into_iter()
-            .map(|p| Box::new(p) as Box<dyn FieldPattern>)
+            .map(|p| Arc::new(p) as Arc<dyn FieldPattern>)
             .collect()
     } else {
         placed
@@ -101,7 +103,7 @@ fn ap_fields(
                 let one = embedded_patterns(std::slice::from_ref(p), freq_hz, z, "ap")?;
                 Ok(one
                     .into_iter()
-                    .map(|p| Box::new(p) as Box<dyn FieldPattern>)
+                    .map(|p| Arc::new(p) as Arc<dyn FieldPattern>)
                     .collect::<Vec<_>>())
             })
             .collect::<Result<Vec<_>, EstimatorError>>()?
@@ -113,25 +115,10 @@ fn ap_fields(
         .iter()
         .zip(&isolated)
         .map(|(p, a)| {
-            ks.iter()
-                .map(|&k| field_world(p.as_ref(), a.antenna.world_from_antenna, k))
-                .collect()
+            let ant = antennas::Antenna::rotated(p.clone(), a.antenna.world_from_antenna);
+            ks.iter().map(|&k| ant.field_world(k)).collect()
         })
         .collect())
-}
-
-/// A pattern's world-frame field vector towards `dir` (as [`antennas::Antenna::field_world`],
-/// for a pattern that is not shared).
-fn field_world(p: &dyn FieldPattern, world_from_antenna: DMat3, dir: DVec3) -> CVec3 {
-    let d_local = (world_from_antenna.transpose() * dir).normalize();
-    let (ct, cp) = p.field_local_dir(d_local);
-    let (th, ph) = antennas::spherical_basis(d_local);
-    let (th, ph) = (world_from_antenna * th, world_from_antenna * ph);
-    [
-        ct * th.x + cp * ph.x,
-        ct * th.y + cp * ph.y,
-        ct * th.z + cp * ph.z,
-    ]
 }
 
 /// The estimated axis of every antenna from the two planes, or `None` per antenna.
