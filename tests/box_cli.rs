@@ -46,7 +46,7 @@ fn cone_is_the_papers_condition() {
 }
 
 #[test]
-fn traced_box_passes_the_axis_and_stops_what_comes_from_behind() {
+fn traced_box_passes_the_axis_and_lets_little_in_from_behind() {
     for band in ["5g40", "2g20"] {
         let doc = json(&["box", "--json", "--model", "traced", "--band", band]);
         assert_eq!(doc["model"], "traced");
@@ -54,11 +54,19 @@ fn traced_box_passes_the_axis_and_stops_what_comes_from_behind() {
         assert_eq!(r.first().unwrap().0, 0.0);
         assert_eq!(r.last().unwrap().0, 180.0);
         // On the axis the wave comes in through the aperture (within a few dB: the rim's
-        // diffraction and the back wall's echo); behind the box the metal shell stops it.
+        // diffraction and the back wall's echo). From behind the metal shell stops it, and
+        // what gets in has diffracted twice, round an outer edge and at the rim: two
+        // diffraction losses, each well over 10 dB this far into the shadows.
         let on_axis = r[0].1;
         assert!(on_axis > -6.0 && on_axis < 3.0, "{band}: {on_axis} dB");
-        let behind = r.iter().filter(|(a, _)| *a >= 120.0).map(|p| p.1);
-        assert!(behind.into_iter().all(|g| g < on_axis - 40.0), "{band}");
+        let behind: Vec<f64> = r.iter().filter(|(a, _)| *a >= 120.0).map(|p| p.1).collect();
+        assert!(
+            behind.iter().all(|g| *g < on_axis - 20.0),
+            "{band}: {behind:?}"
+        );
+        // It gets in round the edges, nearly to straight behind.
+        let side = r.iter().filter(|(a, _)| (100.0..=160.0).contains(a));
+        assert!(side.into_iter().all(|p| p.1 > -150.0), "{band}");
     }
 }
 

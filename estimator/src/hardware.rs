@@ -231,6 +231,11 @@ pub struct ShieldingConfig {
     /// Step of the precomputed transfer's grid of arrival directions, degrees.
     #[serde(default = "default_grid_step_deg")]
     pub grid_step_deg: f64,
+    /// The traced box's walls as measured: the shielding effectiveness of the shell with its
+    /// seams and joints, dB (a wave through a wall keeps `10^(-dB/20)` of its amplitude,
+    /// added to what the layers pass). Without it the walls are seamless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_leakage_db: Option<f64>,
 }
 
 /// One layer of the traced box's absorber lining.
@@ -266,6 +271,13 @@ impl ShieldingConfig {
     /// The lined walls of the traced box at `freq_hz` (a band's centre): the lining's layers
     /// ([`Self::lining`], else the single layer) on the metal shell.
     pub fn lined_metal(&self, freq_hz: f64) -> Result<rooms::LinedMetal, EstimatorError> {
+        let seams = self
+            .wall_leakage_db
+            .map_or(0.0, |db| 10f64.powf(-db / 20.0));
+        Ok(self.layers_on_metal(freq_hz)?.with_seam_leakage(seams))
+    }
+
+    fn layers_on_metal(&self, freq_hz: f64) -> Result<rooms::LinedMetal, EstimatorError> {
         match &self.lining {
             Some(layers) => {
                 let mut resolved = Vec::with_capacity(layers.len());
@@ -590,6 +602,9 @@ impl HardwareConfig {
             ));
         }
         at_least("shielding.back_m", b.back_m, 0.0)?;
+        if let Some(x) = b.wall_leakage_db {
+            at_least("shielding.wall_leakage_db", x, 0.0)?;
+        }
         if let Some(x) = b.lining_eps_r {
             at_least("shielding.lining_eps_r", x, 1.0)?;
         }

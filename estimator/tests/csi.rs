@@ -86,6 +86,11 @@ fn bad_hardware_files_name_the_field() {
             "shielding.leakage_db",
         ),
         (
+            "# wall_leakage_db = 40.0",
+            "wall_leakage_db = -40.0",
+            "shielding.wall_leakage_db",
+        ),
+        (
             "2, 6, 10, 14,",
             "2, 10, 6, 14,",
             "bands[0].subcarrier_indices",

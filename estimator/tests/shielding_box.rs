@@ -8,7 +8,7 @@ use antennas::{Antenna, ShortDipole};
 use estimator::hardware::HardwareConfig;
 use estimator::shielding::traced::{
     apply, direction_local, gain_db, total_transfer, trace_direction, BoxGeometry, BoxTransfer,
-    SubRay, PLANE_WAVE_DISTANCE_M,
+    SubRay, PLANE_WAVE_DISTANCE_M, SUBRAY_FLOOR,
 };
 use glam::{DMat3, DVec3};
 use num_complex::Complex64;
@@ -144,6 +144,95 @@ fn closed_box_passes_only_what_its_walls_transmit() {
             db(want)
         );
         assert!(db(got) < -5.0, "the lining attenuates: {} dB", db(got));
+    }
+}
+
+#[test]
+fn seams_let_in_what_the_hardware_file_measures() {
+    // The closed box with seams that pass `L` of a wave's amplitude, lit from straight
+    // behind: through the back wall, `L` (the metal passes nothing of its own), plus that
+    // wave's echo off the front wall and its second echo off the back wall, as on axis for
+    // the lining alone above; each where it is above the sub-rays' floor.
+    let mut config = HardwareConfig::paper().shielding;
+    config.aperture_m = 0.0;
+    config.wall_leakage_db = Some(30.0);
+    let leak = 10f64.powf(-30.0 / 20.0);
+    for f in BANDS_HZ {
+        let g = BoxGeometry::from_config(&config, f).unwrap();
+        let s = traced(&g.scene(), f, -DVec3::X);
+        let r = multilayer_coefficients(&g.lining.layers(f).unwrap(), f, 1.0).r_te;
+        let k = std::f64::consts::TAU * f / C0;
+        let echo = |extra: f64| {
+            Complex64::from_polar(
+                PLANE_WAVE_DISTANCE_M / (PLANE_WAVE_DISTANCE_M + extra),
+                -k * extra,
+            )
+        };
+        let kept = |z: Complex64| {
+            if (z * leak).norm() >= SUBRAY_FLOOR {
+                z
+            } else {
+                Complex64::new(0.0, 0.0)
+            }
+        };
+        let front = kept(r * echo(2.0 * g.depth_m));
+        let second = kept(r * r * echo(2.0 * (g.depth_m + g.back_m)));
+        assert!(front.norm() > 0.0, "{f} Hz: the echo is below the floor");
+        let want = Complex64::new(leak, 0.0) * (1.0 + front + second);
+        let got = on_axis(&s, f);
+        assert!(
+            (db(got) - db(want)).abs() < CLOSED_FORM_TOL_DB,
+            "{f} Hz: {got} ({} dB) vs {want} ({} dB)",
+            db(got),
+            db(want)
+        );
+        // Without the seams the shell stops it.
+        config.wall_leakage_db = None;
+        let seamless = BoxGeometry::from_config(&config, f).unwrap();
+        let s = traced(&seamless.scene(), f, -DVec3::X);
+        assert!(db(on_axis(&s, f)) < -150.0, "{f} Hz");
+        config.wall_leakage_db = Some(30.0);
+    }
+}
+
+#[test]
+fn a_wave_from_behind_gets_in_round_the_outer_edges() {
+    // The open box, seamless: from beside and behind nothing passes the metal, so what gets
+    // in has diffracted at the shell's outer edge and then at the aperture's rim. Every
+    // such path diffracts twice; none comes without a diffraction.
+    for f in BANDS_HZ {
+        let g = paper_box(f);
+        let tracer = rt::Tracer::new(&g.scene()).unwrap();
+        let params = BoxGeometry::trace_params(f).unwrap();
+        let on = {
+            let s = trace_direction(&tracer, &params, DVec3::X).unwrap();
+            gain_db(&s, f, DVec3::Z)
+        };
+        for deg in [100.0f64, 120.0, 140.0, 160.0] {
+            let u = direction_local(deg.to_radians(), 0.0);
+            let paths = tracer.trace(DVec3::ZERO, u * PLANE_WAVE_DISTANCE_M, &params);
+            let paths = paths.unwrap();
+            let strong: Vec<_> = paths
+                .paths
+                .iter()
+                .filter(|p| p.transfer.max_abs() * PLANE_WAVE_DISTANCE_M / p.length_m > 1e-6)
+                .collect();
+            assert!(!strong.is_empty(), "{f} Hz, {deg} deg: nothing gets in");
+            for p in &strong {
+                let edges = p
+                    .interactions
+                    .iter()
+                    .filter(|i| matches!(i, rt::Interaction::Diffraction))
+                    .count();
+                assert_eq!(edges, 2, "{f} Hz, {deg} deg: {:?}", p.interactions);
+            }
+            let s = trace_direction(&tracer, &params, u).unwrap();
+            let behind = gain_db(&s, f, DVec3::Z);
+            assert!(
+                behind < on - 20.0 && behind > -120.0,
+                "{f} Hz, {deg} deg: {behind} dB against {on} dB on axis"
+            );
+        }
     }
 }
 

@@ -207,6 +207,11 @@ pub struct LinedMetal {
     layers: [(Complex64, f64); MAX_LINING_LAYERS],
     n_layers: usize,
     pub shell_thickness_m: f64,
+    /// Amplitude a wave keeps through the wall by its seams and joints, relative to the
+    /// incident wave (a box's measured shielding effectiveness `SE` dB gives `10^(-SE/20)`),
+    /// added in phase to both polarisations' transmission through the layers; 0: the
+    /// layers alone (a seamless wall).
+    pub seam_leakage: f64,
 }
 
 impl LinedMetal {
@@ -225,6 +230,7 @@ impl LinedMetal {
             layers: l,
             n_layers: layers.len(),
             shell_thickness_m,
+            seam_leakage: 0.0,
         })
     }
 
@@ -241,12 +247,19 @@ impl LinedMetal {
             layers,
             n_layers: 1,
             shell_thickness_m,
+            seam_leakage: 0.0,
         }
     }
 
     /// The lining's layers, front first.
     pub fn lining(&self) -> &[(Complex64, f64)] {
         &self.layers[..self.n_layers]
+    }
+
+    /// The same wall leaking `amplitude` through its seams ([`LinedMetal::seam_leakage`]).
+    pub fn with_seam_leakage(mut self, amplitude: f64) -> Self {
+        self.seam_leakage = amplitude;
+        self
     }
 
     /// The lining alone, without the metal behind it.
@@ -667,11 +680,14 @@ impl RadioMaterial {
     /// solid the interface's ([`interface_coefficients`]); the absorber is opaque.
     pub fn slab(&self, freq_hz: f64, cos_theta: f64) -> Result<SlabCoefficients, RoomsError> {
         if let MaterialKind::LinedMetal(l) = self.kind {
-            return Ok(multilayer_coefficients(
-                &l.layers(freq_hz)?,
-                freq_hz,
-                cos_theta,
-            ));
+            let mut c = multilayer_coefficients(&l.layers(freq_hz)?, freq_hz, cos_theta);
+            // The seams' wave, in phase with the one the layers pass; none at grazing, where
+            // no wave crosses the wall.
+            if l.seam_leakage > 0.0 && cos_theta > 0.0 {
+                c.t_te += l.seam_leakage;
+                c.t_tm += l.seam_leakage;
+            }
+            return Ok(c);
         }
         Ok(match self.permittivity(freq_hz)? {
             Some(eta) if self.solid => interface_coefficients(eta, cos_theta),

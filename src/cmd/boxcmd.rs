@@ -19,12 +19,16 @@ pub struct Args {
     pub hardware: Option<PathBuf>,
     /// The model printed: `cone` (the paper's acceptance condition with a flat leakage) or
     /// `traced` (the box as geometry: lined metal shell, rim diffraction, reflections
-    /// inside, leakage through the walls). Default: the hardware file's `shielding.model`.
+    /// inside, diffraction round the outer edges to the rim, leakage through the walls and
+    /// their seams, `shielding.wall_leakage_db`). Default: the hardware file's
+    /// `shielding.model`.
     #[arg(long, value_parser = ["cone", "traced"])]
     pub model: Option<String>,
     /// Print {"band", "model", "response": [{"angle_deg", "gain_db"}, ...]} on stdout and
     /// nothing else: the gain of an unpolarised plane wave at the antennas relative to free
-    /// space, at each angle off the box axis in the horizontal cut (-300 dB: nothing gets in).
+    /// space, at each angle off the box axis in the horizontal cut (-300 dB: nothing gets in;
+    /// seamless walls from straight behind, where the way round the outer edges needs a
+    /// third diffraction).
     #[arg(long)]
     pub json: bool,
     /// Draw both models at both bands (every band of the hardware file) to this PNG file.

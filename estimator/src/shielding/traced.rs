@@ -14,9 +14,16 @@
 //! sub-rays interpolated at `u = -k`: transfer `M_j T`, delay `tau + dtau_j`, arrival
 //! direction `k_j`, so the rotating dipole reads each sub-ray from where it comes from.
 //!
+//! A wave from beside or behind gets in two ways: round the shell's outer edges (diffracted
+//! at the front plate's outer edge, then at the aperture's rim: two edges, so from 90 deg off
+//! the axis to within a few degrees of straight behind, where it would need a third at the
+//! back plate's edge) and through the walls (the layers' transmission plus the seams'
+//! leakage the hardware file measures, [`rooms::LinedMetal::seam_leakage`]).
+//!
 //! Assumptions: a plane wave at the box (the sources are metres away, the box 20 cm); the
 //! box does not change the room's paths (it is not in the room scene); both faces of a wall
-//! reflect like its lining (the bare metal outside never sends a wave to the antennas).
+//! reflect like its lining. Only the outer edges' UTD sees the outside faces, through its
+//! face coefficients (Luebbers), and there the lining stands in for the bare metal.
 
 use std::collections::HashMap;
 use std::sync::{Arc, OnceLock, RwLock};
@@ -146,16 +153,17 @@ impl BoxGeometry {
         scene
     }
 
-    /// What the box's trace follows: up to three interactions, one of them a rim
-    /// diffraction, with reflections off the lined walls and transmission through them (the
-    /// leakage). Specular paths gain nothing past two reflections (the walls are parallel to
-    /// the axis); diffracted paths change by up to 1 dB from a third to a fourth
-    /// interaction at grazing arrivals, where the lining reflects most.
+    /// What the box's trace follows: up to three interactions, up to two of them
+    /// diffractions (the rim, or an outer edge then the rim), with reflections off the lined
+    /// walls and transmission through them (the leakage). Specular paths gain nothing past
+    /// two reflections (the walls are parallel to the axis); diffracted paths change by up
+    /// to 1 dB from a third to a fourth interaction at grazing arrivals, where the lining
+    /// reflects most.
     pub fn trace_params(freq_hz: f64) -> Result<rt::TraceParams, EstimatorError> {
         Ok(rt::TraceParams::builder()
             .freq_hz(freq_hz)
             .max_depth(3)
-            .max_edges(1)
+            .max_edges(2)
             .diffraction_depth(3)
             .transmission(true)
             .build()?)
@@ -361,6 +369,7 @@ fn cache_key(g: &BoxGeometry, freq_hz: f64) -> CacheKey {
         g.width_m,
         g.back_m,
         g.lining.shell_thickness_m,
+        g.lining.seam_leakage,
         g.grid_step_deg,
     ];
     for (eps, t) in g.lining.lining() {
