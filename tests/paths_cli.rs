@@ -180,6 +180,17 @@ fn bad_arguments_give_one_clear_line() {
         .concat(),
         "max_depth",
     );
+    // Finite but absurdly far: the physics would overflow (a delay of inf, a gain of NaN).
+    for (tx, rx, flag) in [
+        ("1e308,1,1", "2,2,2", "--tx"),
+        ("1,1,1", "2,-1e9,2", "--rx"),
+        ("1,1,1e5", "2,2,2", "--tx"),
+    ] {
+        one_line_error(
+            &[&base[..], &["--tx", tx, "--rx", rx]].concat(),
+            &format!("{flag} position"),
+        );
+    }
     // 200 GHz is outside every ITU material's range: the error names one.
     one_line_error(
         &[
@@ -189,6 +200,59 @@ fn bad_arguments_give_one_clear_line() {
         .concat(),
         "itu_",
     );
+}
+
+#[test]
+fn paths_come_by_delay_or_by_gain_in_the_table_and_the_json() {
+    // Behind the hall's pillar: the diffracted, reflected and transmitted paths interleave.
+    let link = [
+        "--scene",
+        "hall",
+        "--tx",
+        "3,4,2.5",
+        "--rx",
+        "20,12,1.2",
+        "--max-depth",
+        "2",
+        "--diffraction",
+    ];
+    let column = |doc: &serde_json::Value, key: &str| -> Vec<f64> {
+        doc["paths"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p[key].as_f64().unwrap())
+            .collect()
+    };
+    let by_delay: serde_json::Value =
+        serde_json::from_slice(&run(&[&link[..], &["--json"]].concat()).stdout).unwrap();
+    let delays = column(&by_delay, "delay_s");
+    assert!(delays.len() > 10);
+    assert!(delays.windows(2).all(|w| w[0] <= w[1]), "{delays:?}");
+    let by_gain: serde_json::Value =
+        serde_json::from_slice(&run(&[&link[..], &["--json", "--sort", "gain"]].concat()).stdout)
+            .unwrap();
+    let gains = column(&by_gain, "gain_db");
+    assert!(gains.windows(2).all(|w| w[0] >= w[1]), "{gains:?}");
+    // The same paths either way.
+    let mut a = delays.clone();
+    let mut b = column(&by_gain, "delay_s");
+    a.sort_by(f64::total_cmp);
+    b.sort_by(f64::total_cmp);
+    assert_eq!(a, b);
+    // The table lists them in the JSON's order.
+    let out = run(&link);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let table: Vec<f64> = text
+        .lines()
+        .skip_while(|l| !l.contains("delay_ns"))
+        .skip(1)
+        .map(|l| l.split_whitespace().nth(1).unwrap().parse::<f64>().unwrap())
+        .collect();
+    assert_eq!(table.len(), delays.len());
+    for (t, d) in table.iter().zip(&delays) {
+        assert!((t - d * 1e9).abs() < 1e-4, "{t} ns against {d} s");
+    }
 }
 
 #[test]
@@ -237,7 +301,9 @@ fn default_search_matches_the_library_default() {
         .iter()
         .map(|p| p["delay_s"].as_f64().unwrap())
         .collect();
-    let lib_delays: Vec<f64> = lib.paths.iter().map(|p| p.delay_s).collect();
+    // The command lists them by delay.
+    let mut lib_delays: Vec<f64> = lib.paths.iter().map(|p| p.delay_s).collect();
+    lib_delays.sort_by(f64::total_cmp);
     assert_eq!(delays.len(), lib_delays.len());
     for (a, b) in delays.iter().zip(&lib_delays) {
         // JSON printing and parsing may move the last bit.

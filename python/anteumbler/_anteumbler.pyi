@@ -156,6 +156,7 @@ def paths(
     diffraction_depth: Optional[int] = None,
     diffuse: bool = False,
     diffuse_rays: int = 20000,
+    sort: str = "delay",
 ) -> Paths: ...
 def antenna(name: str, freq_hz: float = 5.19e9) -> Antenna: ...
 def radiomap(

@@ -498,18 +498,19 @@ impl PyPaths {
 
 /// Traces one link of `scene` and returns its exact paths (`anteumbler paths`, same options
 /// and defaults): LoS, reflections, transmissions and, with `diffraction`, UTD edge
-/// diffraction.
+/// diffraction. `sort`: `"delay"` (the first to arrive first) or `"gain"` (the strongest
+/// first), as the command's `--sort`.
 #[pyfunction]
 #[pyo3(signature = (
     scene, tx, rx, *, freq_hz = rt::DEFAULT_FREQ_HZ, max_depth = 3, samples = None,
     tx_antenna = "half_wave_dipole", tx_tilt_deg = (0.0, 0.0),
     rx_antenna = "half_wave_dipole", rx_tilt_deg = (0.0, 0.0),
     transmission = true, diffraction = false, max_edges = 2, diffraction_depth = None,
-    diffuse = false, diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS
+    diffuse = false, diffuse_rays = rt::DEFAULT_DIFFUSE_RAYS, sort = "delay"
 ), text_signature = "(scene, tx, rx, *, freq_hz=5.19e9, max_depth=3, samples=None, \
     tx_antenna='half_wave_dipole', tx_tilt_deg=(0.0, 0.0), rx_antenna='half_wave_dipole', \
     rx_tilt_deg=(0.0, 0.0), transmission=True, diffraction=False, max_edges=2, \
-    diffraction_depth=None, diffuse=False, diffuse_rays=20000)")]
+    diffraction_depth=None, diffuse=False, diffuse_rays=20000, sort='delay')")]
 fn paths(
     py: Python<'_>,
     scene: &PyScene,
@@ -528,7 +529,11 @@ fn paths(
     diffraction_depth: Option<u32>,
     diffuse: bool,
     diffuse_rays: usize,
+    sort: &str,
 ) -> PyResult<PyPaths> {
+    if !matches!(sort, "delay" | "gain") {
+        return Err(bad(format!("sort: `{sort}` (expected delay or gain)")));
+    }
     let tx_m = position("tx", tx)?;
     let rx_m = position("rx", rx)?;
     let params = trace_params(
@@ -544,12 +549,25 @@ fn paths(
     )?;
     let tx_ant = tilted_antenna("tx", tx_antenna, tx_tilt_deg, freq_hz)?;
     let rx_ant = tilted_antenna("rx", rx_antenna, rx_tilt_deg, freq_hz)?;
-    let paths = py
+    let mut paths = py
         .allow_threads(|| -> anyhow::Result<rt::Paths> {
             let tracer = rt::Tracer::new(&scene.scene)?;
             Ok(tracer.trace(tx_m, rx_m, &params)?)
         })
         .map_err(py_err)?;
+    // Stable sorts: ties keep the tracer's order, as the command's table.
+    if sort == "gain" {
+        let a = paths.coefficients(&tx_ant, &rx_ant);
+        let mut keyed: Vec<(f64, rt::Path)> = a
+            .iter()
+            .map(|c| c.norm_sqr())
+            .zip(std::mem::take(&mut paths.paths))
+            .collect();
+        keyed.sort_by(|x, y| y.0.total_cmp(&x.0));
+        paths.paths = keyed.into_iter().map(|(_, p)| p).collect();
+    } else {
+        paths.paths.sort_by(|x, y| x.delay_s.total_cmp(&y.delay_s));
+    }
     Ok(PyPaths {
         paths,
         tx: tx_ant,

@@ -29,6 +29,7 @@ def cli_paths(cli, *extra):
     "cli_args, kwargs",
     [
         ((), {}),
+        (("--sort", "gain"), {"sort": "gain"}),
         (("--diffraction", "--max-edges", "1"), {"diffraction": True, "max_edges": 1}),
         (("--diffuse", "--diffuse-rays", "2000"), {"diffuse": True, "diffuse_rays": 2000}),
         (
@@ -118,6 +119,8 @@ def test_errors_are_exceptions_with_the_cli_message(cli, tmp_path):
     hall = au.Scene.builtin("hall")
     cases = [
         (lambda: au.paths(hall, (1, 2, float("nan")), RX), "tx"),
+        (lambda: au.paths(hall, (1e308, 1.0, 1.0), RX), "tx position"),
+        (lambda: au.paths(hall, TX, RX, sort="loudest"), "sort"),
         (lambda: au.paths(hall, TX, RX, tx_antenna="no_such_antenna"), "no_such_antenna"),
         (lambda: au.paths(hall, TX, RX, rx_tilt_deg=(200.0, 0.0)), "rx_tilt_deg"),
         (lambda: au.paths(hall, TX, RX, freq_hz=-1.0), "freq"),

@@ -86,6 +86,11 @@ impl CMat3 {
         self.0.iter().flatten().all(|e| e.re == 0.0 && e.im == 0.0)
     }
 
+    /// Whether every element is finite.
+    pub fn is_finite(&self) -> bool {
+        self.0.iter().flatten().all(|e| e.is_finite())
+    }
+
     /// Largest element modulus (a cheap norm for tolerances).
     pub fn max_abs(&self) -> f64 {
         self.0

@@ -21,6 +21,22 @@ pub enum RtError {
         y: f64,
         z: f64,
     },
+    /// A transmitter or receiver position further than [`crate::solver::MAX_REACH_M`]
+    /// outside the scene's bounding box.
+    #[error(
+        "{what} position {x:?},{y:?},{z:?} is {outside_m:.3e} m outside the scene (at most {} m)",
+        crate::solver::MAX_REACH_M
+    )]
+    FarPoint {
+        what: &'static str,
+        x: f64,
+        y: f64,
+        z: f64,
+        outside_m: f64,
+    },
+    /// The trace produced a non-finite path (never expected within the reach).
+    #[error("non-finite trace result: {message}")]
+    NonFiniteResult { message: String },
     /// A scene material cannot be used at the requested frequency (names the material).
     #[error(transparent)]
     Material(#[from] RoomsError),

@@ -29,6 +29,12 @@ const SOLID_OPAQUE_FACTOR: f64 = 1e-6;
 /// Geometric tolerance relative to the scene scale (vertex on plane, minimum segment length).
 pub const GEOM_TOL_REL: f64 = 1e-6;
 
+/// How far outside the scene's bounding box a transmitter or receiver may be, metres. Past
+/// it the occlusion tests' single precision loses millimetres (a tenth of a degree of phase
+/// at 5 GHz per millimetre), and no link the bench models is that long; a point beyond it
+/// is a typo or an overflow, refused rather than traced into infinities.
+pub const MAX_REACH_M: f64 = 10_000.0;
+
 /// A scene prepared for tracing: merged planes, triangles in BVH order, materials.
 #[derive(Debug, Clone)]
 pub struct Tracer<C: RayCaster = Bvh8Caster> {
@@ -180,7 +186,7 @@ impl<C: RayCaster> Tracer<C> {
     /// Stage 1 alone: the candidate chains seen from `tx_m` (they do not depend on the receiver).
     pub fn candidates(&self, tx_m: DVec3, params: &TraceParams) -> Result<Vec<Chain>, RtError> {
         params.validate()?;
-        check_point("tx", tx_m)?;
+        self.check_point("tx", tx_m)?;
         self.check_frequency(params.freq_hz)?;
         let flags = self.material_flags(params)?;
         Ok(collect_chains(
@@ -204,6 +210,35 @@ impl<C: RayCaster> Tracer<C> {
                 transmits: mats.iter().any(|&m| flags[m as usize].transmits),
             })
             .collect())
+    }
+
+    /// Checks a transmitter or receiver position (`what` names it in the error): finite, and
+    /// within [`MAX_REACH_M`] of the scene's bounding box.
+    pub fn check_point(&self, what: &'static str, p: DVec3) -> Result<(), RtError> {
+        if !p.is_finite() {
+            return Err(RtError::NonFinitePoint {
+                what,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            });
+        }
+        let (lo, hi) = self.geometry.bounds_m;
+        let gap = (lo - p).max(p - hi).max(DVec3::ZERO);
+        // Its largest component where the length overflows.
+        let outside_m = Some(gap.length())
+            .filter(|d| d.is_finite())
+            .unwrap_or(gap.max_element());
+        if outside_m > MAX_REACH_M {
+            return Err(RtError::FarPoint {
+                what,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+                outside_m,
+            });
+        }
+        Ok(())
     }
 
     /// The search `params.search` resolves to for this scene ([`CandidateSearch::Auto`]
@@ -230,8 +265,8 @@ impl<C: RayCaster> Tracer<C> {
         params: &TraceParams,
     ) -> Result<Vec<Chain>, RtError> {
         params.validate()?;
-        check_point("tx", tx_m)?;
-        check_point("rx", rx_m)?;
+        self.check_point("tx", tx_m)?;
+        self.check_point("rx", rx_m)?;
         self.check_frequency(params.freq_hz)?;
         let info = self.plane_options(params)?;
         Ok(image_tree_chains(
@@ -248,8 +283,8 @@ impl<C: RayCaster> Tracer<C> {
     /// occlusion re-check, polarisation transfer at `params.freq_hz`. Paths whose transfer is
     /// exactly zero (an absorber) are dropped, as is a LoS of zero length (tx = rx).
     pub fn trace(&self, tx_m: DVec3, rx_m: DVec3, params: &TraceParams) -> Result<Paths, RtError> {
-        check_point("tx", tx_m)?;
-        check_point("rx", rx_m)?;
+        self.check_point("tx", tx_m)?;
+        self.check_point("rx", rx_m)?;
         let chains = match self.resolved_search(params)? {
             CandidateSearch::ImageTree => self.image_tree_candidates(tx_m, rx_m, params)?,
             _ => self.candidates(tx_m, params)?,
@@ -267,8 +302,8 @@ impl<C: RayCaster> Tracer<C> {
         params: &TraceParams,
     ) -> Result<Paths, RtError> {
         params.validate()?;
-        check_point("tx", tx_m)?;
-        check_point("rx", rx_m)?;
+        self.check_point("tx", tx_m)?;
+        self.check_point("rx", rx_m)?;
         self.check_frequency(params.freq_hz)?;
         let allowed: Vec<&Chain> = chains
             .iter()
@@ -307,6 +342,20 @@ impl<C: RayCaster> Tracer<C> {
                 .then(a.delay_s.total_cmp(&b.delay_s))
                 .then(ca.cmp(cb))
         });
+        // Within the reach every path is finite; a non-finite one is a bug, not a result.
+        if let Some((_, p)) = paths
+            .iter()
+            .find(|(_, p)| !(p.delay_s.is_finite() && p.transfer.is_finite()))
+        {
+            return Err(RtError::NonFiniteResult {
+                message: format!(
+                    "a path with {} interactions has delay {} s and transfer {:?}",
+                    p.interactions.len(),
+                    p.delay_s,
+                    p.transfer
+                ),
+            });
+        }
         Ok(Paths {
             freq_hz: params.freq_hz,
             tx_m,
@@ -323,7 +372,7 @@ impl<C: RayCaster> Tracer<C> {
         params: &TraceParams,
     ) -> Result<std::sync::Arc<diffuse::Elements>, RtError> {
         params.validate()?;
-        check_point("tx", tx_m)?;
+        self.check_point("tx", tx_m)?;
         self.check_frequency(params.freq_hz)?;
         let rays = params.diffuse_rays.max(1);
         let depth = params.diffuse_path_depth();
@@ -501,19 +550,6 @@ impl<C: RayCaster> Tracer<C> {
             k_dep: dirs[0],
             k_arr: dirs[dirs.len() - 1],
             transfer,
-        })
-    }
-}
-
-fn check_point(what: &'static str, p: DVec3) -> Result<(), RtError> {
-    if p.is_finite() {
-        Ok(())
-    } else {
-        Err(RtError::NonFinitePoint {
-            what,
-            x: p.x,
-            y: p.y,
-            z: p.z,
         })
     }
 }

@@ -20,9 +20,20 @@ pub struct Args {
     pub rx: String,
     #[command(flatten)]
     pub link: LinkArgs,
+    /// Order of the paths in the table and in `--json`: `delay` (the first to arrive
+    /// first) or `gain` (the strongest first).
+    #[arg(long, value_enum, default_value_t = SortBy::Delay)]
+    pub sort: SortBy,
     /// Print one JSON document on stdout and nothing else.
     #[arg(long)]
     pub json: bool,
+}
+
+/// How `paths` orders its paths.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SortBy {
+    Delay,
+    Gain,
 }
 
 /// How one link is traced: frequency, depth, candidate search, antennas and mechanisms (the
@@ -198,6 +209,8 @@ impl LinkArgs {
         let t1 = Instant::now();
         let tracer = Tracer::new(scene)?;
         let build_s = t1.elapsed().as_secs_f64();
+        tracer.check_point("--tx", tx_m)?;
+        tracer.check_point("--rx", rx_m)?;
         if !scene.is_empty() {
             warn_outside("tx", tx_m, tracer.geometry().bounds_m);
             warn_outside("rx", rx_m, tracer.geometry().bounds_m);
@@ -242,6 +255,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } = args.link.trace(&scene, tx_m, rx_m)?;
 
     let a = paths.coefficients(&tx_ant, &rx_ant);
+    // The table's order; ties (equal delays or gains) keep the tracer's order.
+    let mut order: Vec<usize> = (0..paths.len()).collect();
+    match args.sort {
+        SortBy::Delay => {
+            order.sort_by(|&i, &j| paths.paths[i].delay_s.total_cmp(&paths.paths[j].delay_s))
+        }
+        SortBy::Gain => order.sort_by(|&i, &j| a[j].norm_sqr().total_cmp(&a[i].norm_sqr())),
+    }
     let path_gain_db = paths.path_gain_db(&tx_ant, &rx_ant);
     // At the antennas' phase centres (AP antennas pivot at their base): rt owns that.
     let coherent_gain_db = paths.coherent_gain_db(&tx_ant, &rx_ant);
@@ -250,10 +271,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         num_paths: paths.len(),
         path_gain_db,
         coherent_gain_db,
-        paths: paths
-            .paths
+        paths: order
             .iter()
-            .zip(&a)
+            .map(|&i| (&paths.paths[i], &a[i]))
             .map(|(p, a)| JsonPath {
                 delay_s: p.delay_s,
                 a_re: a.re,
@@ -318,7 +338,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "phase_deg",
         "chain"
     );
-    for (i, (p, jp)) in paths.paths.iter().zip(&report.paths).enumerate() {
+    for (i, (p, jp)) in order
+        .iter()
+        .map(|&i| &paths.paths[i])
+        .zip(&report.paths)
+        .enumerate()
+    {
         let chain: String = if p.interactions.is_empty() {
             "LoS".to_string()
         } else {

@@ -98,6 +98,13 @@ pub fn radio_map_grids(
         .scene
         .bounds()
         .ok_or_else(|| EstimatorError::invalid("radio map", "the scene is empty"))?;
+    let (z0, z1) = (f64::from(bounds[0].z), f64::from(bounds[1].z));
+    if !(z0..=z1).contains(&height_m) {
+        return Err(EstimatorError::invalid(
+            "radio map height",
+            format!("{height_m:?} m is outside the scene's heights {z0:.3}..{z1:.3} m"),
+        ));
+    }
     let xs = rt::radio_map::grid_axis(bounds[0].x, bounds[1].x, cell_m);
     let ys = rt::radio_map::grid_axis(bounds[0].y, bounds[1].y, cell_m);
     bench.prepare(&[tx.position_m])?;
