@@ -285,7 +285,10 @@ fn precomputed_transfer_matches_the_full_trace() {
         g.push_walls(&mut full, origin, frame, m);
         let full_tracer = rt::Tracer::new(&full).unwrap();
         let transfer = BoxTransfer::compute(&g, f).unwrap();
-        let params = BoxGeometry::trace_params(f).unwrap();
+        // Every source below is in front of the aperture plane, where the box's own trace
+        // keeps one edge (`trace_direction`): the full trace follows the same mechanisms.
+        let mut params = BoxGeometry::trace_params(f).unwrap();
+        params.max_edges = 1;
         // (azimuth off the axis, height of the source, whether the box lets it in)
         for (az_deg, h_m, lit) in [
             (0.0, 1.2, true),

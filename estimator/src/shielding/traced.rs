@@ -154,7 +154,8 @@ impl BoxGeometry {
     }
 
     /// What the box's trace follows: up to three interactions, up to two of them
-    /// diffractions (the rim, or an outer edge then the rim), with reflections off the lined
+    /// diffractions (the rim from in front, an outer edge then the rim from beside and
+    /// behind, [`trace_direction`]), with reflections off the lined
     /// walls and transmission through them (the leakage). Specular paths gain nothing past
     /// two reflections (the walls are parallel to the axis); diffracted paths change by up
     /// to 1 dB from a third to a fourth interaction at grazing arrivals, where the lining
@@ -215,7 +216,17 @@ pub fn trace_direction(
     u_local: DVec3,
 ) -> Result<Vec<SubRay>, EstimatorError> {
     let r = PLANE_WAVE_DISTANCE_M;
-    let paths = tracer.trace(DVec3::ZERO, u_local * r, params)?;
+    // In front of the aperture plane the rim is lit and its single diffraction leads: the
+    // second-order rim-to-rim terms are left out there (they move the on-axis response by
+    // 0.2 dB, and every room path would carry them as extra sub-rays through every scan).
+    // From beside and behind, the rim is in the front plate's shadow and the way in is
+    // round an outer edge, then the rim: two edges.
+    let mut params = params.clone();
+    // (Grazing the front plate, 90 deg off the axis, counts as beside.)
+    if u_local.x > 1e-9 {
+        params.max_edges = params.max_edges.min(1);
+    }
+    let paths = tracer.trace(DVec3::ZERO, u_local * r, &params)?;
     Ok(paths
         .paths
         .iter()
