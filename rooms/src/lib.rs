@@ -6,8 +6,11 @@
 //! - [`Scene`]: world-frame triangles (metres, z up) with a [`RadioMaterial`] each, and
 //!   [`Scene::stats`] (triangle and material counts, bounds, floor area).
 //! - Loaders: [`load_scene`] picks the format from the extension (glTF 2.0 `.gltf`/`.glb`,
-//!   Wavefront `.obj` + `.mtl`); [`load_scene_from_slice`] reads bytes already in memory;
+//!   Wavefront `.obj` + `.mtl`, Sionna RT / Mitsuba 3 `.xml` with PLY and OBJ meshes);
+//!   [`load_scene_from_slice`] reads bytes already in memory;
 //!   [`builtin_scene`] returns the embedded hall or office.
+//! - [`sionna`]: Sionna RT scene folders both ways ([`load_sionna_xml`], [`export_sionna`]);
+//!   [`ply`]: the PLY mesh reader and writer they use.
 //! - [`generate`]: the program that writes `assets/hall.gltf` and `assets/office.gltf`.
 //! - [`scenario`]: the hall and office scenario files (APs, antenna orientations, robot
 //!   positions, people), typed with serde and validated before use.
@@ -26,8 +29,10 @@ mod gltf_file;
 mod load;
 pub mod material;
 mod obj_file;
+pub mod ply;
 pub mod scenario;
 pub mod scene;
+pub mod sionna;
 
 pub use load::{builtin_scene, load_scene, load_scene_from_slice, SceneKind, BUILTIN_SCENES};
 pub use material::{
@@ -37,6 +42,10 @@ pub use material::{
     DEFAULT_THICKNESS_M, ITU_MATERIALS, MAX_LINING_LAYERS,
 };
 pub use scene::{Scene, SceneStats};
+pub use sionna::{
+    export_sionna, load_sionna_xml, load_sionna_xml_with, SionnaExport, SionnaScene,
+    SIONNA_FORMAT_HELP,
+};
 
 use std::path::PathBuf;
 

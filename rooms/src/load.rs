@@ -16,15 +16,19 @@ pub enum SceneKind {
     Glb,
     /// Wavefront OBJ; material names come from its `usemtl` lines.
     Obj,
+    /// Sionna RT / Mitsuba 3 scene XML (`.xml`) with PLY and OBJ meshes
+    /// ([`crate::SIONNA_FORMAT_HELP`]); from a slice its mesh files cannot be read.
+    SionnaXml,
 }
 
 impl SceneKind {
-    /// The kind for a file extension (`gltf`, `glb`, `obj`, any ASCII case).
+    /// The kind for a file extension (`gltf`, `glb`, `obj`, `xml`, any ASCII case).
     pub fn from_extension(ext: &str) -> Option<SceneKind> {
         match ext.to_ascii_lowercase().as_str() {
             "gltf" => Some(SceneKind::Gltf),
             "glb" => Some(SceneKind::Glb),
             "obj" => Some(SceneKind::Obj),
+            "xml" => Some(SceneKind::SionnaXml),
             _ => None,
         }
     }
@@ -40,12 +44,15 @@ pub const BUILTIN_SCENES: &[(&str, &str, &str)] = &[
     ),
 ];
 
-/// Loads a scene file; the format comes from the extension (`.gltf`, `.glb`, `.obj`).
+/// Loads a scene file; the format comes from the extension (`.gltf`, `.glb`, `.obj`, `.xml`).
 ///
 /// glTF: the default scene (or the first), every node's transform applied, glTF's +y-up
 /// frame turned into the world's +z-up frame (`(x, y, z)_gltf -> (x, -z, y)_world`, as
 /// Blender does); external buffers resolve relative to the file. OBJ: the same +y-up
 /// convention (Blender's default export); the `.mtl` library named by `mtllib` must exist.
+/// Sionna XML: [`crate::SIONNA_FORMAT_HELP`]; meshes resolve relative to the file, and each
+/// warning about a skipped element is printed on stderr (`warning: FILE: ...`);
+/// [`crate::load_sionna_xml`] returns them instead.
 /// Each primitive's material name maps through [`crate::RadioMaterial::from_scene_name`];
 /// thickness from glTF material `extras.thickness_m`, else 0.1 m. Degenerate triangles are
 /// dropped and counted; anything else wrong (unreadable, truncated, indices out of range,
@@ -57,8 +64,18 @@ pub fn load_scene(path: &Path) -> Result<Scene, RoomsError> {
         .and_then(|e| e.to_str())
         .and_then(SceneKind::from_extension)
         .ok_or_else(|| {
-            RoomsError::file(path, "unknown scene format (expected .gltf, .glb or .obj)")
+            RoomsError::file(
+                path,
+                "unknown scene format (expected .gltf, .glb, .obj or a Sionna .xml)",
+            )
         })?;
+    if kind == SceneKind::SionnaXml {
+        let loaded = crate::sionna::load_sionna_xml(path)?;
+        for w in &loaded.warnings {
+            eprintln!("warning: {}: {w}", path.display());
+        }
+        return check_not_empty(loaded.scene, path);
+    }
     let bytes = std::fs::read(path).map_err(|e| RoomsError::file(path, e.to_string()))?;
     let base = path.parent().unwrap_or(Path::new("."));
     load_bytes(&bytes, kind, path, Some(base))
@@ -101,7 +118,20 @@ pub(crate) fn load_bytes(
     let scene = match kind {
         SceneKind::Gltf | SceneKind::Glb => crate::gltf_file::load(bytes, path, base)?,
         SceneKind::Obj => crate::obj_file::load(bytes, path, base)?,
+        SceneKind::SionnaXml => {
+            let mut no_files = |name: &str| {
+                Err(format!(
+                    "mesh file {name} cannot be read when loading from memory"
+                ))
+            };
+            crate::sionna::load_sionna_xml_with(bytes, path, &mut no_files)?.scene
+        }
     };
+    check_not_empty(scene, path)
+}
+
+/// A scene without triangles is an error naming the file.
+fn check_not_empty(scene: Scene, path: &Path) -> Result<Scene, RoomsError> {
     if scene.is_empty() {
         let why = if scene.degenerate_dropped > 0 {
             format!(

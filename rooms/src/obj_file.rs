@@ -144,3 +144,49 @@ fn usemtl_names(text: &str) -> Vec<String> {
     }
     names
 }
+
+/// The vertices and triangles of an OBJ as they are in the file, every object and group in
+/// one mesh, without any change of frame and without materials: how Mitsuba 3 reads the
+/// file of an `obj` shape (its material comes from the scene XML).
+pub(crate) fn raw_mesh(bytes: &[u8]) -> Result<crate::ply::PlyMesh, String> {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let mut reader = Cursor::new(bytes);
+    let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
+        Ok((Vec::new(), Default::default()))
+    })
+    .map_err(|e| format!("OBJ parse error: {e}"))?;
+    let mut mesh = crate::ply::PlyMesh::default();
+    for model in &models {
+        let m = &model.mesh;
+        let first = mesh.vertices.len();
+        for (i, p) in m.positions.chunks_exact(3).enumerate() {
+            if !p.iter().all(|x| x.is_finite()) {
+                return Err(format!(
+                    "object `{}`: vertex {i} has non-finite coordinates {p:?}",
+                    model.name
+                ));
+            }
+            mesh.vertices.push([p[0] as f64, p[1] as f64, p[2] as f64]);
+        }
+        let n = m.positions.len() / 3;
+        for tri in m.indices.chunks_exact(3) {
+            let mut t = [0u32; 3];
+            for (k, &i) in tri.iter().enumerate() {
+                if i as usize >= n {
+                    return Err(format!(
+                        "object `{}`: face index {i} out of range ({n} vertices)",
+                        model.name
+                    ));
+                }
+                t[k] = (first + i as usize) as u32;
+            }
+            mesh.triangles.push(t);
+        }
+    }
+    Ok(mesh)
+}

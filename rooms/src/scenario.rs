@@ -369,7 +369,10 @@ impl Scenario {
         if ext.is_none() {
             return Err(self.err(
                 "scene",
-                format!("`{}` is not a .gltf, .glb or .obj file", self.scene),
+                format!(
+                    "`{}` is not a .gltf, .glb, .obj or Sionna .xml file",
+                    self.scene
+                ),
             ));
         }
         for (k, &t) in &self.thickness_overrides_m {
