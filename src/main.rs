@@ -30,9 +30,12 @@ enum Command {
     Antenna(cmd::antenna::Args),
     /// The shielding box's response versus arrival angle (cone or traced model), both bands.
     Box(cmd::boxcmd::Args),
-    /// Load a scene (glTF 2.0 or OBJ) and print its triangles, materials, bounds, floor area.
+    /// Load a scene (glTF 2.0, OBJ or Sionna RT XML) and print its triangles, materials,
+    /// bounds, floor area; `--export-sionna DIR` writes it as a Sionna RT scene folder.
+    #[command(after_long_help = rooms::SIONNA_FORMAT_HELP)]
     Scene(cmd::scene::Args),
     /// Trace one link: exact paths (LoS, reflections, transmissions) and their coefficients.
+    #[command(after_long_help = rooms::SIONNA_FORMAT_HELP)]
     Paths(cmd::paths::Args),
     /// Estimate the AP antennas' orientations from .dat captures named by a plan (TOML).
     Estimate(cmd::estimate::Args),

@@ -832,3 +832,233 @@ fn escape(s: &str) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TRIANGLE_PLY: &str = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n\
+        property float y\nproperty float z\nelement face 1\n\
+        property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+
+    /// Reads `xml` with every mesh file the unit triangle above (`.ply`) or missing.
+    fn read(xml: &str) -> Result<SionnaScene, RoomsError> {
+        let mut files = |name: &str| {
+            if name.ends_with(".ply") {
+                Ok(TRIANGLE_PLY.as_bytes().to_vec())
+            } else {
+                Err(format!("mesh file {name}: No such file or directory"))
+            }
+        };
+        load_sionna_xml_with(xml.as_bytes(), Path::new("test.xml"), &mut files)
+    }
+
+    fn shape(inner: &str) -> String {
+        format!(
+            "<scene version=\"2.1.0\">\
+             <bsdf type=\"itu-radio-material\" id=\"mat-itu_concrete\">\
+               <string name=\"type\" value=\"concrete\"/></bsdf>\
+             <shape type=\"ply\" id=\"mesh-tri\"><string name=\"filename\" value=\"t.ply\"/>\
+               <ref id=\"mat-itu_concrete\" name=\"bsdf\"/>{inner}</shape></scene>"
+        )
+    }
+
+    fn vertices(s: &SionnaScene) -> [[f32; 3]; 3] {
+        s.scene.triangles[0].map(|v| v.to_array())
+    }
+
+    #[test]
+    fn itu_material_names_and_defaults() {
+        let s = read(&shape("")).unwrap();
+        assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+        assert_eq!(s.scene.objects, vec!["tri"]);
+        let m = &s.scene.materials[0];
+        assert_eq!(m.name, "itu_concrete");
+        assert_eq!(
+            m.kind,
+            MaterialKind::Itu(ItuMaterial::by_name("concrete").unwrap())
+        );
+        assert_eq!(m.thickness_m, DEFAULT_THICKNESS_M);
+        // Sionna's defaults for what its XML carries.
+        assert_eq!(m.scattering.coefficient, 0.0);
+        assert_eq!(m.scattering.cross_pol, 0.0);
+        assert_eq!(
+            vertices(&s),
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        );
+    }
+
+    #[test]
+    fn every_sionna_itu_type_maps_to_the_bench_material_of_its_name() {
+        for itu in crate::ITU_MATERIALS {
+            let xml = shape("").replace("value=\"concrete\"", &format!("value=\"{}\"", itu.name));
+            let s = read(&xml).unwrap();
+            assert_eq!(s.scene.materials[0].kind, MaterialKind::Itu(itu));
+        }
+    }
+
+    #[test]
+    fn transforms_apply_in_order() {
+        // Scale by 2, then move 10 along x: (1, 0, 0) -> (12, 0, 0).
+        let s = read(&shape(
+            "<transform name=\"to_world\"><scale value=\"2\"/><translate x=\"10\"/></transform>",
+        ))
+        .unwrap();
+        assert_eq!(vertices(&s)[1], [12.0, 0.0, 0.0]);
+        // The same as one row-major matrix.
+        let m = read(&shape(
+            "<transform name=\"to_world\"><matrix value=\"2 0 0 10  0 2 0 0  0 0 2 0  0 0 0 1\"/>\
+             </transform>",
+        ))
+        .unwrap();
+        assert_eq!(vertices(&m), vertices(&s));
+        // A quarter turn about z takes x to y (to f32 rounding of cos 90 deg).
+        let r = read(&shape(
+            "<transform name=\"to_world\"><rotate z=\"1\" angle=\"90\"/></transform>",
+        ))
+        .unwrap();
+        let v = vertices(&r)[1];
+        assert!(v[0].abs() < 1e-7 && v[1] == 1.0 && v[2] == 0.0, "{v:?}");
+        let a = read(&shape(
+            "<transform name=\"to_world\"><rotate axis=\"0, 0, 1\" angle=\"90\"/></transform>",
+        ))
+        .unwrap();
+        assert_eq!(vertices(&a), vertices(&r));
+    }
+
+    #[test]
+    fn defaults_are_substituted() {
+        let xml = shape("<transform name=\"to_world\"><translate x=\"$dx\"/></transform>").replace(
+            "<scene version=\"2.1.0\">",
+            "<scene version=\"2.1.0\"><default name=\"dx\" value=\"5\"/>\
+                 <default name=\"d\" value=\"wrong\"/>",
+        );
+        let s = read(&xml).unwrap();
+        assert_eq!(vertices(&s)[0], [5.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn radio_material_nested_and_inline_bsdfs() {
+        let xml = "<scene version=\"2.1.0\">\
+            <bsdf type=\"holder\" id=\"mat-drywall\"><bsdf type=\"radio-material\">\
+              <float name=\"relative_permittivity\" value=\"2.5\"/>\
+              <float name=\"conductivity\" value=\"0.02\"/>\
+              <float name=\"thickness\" value=\"0.05\"/>\
+              <float name=\"xpd_coefficient\" value=\"0.3\"/></bsdf></bsdf>\
+            <bsdf type=\"twosided\" id=\"mat-itu_glass\"><bsdf type=\"diffuse\"/></bsdf>\
+            <shape type=\"ply\" id=\"a\"><string name=\"filename\" value=\"a.ply\"/>\
+              <ref id=\"mat-drywall\"/></shape>\
+            <shape type=\"ply\" id=\"b\"><string name=\"filename\" value=\"b.ply\"/>\
+              <ref id=\"mat-itu_glass\"/></shape>\
+            <shape type=\"ply\" id=\"c\"><string name=\"filename\" value=\"c.ply\"/>\
+              <bsdf type=\"itu-radio-material\" id=\"mat-itu_wood\">\
+              <string name=\"type\" value=\"wood\"/></bsdf></shape>\
+            <shape type=\"ply\" id=\"d\"><string name=\"filename\" value=\"d.ply\"/>\
+              <ref id=\"mat-drywall\"/></shape></scene>";
+        let s = read(xml).unwrap();
+        let m = &s.scene.materials;
+        assert_eq!(m.len(), 3, "the shared bsdf is one material");
+        assert_eq!(m[0].name, "drywall");
+        assert_eq!(
+            m[0].kind,
+            MaterialKind::Custom {
+                eps_r: 2.5,
+                sigma_s_per_m: 0.02
+            }
+        );
+        assert_eq!((m[0].thickness_m, m[0].scattering.cross_pol), (0.05, 0.3));
+        // Sionna 0.x: the material from the id, with the bench's defaults (as for glTF).
+        assert_eq!(
+            m[1],
+            RadioMaterial::from_scene_name("itu_glass", None).unwrap()
+        );
+        assert_eq!(m[2].name, "itu_wood");
+        assert_eq!(s.scene.triangle_material, vec![0, 1, 2, 0]);
+    }
+
+    #[test]
+    fn unknown_things_are_warned_once_each() {
+        let xml = shape("<float name=\"weird\" value=\"1\"/>").replace(
+            "<shape",
+            "<sensor type=\"perspective\"/><emitter type=\"constant\"/>\
+             <shape type=\"cube\" id=\"box\"/><shape",
+        );
+        let xml = xml.replace(
+            "value=\"concrete\"/>",
+            "value=\"concrete\"/><float name=\"roughness\" value=\"0.1\"/>",
+        );
+        let s = read(&xml).unwrap();
+        assert_eq!(s.warnings.len(), 5, "{:#?}", s.warnings);
+        for want in [
+            "<sensor>",
+            "<emitter>",
+            "`box` of type `cube`",
+            "roughness",
+            "weird",
+        ] {
+            assert!(
+                s.warnings.iter().filter(|w| w.contains(want)).count() == 1,
+                "{want}: {:#?}",
+                s.warnings
+            );
+        }
+        assert_eq!(s.scene.triangles.len(), 1);
+    }
+
+    #[test]
+    fn errors_name_the_file_and_what_is_wrong() {
+        let cases = [
+            (
+                shape("").replace("value=\"concrete\"", "value=\"asphalt\""),
+                vec!["test.xml", "mat-itu_concrete", "asphalt"],
+            ),
+            (
+                shape("").replace("t.ply", "meshes/gone.obj"),
+                vec!["test.xml", "mesh-tri", "meshes/gone.obj"],
+            ),
+            (
+                shape("").replace("mat-itu_concrete\" name", "mat-nothing\" name"),
+                vec!["mat-nothing"],
+            ),
+            (
+                shape("")
+                    .replace(
+                        "<bsdf type=\"itu-radio-material\" id=\"mat-itu_concrete\">\
+                     <string name=\"type\" value=\"concrete\"/></bsdf>",
+                        "<bsdf type=\"diffuse\" id=\"mat-itu_concrete\"/>",
+                    )
+                    .replace("id=\"mat-itu_concrete\"/>", "id=\"mat-paint\"/>")
+                    .replace("mat-itu_concrete\" name", "mat-paint\" name"),
+                vec!["mat-paint", "names no radio material"],
+            ),
+            (
+                shape("<transform name=\"to_world\"><lookat origin=\"0 0 0\"/></transform>"),
+                vec!["lookat"],
+            ),
+            (
+                shape("<transform name=\"to_world\"><matrix value=\"1 0 0\"/></transform>"),
+                vec!["3 numbers, expected 16"],
+            ),
+            (
+                shape("").replace("<float", "").replace(
+                    "value=\"concrete\"/>",
+                    "value=\"concrete\"/><float name=\"thickness\" value=\"-1\"/>",
+                ),
+                vec!["thickness"],
+            ),
+            ("<scene><shape".to_string(), vec!["invalid XML"]),
+            ("<mesh/>".to_string(), vec!["<mesh>"]),
+        ];
+        for (xml, wants) in cases {
+            let e = read(&xml).expect_err(&xml).to_string();
+            for w in wants {
+                assert!(e.contains(w), "`{e}` should mention `{w}`");
+            }
+        }
+        // From memory no mesh file can be read: the error names it.
+        let e = crate::load_scene_from_slice(shape("").as_bytes(), crate::SceneKind::SionnaXml)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t.ply") && e.contains("<memory>"), "{e}");
+    }
+}

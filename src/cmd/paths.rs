@@ -9,7 +9,8 @@ use rt::{TraceParams, Tracer};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file (.gltf, .glb or .obj), or the name of a built-in scene (hall, office).
+    /// Scene file (.gltf, .glb, .obj, or a Sionna RT .xml: see `anteumbler scene --help`),
+    /// or the name of a built-in scene (hall, office).
     #[arg(long)]
     pub scene: PathBuf,
     /// Transmitter position X,Y,Z in metres.

@@ -1,4 +1,5 @@
-//! `anteumbler scene FILE [--json]`: load a scene and print its summary.
+//! `anteumbler scene FILE [--json] [--export-sionna DIR]`: load a scene and print its
+//! summary; optionally write it as a Sionna RT scene folder.
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -6,11 +7,16 @@ use anyhow::Context as _;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file (.gltf, .glb or .obj), or the name of a built-in scene (hall, office).
+    /// Scene file (.gltf, .glb, .obj or a Sionna .xml), or the name of a built-in scene
+    /// (hall, office).
     pub file: PathBuf,
     /// Print one JSON document on stdout and nothing else.
     #[arg(long)]
     pub json: bool,
+    /// Also write the scene as a Sionna RT scene folder: DIR/scene.xml and DIR/meshes/*.ply
+    /// (it reads back bit for bit; see below for what the format carries).
+    #[arg(long, value_name = "DIR")]
+    pub export_sionna: Option<PathBuf>,
 }
 
 #[derive(Debug, serde::Serialize)]
@@ -20,6 +26,9 @@ struct Report<'a> {
     stats: &'a rooms::SceneStats,
     /// Wall-clock time of the load, seconds.
     load_s: f64,
+    /// The Sionna scene file written by `--export-sionna`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sionna_scene: Option<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -37,10 +46,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     .context("cannot load the scene")?;
     let load_s = start.elapsed().as_secs_f64();
     let stats = scene.stats();
+    let export = match &args.export_sionna {
+        Some(dir) => {
+            let e = rooms::export_sionna(&scene, dir).context("cannot export the scene")?;
+            if !e.bench_only_materials.is_empty() {
+                eprintln!(
+                    "note: {}: material(s) {} carry anteumbler_* properties (solid, lobe or \
+                     absorber) that Sionna itself does not accept",
+                    e.scene_file.display(),
+                    e.bench_only_materials.join(", ")
+                );
+            }
+            Some(e)
+        }
+        None => None,
+    };
     let report = Report {
         file: args.file.display().to_string(),
         stats: &stats,
         load_s,
+        sionna_scene: export.as_ref().map(|e| e.scene_file.display().to_string()),
     };
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
@@ -65,6 +90,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         stats.floor_area_m2 / SQ_FT_M2
     );
     outln!("load_s         {load_s:.6}");
+    if let Some(e) = &export {
+        outln!(
+            "sionna         {} ({} meshes, {} materials)",
+            e.scene_file.display(),
+            e.meshes,
+            e.materials
+        );
+    }
     outln!();
     outln!(
         "{:<28} {:>9} {:>12}",

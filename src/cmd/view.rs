@@ -12,7 +12,8 @@ use reports::view::ViewData;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Scene file (.gltf, .glb or .obj), or the name of a built-in scene (hall, office).
+    /// Scene file (.gltf, .glb, .obj, or a Sionna RT .xml: see `anteumbler scene --help`),
+    /// or the name of a built-in scene (hall, office).
     #[arg(
         long,
         conflicts_with = "scenario",
