@@ -9,6 +9,7 @@ mod nec_cli;
 mod paths_cli;
 mod scene_bad_input;
 mod scene_load;
+mod sionna;
 mod support;
 mod sweep;
 mod view_browser;

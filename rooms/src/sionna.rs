@@ -608,7 +608,7 @@ pub fn export_sionna(scene: &Scene, dir: &Path) -> Result<SionnaExport, RoomsErr
         .map_err(|e| RoomsError::file(&mesh_dir, format!("cannot create the folder: {e}")))?;
     let mut xml = String::from(
         "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n\
-         <!-- Written by anteumbler scene --export-sionna: a Sionna RT / Mitsuba 3 scene. -->\n\
+         <!-- A Sionna RT / Mitsuba 3 scene written by anteumbler (scene, export to Sionna). -->\n\
          <scene version=\"2.1.0\">\n",
     );
     // Materials in order of first use, each once.
