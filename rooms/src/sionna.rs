@@ -1061,4 +1061,61 @@ mod tests {
             .to_string();
         assert!(e.contains("t.ply") && e.contains("<memory>"), "{e}");
     }
+
+    #[test]
+    fn bench_only_materials_round_trip_through_their_extension_properties() {
+        let concrete = ItuMaterial::by_name("concrete").unwrap();
+        let mut scene = Scene::default();
+        let mut solid = RadioMaterial::new("itu_concrete.block", MaterialKind::Itu(concrete), 0.3);
+        solid.solid = true;
+        solid.scattering.pattern = ScatteringPattern::Backscattering {
+            alpha_r: 6,
+            alpha_i: 2,
+            lambda: 0.625,
+        };
+        let mut tissue = RadioMaterial::new(
+            "person & <tissue>",
+            MaterialKind::Custom {
+                eps_r: 38.1,
+                sigma_s_per_m: 3.46,
+            },
+            0.3,
+        );
+        tissue.scattering.pattern = ScatteringPattern::Directive { alpha_r: 3 };
+        tissue.scattering.coefficient = 0.45;
+        let absorber = RadioMaterial::new("absorber", MaterialKind::Absorber, 0.05);
+        for m in [solid, tissue, absorber] {
+            let mi = scene.add_material(m);
+            let o = scene.add_object(format!("object \"{mi}\""));
+            let z = mi as f32 * 0.1 - 0.0;
+            scene.push_triangle(
+                [
+                    Vec3::new(-0.0, 0.0, z),
+                    Vec3::new(1.0e-3, 0.0, z),
+                    Vec3::new(0.0, 7.1, z),
+                ],
+                mi,
+                o,
+            );
+        }
+        let dir =
+            std::env::temp_dir().join(format!("anteumbler-sionna-unit-{}", std::process::id()));
+        let export = export_sionna(&scene, &dir).unwrap();
+        assert_eq!(
+            export.bench_only_materials,
+            vec!["itu_concrete.block", "person & <tissue>", "absorber"]
+        );
+        let back = load_sionna_xml(&export.scene_file).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(back.warnings.is_empty(), "{:?}", back.warnings);
+        assert_eq!(back.scene.materials, scene.materials);
+        assert_eq!(back.scene.objects, scene.objects);
+        let bits = |s: &Scene| -> Vec<[[u32; 3]; 3]> {
+            s.triangles
+                .iter()
+                .map(|t| t.map(|v| v.to_array().map(f32::to_bits)))
+                .collect()
+        };
+        assert_eq!(bits(&back.scene), bits(&scene), "-0.0 stays -0.0");
+    }
 }
