@@ -19,7 +19,8 @@ class AnteumblerError(Exception):
 class Scene:
     @staticmethod
     def load(path: _Path) -> "Scene":
-        """Loads a glTF 2.0 (.gltf, .glb) or OBJ scene file."""
+        """Loads a glTF 2.0 (.gltf, .glb), OBJ or Sionna RT (.xml, Mitsuba 3 with PLY/OBJ meshes)
+        scene file."""
     @staticmethod
     def builtin(name: str) -> "Scene":
         """One of the built-in scenes (``hall``, ``office``)."""

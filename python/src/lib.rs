@@ -82,7 +82,8 @@ pub struct PyScene {
 
 #[pymethods]
 impl PyScene {
-    /// Loads a glTF 2.0 (.gltf, .glb) or OBJ scene file.
+    /// Loads a glTF 2.0 (.gltf, .glb), OBJ or Sionna RT (.xml, Mitsuba 3 with PLY/OBJ meshes)
+    /// scene file.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let scene = py

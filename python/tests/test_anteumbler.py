@@ -338,3 +338,17 @@ def test_csi_offset_moves_the_robot(tmp_path):
     assert not np.array_equal(base.csi, up.csi)
     with pytest.raises(au.AnteumblerError, match="offset_m"):
         au.csi("hall", "AP1", 0.0, samples=20000, offset_m=(0.0, float("nan"), 0.0))
+
+
+def test_sionna_folder_loads_like_the_scene_it_was_written_from(cli, tmp_path):
+    """`scene --export-sionna` then `Scene.load("scene.xml")`: the same triangles to the bit
+    and the same paths; the hand-written Sionna room loads too."""
+    cli("scene", "hall", "--export-sionna", tmp_path / "hall")
+    hall = au.Scene.builtin("hall")
+    back = au.Scene.load(tmp_path / "hall" / "scene.xml")
+    assert back.triangles.tobytes() == hall.triangles.tobytes()
+    assert back.materials == hall.materials and back.objects == hall.objects
+    a, b = au.paths(hall, TX, RX), au.paths(back, TX, RX)
+    assert a.delay_s.tobytes() == b.delay_s.tobytes() and a.a.tobytes() == b.a.tobytes()
+    room = au.Scene.load(pathlib.Path(__file__).resolve().parents[2] / "tests/data/sionna_room/scene.xml")
+    assert len(room) == 12
