@@ -127,6 +127,7 @@ pub fn read_ply(bytes: &[u8]) -> Result<PlyMesh, PlyError> {
                 .map_err(|e| PlyError(format!("ASCII body is not UTF-8 text: {e}")))?;
             Box::new(AsciiValues {
                 tokens: text.split_ascii_whitespace(),
+                body_len: text.len(),
             })
         }
         Encoding::LittleEndian | Encoding::BigEndian => Box::new(BinaryValues {
@@ -293,6 +294,8 @@ impl Values for BinaryValues<'_> {
 
 struct AsciiValues<'a> {
     tokens: std::str::SplitAsciiWhitespace<'a>,
+    /// Bytes of the whole body: a bound on the values it can hold.
+    body_len: usize,
 }
 
 impl Values for AsciiValues<'_> {
@@ -310,8 +313,7 @@ impl Values for AsciiValues<'_> {
     }
 
     fn remaining_hint(&self) -> usize {
-        // Each remaining token is at least one byte plus a separator.
-        self.tokens.clone().size_hint().1.unwrap_or(usize::MAX)
+        self.body_len
     }
 }
 
@@ -573,6 +575,12 @@ mod tests {
             (
                 b"ply\nformat ascii 1.0\nproperty float x\nend_header\n",
                 "before any element",
+            ),
+            // A huge declared count allocates nothing it has no bytes for.
+            (
+                b"ply\nformat ascii 1.0\nelement vertex 18446744073709551615\n\
+                  property float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n",
+                "truncated",
             ),
         ];
         for (bytes, want) in cases {

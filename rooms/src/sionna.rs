@@ -121,17 +121,36 @@ impl Reader<'_> {
         self.warnings.push(message);
     }
 
-    /// An attribute with `$name` defaults substituted.
+    /// An attribute with `$name` defaults substituted, in one pass: a value put in is not
+    /// searched again (so no input can make the text grow without bound).
     fn attr(&self, node: roxmltree::Node, name: &str) -> Option<String> {
         let raw = node.attribute(name)?;
-        if !raw.contains('$') {
+        if !raw.contains('$') || self.defaults.is_empty() {
             return Some(raw.to_string());
         }
-        let mut s = raw.to_string();
-        for (k, v) in &self.defaults {
-            s = s.replace(&format!("${k}"), v);
+        let mut out = String::with_capacity(raw.len());
+        let mut rest = raw;
+        while let Some(at) = rest.find('$') {
+            out.push_str(&rest[..at]);
+            let after = &rest[at + 1..];
+            // Longest name first (the list is sorted so).
+            match self
+                .defaults
+                .iter()
+                .find(|(k, _)| after.starts_with(k.as_str()))
+            {
+                Some((k, v)) => {
+                    out.push_str(v);
+                    rest = &after[k.len()..];
+                }
+                None => {
+                    out.push('$');
+                    rest = after;
+                }
+            }
         }
-        Some(s)
+        out.push_str(rest);
+        Some(out)
     }
 
     fn read(
