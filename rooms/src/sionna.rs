@@ -30,8 +30,8 @@ Sionna RT scenes (Mitsuba 3 XML, `.xml`): the file's frame is the world frame (m
     itu-radio-material  <string name=\"type\"> one of concrete, brick, plasterboard, wood,
                         glass, ceiling_board, chipboard, plywood, marble, floorboard, metal,
                         very_dry_ground, medium_dry_ground, wet_ground: the bench's ITU-R
-                        P.2040 material of the same name (itu_<type>); an unknown type is an
-                        error naming the bsdf
+                        P.2040 material of the same name (itu_<type>); vacuum: eps_r 1,
+                        sigma 0; an unknown type is an error naming the bsdf
     radio-material      <float> relative_permittivity (default 1) and conductivity in S/m
                         (default 0): a frequency-independent dielectric
     both                <float> thickness in m (default 0.1), scattering_coefficient and
@@ -506,14 +506,22 @@ impl Reader<'_> {
             let t = get("type")
                 .map(|p| p.2.trim().to_string())
                 .ok_or_else(|| bad("no <string name=\"type\">".into()))?;
-            let m = ItuMaterial::by_name(&t).ok_or_else(|| {
-                let names: Vec<&str> = crate::ITU_MATERIALS.iter().map(|m| m.name).collect();
-                bad(format!(
-                    "unknown ITU material type `{t}` (known: {})",
-                    names.join(", ")
-                ))
-            })?;
-            MaterialKind::Itu(m)
+            if t == "vacuum" {
+                // Sionna's `vacuum` (eps_r 1, sigma 0): a surface waves pass unchanged.
+                MaterialKind::Custom {
+                    eps_r: 1.0,
+                    sigma_s_per_m: 0.0,
+                }
+            } else {
+                let m = ItuMaterial::by_name(&t).ok_or_else(|| {
+                    let names: Vec<&str> = crate::ITU_MATERIALS.iter().map(|m| m.name).collect();
+                    bad(format!(
+                        "unknown ITU material type `{t}` (known: {}, vacuum)",
+                        names.join(", ")
+                    ))
+                })?;
+                MaterialKind::Itu(m)
+            }
         } else {
             known.extend([
                 "relative_permittivity",
@@ -914,6 +922,18 @@ mod tests {
             let s = read(&xml).unwrap();
             assert_eq!(s.scene.materials[0].kind, MaterialKind::Itu(itu));
         }
+    }
+
+    #[test]
+    fn vacuum_is_a_lossless_unit_permittivity() {
+        let s = read(&shape("").replace("value=\"concrete\"", "value=\"vacuum\"")).unwrap();
+        assert_eq!(
+            s.scene.materials[0].kind,
+            MaterialKind::Custom {
+                eps_r: 1.0,
+                sigma_s_per_m: 0.0
+            }
+        );
     }
 
     #[test]
