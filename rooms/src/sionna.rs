@@ -49,7 +49,8 @@ Sionna RT scenes (Mitsuba 3 XML, `.xml`): the file's frame is the world frame (m
   the folder reads back bit for bit. Bench properties Sionna has no word for are written as
   `anteumbler_solid`, `anteumbler_scattering_pattern` (+ `anteumbler_alpha_r`,
   `anteumbler_alpha_i`, `anteumbler_lambda`) and `anteumbler_absorber`, only on the
-  materials that need them; Sionna itself rejects those properties.";
+  materials that need them; Sionna does not know them (expect it to refuse such a
+  material). Lined metal (the shielding box's lining) has no Sionna form: an error.";
 
 /// Prefix of material names that Sionna gives its bsdf ids.
 const MATERIAL_ID_PREFIX: &str = "mat-";

@@ -52,7 +52,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             if !e.bench_only_materials.is_empty() {
                 eprintln!(
                     "note: {}: material(s) {} carry anteumbler_* properties (solid, lobe or \
-                     absorber) that Sionna itself does not accept",
+                     absorber) that Sionna does not know",
                     e.scene_file.display(),
                     e.bench_only_materials.join(", ")
                 );
