@@ -22,8 +22,9 @@ use crate::RoomsError;
 pub const SIONNA_FORMAT_HELP: &str = "\
 Sionna RT scenes (Mitsuba 3 XML, `.xml`): the file's frame is the world frame (metres, z up).
   <shape type=\"ply\"> (ascii, binary_little_endian, binary_big_endian; polygons split into
-  fans) and <shape type=\"obj\"> meshes, <string name=\"filename\"> relative to the XML; a
-  missing mesh file is an error naming it. <transform name=\"to_world\"> of <matrix> (16
+  fans) and <shape type=\"obj\"> meshes, <string name=\"filename\"> relative to the XML (a
+  missing mesh file is an error naming it), and Mitsuba's rectangle ([-1, 1]^2 at z = 0)
+  and cube ([-1, 1]^3). <transform name=\"to_world\"> of <matrix> (16
   numbers, row-major), <translate>, <rotate> (x/y/z or axis, angle in degrees) and <scale>,
   applied in order. The material is <ref id=\"...\"/> to a top-level <bsdf> or a <bsdf>
   inside the shape:
@@ -42,7 +43,7 @@ Sionna RT scenes (Mitsuba 3 XML, `.xml`): the file's frame is the world frame (m
                         (`mat-itu_concrete` is itu_concrete with the bench's defaults)
   A bsdf id's `mat-` prefix and a shape id's `mesh-` prefix are dropped from the material
   and object names. <default name=\"n\" value=\"v\"> with $n in attribute values is applied.
-  Other elements (sensors, emitters, integrators, cube and other analytic shapes, unknown
+  Other elements (sensors, emitters, integrators, spheres and other analytic shapes, unknown
   properties) are skipped with one warning each.
 `anteumbler scene FILE --export-sionna DIR` writes DIR/scene.xml and one binary PLY per run
   of triangles of one object and material (DIR/meshes/), coordinates as the bench's f32, so
@@ -219,9 +220,10 @@ impl Reader<'_> {
         let ty = self.attr(node, "type").unwrap_or_default();
         let id = self.attr(node, "id");
         let label = id.clone().unwrap_or_else(|| format!("#{n}"));
-        if ty != "ply" && ty != "obj" {
+        if !matches!(ty.as_str(), "ply" | "obj" | "rectangle" | "cube") {
             self.warn(format!(
-                "shape `{label}` of type `{ty}` skipped (only ply and obj meshes are read)"
+                "shape `{label}` of type `{ty}` skipped (ply and obj meshes, rectangle and \
+                 cube are read)"
             ));
             return Ok(());
         }
@@ -264,21 +266,30 @@ impl Reader<'_> {
                 _ => self.warn(format!("shape `{label}`: <{tag} name=\"{name}\"> skipped")),
             }
         }
-        let filename = filename
-            .ok_or_else(|| self.err(format!("shape `{label}`: no <string name=\"filename\">")))?;
         let (key, entry) = material.ok_or_else(|| {
             self.err(format!(
                 "shape `{label}`: no material (a <ref id=\"...\"/> to a <bsdf>)"
             ))
         })?;
         let radio = entry.map_err(|m| self.err(m))?;
-        let bytes = read_mesh(&filename).map_err(|m| self.err(format!("shape `{label}`: {m}")))?;
-        let mesh = if ty == "ply" {
-            read_ply(&bytes).map_err(|e| e.to_string())
-        } else {
-            crate::obj_file::raw_mesh(&bytes)
-        }
-        .map_err(|m| self.err(format!("shape `{label}`: mesh file {filename}: {m}")))?;
+        let (mesh, source) = match ty.as_str() {
+            "rectangle" => (analytic_rectangle(), "rectangle".to_string()),
+            "cube" => (analytic_cube(), "cube".to_string()),
+            _ => {
+                let filename = filename.ok_or_else(|| {
+                    self.err(format!("shape `{label}`: no <string name=\"filename\">"))
+                })?;
+                let bytes =
+                    read_mesh(&filename).map_err(|m| self.err(format!("shape `{label}`: {m}")))?;
+                let mesh = if ty == "ply" {
+                    read_ply(&bytes).map_err(|e| e.to_string())
+                } else {
+                    crate::obj_file::raw_mesh(&bytes)
+                }
+                .map_err(|m| self.err(format!("shape `{label}`: mesh file {filename}: {m}")))?;
+                (mesh, format!("mesh file {filename}"))
+            }
+        };
         let material = match used.get(&key) {
             Some(&m) => m,
             None => {
@@ -293,7 +304,7 @@ impl Reader<'_> {
         };
         let object = scene.add_object(object_name);
         self.add_mesh(&mesh, to_world.as_ref(), flip, material, object, scene)
-            .map_err(|m| self.err(format!("shape `{label}`: mesh file {filename}: {m}")))
+            .map_err(|m| self.err(format!("shape `{label}`: {source}: {m}")))
     }
 
     fn add_mesh(
@@ -594,6 +605,44 @@ impl Reader<'_> {
             self.warn(w);
         }
         Ok(m)
+    }
+}
+
+/// Mitsuba's `rectangle`: the square [-1, 1]^2 at z = 0, facing +z.
+fn analytic_rectangle() -> PlyMesh {
+    PlyMesh {
+        vertices: vec![
+            [-1.0, -1.0, 0.0],
+            [1.0, -1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [-1.0, 1.0, 0.0],
+        ],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    }
+}
+
+/// Mitsuba's `cube`: [-1, 1]^3, each face wound to face outwards.
+fn analytic_cube() -> PlyMesh {
+    // Corner k has x = bit 0, y = bit 1, z = bit 2 (0 -> -1, 1 -> +1).
+    let vertices = (0..8)
+        .map(|k| [0, 1, 2].map(|b| if k >> b & 1 == 1 { 1.0 } else { -1.0 }))
+        .collect();
+    // Each face's corners counter-clockwise seen from outside.
+    let quads: [[u32; 4]; 6] = [
+        [0, 2, 3, 1], // z = -1, facing -z
+        [4, 5, 7, 6], // z = +1
+        [0, 1, 5, 4], // y = -1
+        [2, 6, 7, 3], // y = +1
+        [0, 4, 6, 2], // x = -1
+        [1, 3, 7, 5], // x = +1
+    ];
+    let triangles = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    PlyMesh {
+        vertices,
+        triangles,
     }
 }
 
@@ -938,6 +987,34 @@ mod tests {
     }
 
     #[test]
+    fn analytic_rectangle_and_cube_are_closed_forms() {
+        let xml = shape("").replace(
+            "<shape type=\"ply\" id=\"mesh-tri\"><string name=\"filename\" value=\"t.ply\"/>",
+            "<shape type=\"cube\" id=\"box\"><transform name=\"to_world\">\
+             <scale value=\"0.5\"/><translate z=\"0.5\"/></transform>",
+        );
+        let cube = read(&xml).unwrap();
+        let st = cube.scene.stats();
+        assert_eq!(st.triangles, 12);
+        assert_eq!(st.bounds_m, [[-0.5, -0.5, 0.0], [0.5, 0.5, 1.0]]);
+        // The bottom face points down, so nothing faces up at the lowest z.
+        assert_eq!(st.floor_area_m2, 0.0);
+        // Outward winding: every face's normal points away from the centre.
+        let centre = DVec3::new(0.0, 0.0, 0.5);
+        for t in &cube.scene.triangles {
+            let [a, b, c] = t.map(|v| v.as_dvec3());
+            let n = (b - a).cross(c - a);
+            assert!(n.dot((a + b + c) / 3.0 - centre) > 0.0, "{t:?}");
+        }
+        let rect = read(&xml.replace("type=\"cube\"", "type=\"rectangle\"")).unwrap();
+        assert_eq!(
+            rect.scene.stats().floor_area_m2,
+            1.0,
+            "1 m x 1 m facing up at z = 0.5"
+        );
+    }
+
+    #[test]
     fn transforms_apply_in_order() {
         // Scale by 2, then move 10 along x: (1, 0, 0) -> (12, 0, 0).
         let s = read(&shape(
@@ -1021,7 +1098,7 @@ mod tests {
         let xml = shape("<float name=\"weird\" value=\"1\"/>").replace(
             "<shape",
             "<sensor type=\"perspective\"/><emitter type=\"constant\"/>\
-             <shape type=\"cube\" id=\"box\"/><shape",
+             <shape type=\"sphere\" id=\"ball\"/><shape",
         );
         let xml = xml.replace(
             "value=\"concrete\"/>",
@@ -1032,7 +1109,7 @@ mod tests {
         for want in [
             "<sensor>",
             "<emitter>",
-            "`box` of type `cube`",
+            "`ball` of type `sphere`",
             "roughness",
             "weird",
         ] {
