@@ -1235,4 +1235,38 @@ mod tests {
         };
         assert_eq!(bits(&back.scene), bits(&scene), "-0.0 stays -0.0");
     }
+
+    proptest::proptest! {
+        /// The hand-written room's XML and meshes, with bytes overwritten or cut anywhere,
+        /// read to a scene or an error, never a panic (what the fuzz targets check, run on
+        /// every test).
+        #[test]
+        fn mangled_scenes_and_meshes_never_panic(
+            which in 0usize..3,
+            edits in proptest::collection::vec((0usize..4096, proptest::num::u8::ANY), 0..8),
+            cut in 0usize..4096,
+        ) {
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/sionna_room");
+            let xml = std::fs::read(dir.join("scene.xml")).unwrap();
+            let mut files = [
+                xml,
+                std::fs::read(dir.join("meshes/floor.ply")).unwrap(),
+                write_ply(&[[0.0, 0.0, 0.0], [8.0, 0.0, 0.0], [0.0, 6.0, 3.0]], &[[0, 1, 2]], "x"),
+            ];
+            let f = &mut files[which];
+            for &(at, byte) in &edits {
+                let n = f.len();
+                f[at % n] = byte;
+            }
+            let keep = cut % (f.len() + 1);
+            f.truncate(keep.max(f.len() / 2));
+            let [xml, ascii, binary] = files;
+            let mut read_mesh = |name: &str| {
+                Ok(if name.ends_with("walls.ply") { binary.clone() } else { ascii.clone() })
+            };
+            let _ = load_sionna_xml_with(&xml, Path::new("mangled.xml"), &mut read_mesh);
+            let _ = read_ply(&ascii);
+            let _ = read_ply(&binary);
+        }
+    }
 }
