@@ -76,6 +76,22 @@ fn builtin_scenes_round_trip_bit_for_bit() {
         let again = scratch_dir(&format!("sionna-{name}-again"));
         rooms::export_sionna(&back.scene, &again).unwrap();
         assert_eq!(tree(&dir), tree(&again), "{name}: second export");
+        // Every property element is one Mitsuba and Sionna know: the bench's own live in
+        // comments, which they skip.
+        let xml = std::fs::read_to_string(&export.scene_file).unwrap();
+        let doc = roxmltree::Document::parse(&xml).unwrap();
+        let ours: Vec<_> = doc
+            .descendants()
+            .filter(|n| n.is_element())
+            .filter_map(|n| n.attribute("name"))
+            .filter(|a| a.starts_with("anteumbler"))
+            .collect();
+        assert!(ours.is_empty(), "{name}: {ours:?}");
+        assert_eq!(
+            !export.bench_only_materials.is_empty(),
+            xml.contains("<!-- anteumbler:"),
+            "{name}"
+        );
     }
 }
 

@@ -47,12 +47,15 @@ Sionna RT scenes (Mitsuba 3 XML, `.xml`): the file's frame is the world frame (m
   properties) are skipped with one warning each.
 `anteumbler scene FILE --export-sionna DIR` writes DIR/scene.xml and one binary PLY per run
   of triangles of one object and material (DIR/meshes/), coordinates as the bench's f32, so
-  the folder reads back bit for bit. Bench properties Sionna has no word for are written as
-  `anteumbler_solid`, `anteumbler_scattering_pattern` (+ `anteumbler_alpha_r`,
-  `anteumbler_alpha_i`, `anteumbler_lambda`) and `anteumbler_absorber`, only on the
-  materials that need them; Sionna does not know them (expect it to refuse such a
-  material). Lined metal (the shielding box's lining) has no Sionna form: an error.";
+  the folder reads back bit for bit. Bench properties Sionna has no word for
+  (`anteumbler_solid`, `anteumbler_scattering_pattern` with `anteumbler_alpha_r`,
+  `anteumbler_alpha_i`, `anteumbler_lambda`, and `anteumbler_absorber`) go, only on the
+  materials that need them, into a comment inside the bsdf (<!-- anteumbler: ... -->),
+  which Mitsuba and Sionna skip: Sionna loads the folder without them (a solid's faces as
+  slabs, the absorber as vacuum). material). Lined metal (the shielding box's lining) has no Sionna form: an error.";
 
+/// How a bsdf's comment that holds the bench's own properties starts.
+const BENCH_COMMENT_TAG: &str = "anteumbler:";
 /// Prefix of material names that Sionna gives its bsdf ids.
 const MATERIAL_ID_PREFIX: &str = "mat-";
 /// Prefix of object names that Sionna gives its shape ids.
@@ -477,6 +480,27 @@ impl Reader<'_> {
             let value = self.attr(c, "value").unwrap_or_default();
             props.push((tag, name, value));
         }
+        // The bench's own properties, in a comment Mitsuba and Sionna skip
+        // (`<!-- anteumbler: <boolean name="anteumbler_solid" value="true"/> -->`).
+        for text in node.children().filter_map(|c| match c.node_type() {
+            roxmltree::NodeType::Comment => c.text(),
+            _ => None,
+        }) {
+            let Some(inner) = text.trim().strip_prefix(BENCH_COMMENT_TAG) else {
+                continue;
+            };
+            let wrapped = format!("<p>{inner}</p>");
+            let doc = roxmltree::Document::parse(&wrapped).map_err(|e| {
+                self.err(format!("bsdf `{id}`: the {BENCH_COMMENT_TAG} comment: {e}"))
+            })?;
+            for c in doc.root_element().children().filter(|c| c.is_element()) {
+                props.push((
+                    c.tag_name().name().to_string(),
+                    c.attribute("name").unwrap_or_default().to_string(),
+                    c.attribute("value").unwrap_or_default().to_string(),
+                ));
+            }
+        }
         let bad = |what: String| self.err(format!("bsdf `{id}`: {what}"));
         let get = |name: &str| props.iter().find(|p| p.1 == name);
         let float = |name: &str| -> Result<Option<f64>, RoomsError> {
@@ -756,6 +780,8 @@ pub fn export_sionna(scene: &Scene, dir: &Path) -> Result<SionnaExport, RoomsErr
 fn write_bsdf(xml: &mut String, m: &RadioMaterial, id: &str) -> Result<bool, RoomsError> {
     let mut bench_only = false;
     let mut body = String::new();
+    // The bench's own properties, written into one comment (BENCH_COMMENT_TAG).
+    let mut extra = String::new();
     let ty = match m.kind {
         MaterialKind::Itu(itu) => {
             let _ = writeln!(body, "    <string name=\"type\" value=\"{}\"/>", itu.name);
@@ -774,7 +800,7 @@ fn write_bsdf(xml: &mut String, m: &RadioMaterial, id: &str) -> Result<bool, Roo
         }
         MaterialKind::Absorber => {
             bench_only = true;
-            body.push_str("    <boolean name=\"anteumbler_absorber\" value=\"true\"/>\n");
+            extra.push_str(" <boolean name=\"anteumbler_absorber\" value=\"true\"/>");
             "radio-material"
         }
         MaterialKind::LinedMetal(_) => {
@@ -793,7 +819,7 @@ fn write_bsdf(xml: &mut String, m: &RadioMaterial, id: &str) -> Result<bool, Roo
     );
     if m.solid {
         bench_only = true;
-        body.push_str("    <boolean name=\"anteumbler_solid\" value=\"true\"/>\n");
+        extra.push_str(" <boolean name=\"anteumbler_solid\" value=\"true\"/>");
     }
     if m.scattering.pattern != Scattering::default_for(&m.kind).pattern {
         bench_only = true;
@@ -806,28 +832,31 @@ fn write_bsdf(xml: &mut String, m: &RadioMaterial, id: &str) -> Result<bool, Roo
                 lambda,
             } => ("backscattering", Some(alpha_r), Some(alpha_i), Some(lambda)),
         };
-        let _ = writeln!(
-            body,
-            "    <string name=\"anteumbler_scattering_pattern\" value=\"{name}\"/>"
+        let _ = write!(
+            extra,
+            " <string name=\"anteumbler_scattering_pattern\" value=\"{name}\"/>"
         );
         if let Some(a) = alpha_r {
-            let _ = writeln!(
-                body,
-                "    <integer name=\"anteumbler_alpha_r\" value=\"{a}\"/>"
+            let _ = write!(
+                extra,
+                " <integer name=\"anteumbler_alpha_r\" value=\"{a}\"/>"
             );
         }
         if let Some(a) = alpha_i {
-            let _ = writeln!(
-                body,
-                "    <integer name=\"anteumbler_alpha_i\" value=\"{a}\"/>"
+            let _ = write!(
+                extra,
+                " <integer name=\"anteumbler_alpha_i\" value=\"{a}\"/>"
             );
         }
         if let Some(l) = lambda {
-            let _ = writeln!(
-                body,
-                "    <float name=\"anteumbler_lambda\" value=\"{l:?}\"/>"
+            let _ = write!(
+                extra,
+                " <float name=\"anteumbler_lambda\" value=\"{l:?}\"/>"
             );
         }
+    }
+    if !extra.is_empty() {
+        let _ = writeln!(body, "    <!-- {BENCH_COMMENT_TAG}{extra} -->");
     }
     let _ = write!(
         xml,

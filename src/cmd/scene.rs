@@ -51,8 +51,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let e = rooms::export_sionna(&scene, dir).context("cannot export the scene")?;
             if !e.bench_only_materials.is_empty() {
                 eprintln!(
-                    "note: {}: material(s) {} carry anteumbler_* properties (solid, lobe or \
-                     absorber) that Sionna does not know",
+                    "note: {}: material(s) {} keep bench properties (solid, lobe or absorber) \
+                     in a comment Sionna skips: Sionna reads them without",
                     e.scene_file.display(),
                     e.bench_only_materials.join(", ")
                 );
