@@ -221,7 +221,7 @@ pub fn trace_direction(
     // 0.2 dB, and every room path would carry them as extra sub-rays through every scan).
     // From beside and behind, the rim is in the front plate's shadow and the way in is
     // round an outer edge, then the rim: two edges.
-    let mut params = params.clone();
+    let mut params = *params;
     // (Grazing the front plate, 90 deg off the axis, counts as beside.)
     if u_local.x > 1e-9 {
         params.max_edges = params.max_edges.min(1);
