@@ -7,7 +7,7 @@ use glam::DVec3;
 use rooms::Scene;
 use rt::{TraceParams, Tracer};
 
-use crate::support::{anteumbler, scratch_dir};
+use crate::support::{anteumbler, folder_files, scratch_dir};
 
 /// The hand-written Sionna room: 8 m x 6 m x 3 m, floor and walls in ASCII PLY, the ceiling
 /// an OBJ with a to_world transform.
@@ -41,25 +41,6 @@ fn assert_same_scene(a: &Scene, b: &Scene, what: &str) {
     );
 }
 
-/// Every file of a folder tree, relative path -> bytes.
-fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().to_path_buf();
-                out.push((rel, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 #[test]
 fn builtin_scenes_round_trip_bit_for_bit() {
     for name in ["hall", "office"] {
@@ -75,7 +56,11 @@ fn builtin_scenes_round_trip_bit_for_bit() {
         // Writing the re-read scene again gives the same files, byte for byte.
         let again = scratch_dir(&format!("sionna-{name}-again"));
         rooms::export_sionna(&back.scene, &again).unwrap();
-        assert_eq!(tree(&dir), tree(&again), "{name}: second export");
+        assert_eq!(
+            folder_files(&dir),
+            folder_files(&again),
+            "{name}: second export"
+        );
         // Every property element is one Mitsuba and Sionna know: the bench's own live in
         // comments, which they skip.
         let xml = std::fs::read_to_string(&export.scene_file).unwrap();

@@ -1,5 +1,5 @@
 //! What the integration tests share: spawning the binary and scratch directories.
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The `anteumbler` binary of this build, ready for arguments.
@@ -49,4 +49,23 @@ pub fn view_data(html: &str) -> serde_json::Value {
         .find("</script>")
         .expect("view-data is closed");
     serde_json::from_str(&html[start..start + len]).expect("view-data is JSON")
+}
+
+/// Every file of the folder tree `dir`, as (path relative to `dir`, bytes), sorted.
+pub fn folder_files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_path_buf();
+                out.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
 }

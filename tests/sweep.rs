@@ -58,25 +58,12 @@ fn report_without_timings(dir: &Path) -> String {
 
 /// Every file under `dir` (relative path, bytes), report.md with its timings masked.
 fn folder_bytes(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().to_path_buf();
-                let bytes = if rel == Path::new("report.md") {
-                    report_without_timings(dir).into_bytes()
-                } else {
-                    std::fs::read(&p).unwrap()
-                };
-                files.push((rel, bytes));
-            }
+    let mut files = crate::support::folder_files(dir);
+    for (rel, bytes) in &mut files {
+        if rel == Path::new("report.md") {
+            *bytes = report_without_timings(dir).into_bytes();
         }
     }
-    files.sort();
     files
 }
 
