@@ -33,6 +33,18 @@ pub struct Path {
 }
 
 impl Path {
+    /// `|T|_F / L`: with antennas of field `|c| <= 1`, `|a| <= lambda / (4 pi) |T|_F / L`.
+    pub fn amplitude(&self) -> f64 {
+        self.transfer
+            .0
+            .iter()
+            .flatten()
+            .map(|e| e.norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            / self.length_m
+    }
+
     /// Whether the path ends in diffuse scattering ([`crate::diffuse`]).
     pub fn is_diffuse(&self) -> bool {
         self.interactions.last() == Some(&Interaction::Diffuse)
@@ -80,6 +92,38 @@ impl Paths {
 
     pub fn is_empty(&self) -> bool {
         self.paths.is_empty()
+    }
+
+    /// The paths without the weakest, in their order: paths are dropped from the weakest up
+    /// while their amplitudes (`|T|_F / L`, Frobenius norm) add up to at most `bound` times
+    /// the strongest path's. As `|c_r^T T c_t| <= |T|_F |c_r| |c_t|`, whatever the antennas
+    /// (fields `|c| <= g`), their phase centres and the frequency, the channel moves by at
+    /// most `bound g_t g_r lambda / (4 pi)` times the strongest amplitude: `1e-3` is -60 dB
+    /// of the strongest path, under the int8 CSI's quantisation by tens of dB.
+    pub fn pruned(self, bound: f64) -> Paths {
+        let amp: Vec<f64> = self.paths.iter().map(Path::amplitude).collect();
+        let strongest = amp.iter().copied().fold(0.0, f64::max);
+        let mut order: Vec<usize> = (0..amp.len()).collect();
+        order.sort_by(|&i, &j| amp[i].total_cmp(&amp[j]).then(i.cmp(&j)));
+        let budget = bound * strongest;
+        let mut dropped = 0.0;
+        let mut keep = vec![true; amp.len()];
+        for i in order {
+            if dropped + amp[i] > budget {
+                break;
+            }
+            dropped += amp[i];
+            keep[i] = false;
+        }
+        let mut keep = keep.into_iter();
+        Paths {
+            paths: self
+                .paths
+                .into_iter()
+                .filter(|_| keep.next().unwrap_or(true))
+                .collect(),
+            ..self
+        }
     }
 
     /// The paths that diffract at no edge, in their order: what a trace without diffraction

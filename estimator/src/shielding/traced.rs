@@ -45,6 +45,12 @@ pub const PLANE_WAVE_DISTANCE_M: f64 = 100.0;
 /// each for every motor state; at -40 dB the dropped ones already add up to 0.3 dB on axis.
 pub const SUBRAY_FLOOR: f64 = 1e-3;
 
+/// What [`apply`] leaves out of a link: its weakest sub-rays, as long as their amplitudes add
+/// up to at most this fraction of the strongest's ([`rt::Paths::pruned`]: -60 dB, under the
+/// CSI's int8 quantisation by tens of dB). A room path 40 dB down brings its sub-rays 40 dB
+/// down too, and every one of them is re-weighted at every motor state.
+pub const LINK_PRUNE_BOUND: f64 = 1e-3;
+
 /// The box's dimensions and lining at one frequency (the traced fields of
 /// [`ShieldingConfig`], the lining's permittivities at a band's centre).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -440,6 +446,7 @@ pub fn apply(transfer: &BoxTransfer, frame: DMat3, paths: rt::Paths) -> rt::Path
         paths: out,
         ..paths
     }
+    .pruned(LINK_PRUNE_BOUND)
 }
 
 /// The box's response in its horizontal cut: for each angle off the axis (degrees, towards
