@@ -215,7 +215,8 @@ pub type Field = Vec<[Complex64; 2]>;
 /// projections ([`projection::mean_subcarrier_projection`], unwrapped about the fit of the
 /// subcarrier-averaged curve) and its in-plane field per subcarrier
 /// ([`projection::fit_field`]); `(None, None)` without a fit, each `None` where no
-/// subcarrier has one.
+/// subcarrier has one, and the field `None` where it does not explain the cross products
+/// ([`projection::FIELD_MAX_RESIDUAL`]).
 pub fn capture_projections(
     input: &PlaneInput<'_>,
     chains: Chains,
@@ -227,7 +228,11 @@ pub fn capture_projections(
     let rows = filter::state_subcarrier_rows(input.packets, chains, input.packets_per_state)?;
     let mean =
         projection::mean_subcarrier_projection(input.states_rad, &rows.power, fit.projection_rad);
-    Ok((mean, projection::fit_field(input.states_rad, &rows.cross)))
+    let field = projection::fit_field(input.states_rad, &rows.cross).filter(|f| {
+        projection::field_residual(input.states_rad, &rows.cross, f)
+            <= projection::FIELD_MAX_RESIDUAL
+    });
+    Ok((mean, field))
 }
 
 /// The orientation of one AP antenna from K planes.

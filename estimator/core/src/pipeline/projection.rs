@@ -220,6 +220,39 @@ pub fn fit_field(
         .then_some(fields)
 }
 
+/// Most of a capture's cross products (`rows` of [`fit_field`]) its fitted field may leave
+/// unexplained, as a fraction of their power, for the field to be used. The field model is
+/// exact for any multipath (the rotating antenna's response is linear in its axis), so what
+/// it leaves is noise, which averages over packets and states, unless the cross products'
+/// phase reference moved during the capture: a jump of the chains' phase offset (pi and
+/// pi/2 jumps are reported on the 5300), a fixed antenna that receives little more than
+/// noise (nearly cross-polarised to the AP antenna), or the channel changing under the scan.
+/// Then the field is not one field, and the power curve, which needs no phase, is used.
+pub const FIELD_MAX_RESIDUAL: f64 = 0.2;
+
+/// The fraction of the cross products' power `sum |rows|^2` that the fitted `field`
+/// ([`fit_field`]) leaves unexplained: `sum |rows[s][k] - (U_k cos a_s + V_k sin a_s)|^2 /
+/// sum |rows[s][k]|^2`, in `[0, 1]` for the least-squares field; 1 for no power.
+pub fn field_residual(
+    states_rad: &[f64],
+    rows: &[[Complex64; crate::csi::SUBCARRIERS]],
+    field: &[[Complex64; 2]],
+) -> f64 {
+    let (mut res, mut total) = (0.0, 0.0);
+    for (&a, row) in states_rad.iter().zip(rows) {
+        let (s, c) = a.sin_cos();
+        for (x, f) in row.iter().zip(field) {
+            res += (x - (f[0] * c + f[1] * s)).norm_sqr();
+            total += x.norm_sqr();
+        }
+    }
+    if total > 0.0 && res.is_finite() {
+        (res / total).min(1.0)
+    } else {
+        1.0
+    }
+}
+
 /// The major axis of the polarisation ellipse of the in-plane field `[U, V]`
 /// ([`fit_field`]): the state of the largest power, in `[-pi/2, pi/2)`.
 pub fn field_projection(field: [Complex64; 2]) -> f64 {

@@ -219,6 +219,9 @@ pub struct ScanSpec {
     pub timing_sd_s: f64,
     /// Per-chain constant phase offsets (rad), indexed by rx chain.
     pub chain_phase_rad: Vec<f64>,
+    /// Jumps of the rotating chain's offset: from packet `n` of the scan on, it is `phi` rad
+    /// further on (the pi and pi/2 jumps users of the 5300 report); none by default.
+    pub rotating_phase_jumps: Vec<(usize, f64)>,
 }
 
 impl ScanSpec {
@@ -249,6 +252,7 @@ impl ScanSpec {
             agc_sd_db: 1.0,
             timing_sd_s: 100e-9,
             chain_phase_rad: vec![0.4, -1.3, 2.2],
+            rotating_phase_jumps: Vec::new(),
         }
     }
 }
@@ -297,7 +301,15 @@ pub fn scan_packets(spec: &ScanSpec, rng: &mut impl Rng) -> Vec<CsiPacket> {
                     } else {
                         spec.fixed_axis
                     };
-                    let psi = spec.chain_phase_rad.get(rx).copied().unwrap_or(0.0);
+                    let mut psi = spec.chain_phase_rad.get(rx).copied().unwrap_or(0.0);
+                    if rx == spec.rotating_rx {
+                        psi += spec
+                            .rotating_phase_jumps
+                            .iter()
+                            .filter(|(n, _)| *n <= out.len())
+                            .map(|(_, phi)| phi)
+                            .sum::<f64>();
+                    }
                     for (k, &sc) in sub.iter().enumerate() {
                         let f = sc as f64 * SUBCARRIER_SPACING_HZ;
                         let mut h = Complex64::new(0.0, 0.0);

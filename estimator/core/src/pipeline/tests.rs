@@ -621,3 +621,108 @@ fn the_subcarriers_mean_projection_drops_the_echo_power_the_averaged_curve_keeps
         .fold(0.0, f64::max);
     assert!(worst > 5.0 * DEG, "{}", worst / DEG);
 }
+
+/// One capture per plane, two planes 90 deg apart, three antennas; the rotating chain's
+/// phase offset jumping by `jumps` during each scan.
+fn single_captures(
+    axes: &[DVec3],
+    jumps: &[(usize, f64)],
+    echo: bool,
+    rng: &mut impl Rng,
+) -> Vec<(f64, Vec<CsiPacket>)> {
+    [15.0, 105.0]
+        .iter()
+        .map(|&b| {
+            let mut spec = ScanSpec::los(axes, b * DEG, 4, 0.02);
+            spec.rotating_phase_jumps = jumps.to_vec();
+            if echo {
+                // A cross-polarised echo off a wall, 20 ns behind the LoS at -10 dB.
+                for paths in &mut spec.paths_per_tx {
+                    let mut e = paths[0].clone();
+                    e.field = [
+                        e.field[1] * 0.2,
+                        e.field[0] * -0.2,
+                        num_complex::Complex64::new(0.1, 0.0),
+                    ];
+                    e.delay_s += 20e-9;
+                    paths.push(e);
+                }
+            }
+            (b * DEG, scan_packets(&spec, rng))
+        })
+        .collect()
+}
+
+#[test]
+fn a_jump_of_the_chains_phase_leaves_the_field_out_and_the_power_curve_decides() {
+    let axes = [
+        antennas::axis_from_tilt(0.0, 0.0),
+        antennas::axis_from_tilt(35.0 * DEG, 60.0 * DEG),
+        antennas::axis_from_tilt(65.0 * DEG, -20.0 * DEG),
+    ];
+    let states = deg_state_grid();
+    let estimate = |scans: &[(f64, Vec<CsiPacket>)], tx: usize| {
+        let inputs: Vec<PlaneInput<'_>> = scans
+            .iter()
+            .map(|(b, p)| PlaneInput {
+                plane_azimuth_rad: *b,
+                states_rad: &states,
+                packets: p,
+                packets_per_state: 4,
+            })
+            .collect();
+        estimate_antenna(&inputs, tx, &PipelineConfig::paper()).unwrap()
+    };
+    // A pi/2 jump a third of the way through each scan and a pi jump two thirds through
+    // (of 360 packets): the cross products of the states after each are turned.
+    let jumps = [
+        (120, std::f64::consts::FRAC_PI_2),
+        (240, std::f64::consts::PI),
+    ];
+    for echo in [false, true] {
+        let mut rng = stream(SEED, 31, echo as u64);
+        let clean = single_captures(&axes, &[], echo, &mut rng);
+        let mut rng = stream(SEED, 31, echo as u64);
+        let jumped = single_captures(&axes, &jumps, echo, &mut rng);
+        for (tx, e) in axes.iter().enumerate() {
+            let a = estimate(&clean, tx);
+            let b = estimate(&jumped, tx);
+            // The clean scans' field explains its cross products; the jumped ones' does not.
+            assert!(
+                a.planes.iter().all(|p| p.field.is_some()),
+                "tx {tx} echo {echo}"
+            );
+            assert!(
+                b.planes.iter().all(|p| p.field.is_none()),
+                "tx {tx} echo {echo}"
+            );
+            // Used anyway, that field would be far off in at least one plane.
+            let worst_field_deg = jumped
+                .iter()
+                .map(|(beta, packets)| {
+                    let chains = Chains {
+                        tx,
+                        rotating_rx: 0,
+                        fixed_rx: 1,
+                    };
+                    let rows = filter::state_subcarrier_rows(packets, chains, 4).unwrap();
+                    let f = projection::fit_field(&states, &rows.cross).unwrap();
+                    let m = combine::coherent_projection(&[&f], 0.0).unwrap();
+                    let truth = projection_angle(*e, *beta).unwrap();
+                    orientation::fold_line_angle(m.projection_rad - truth).abs() / DEG
+                })
+                .fold(0.0, f64::max);
+            assert!(
+                worst_field_deg > 5.0,
+                "tx {tx} echo {echo}: {worst_field_deg}"
+            );
+            // Without the field the estimate comes from the power curve, which the jump
+            // does not touch: as close to the truth as the clean scan's (power fit).
+            let err =
+                |x: &AntennaEstimate| axis_error_rad(x.fitted.as_ref().unwrap().axis, *e) / DEG;
+            let tol = if echo { 8.0 } else { 2.0 };
+            assert!(err(&b) < tol, "tx {tx} echo {echo}: {} deg", err(&b));
+            assert!(err(&a) < tol, "tx {tx} echo {echo}: {} deg", err(&a));
+        }
+    }
+}
