@@ -704,9 +704,9 @@ pub struct SionnaExport {
 /// materials some triangle uses are written. Lined metal (the shielding box) has no Sionna
 /// form and is an error.
 pub fn export_sionna(scene: &Scene, dir: &Path) -> Result<SionnaExport, RoomsError> {
-    let mesh_dir = dir.join(MESH_DIR);
-    std::fs::create_dir_all(&mesh_dir)
-        .map_err(|e| RoomsError::file(&mesh_dir, format!("cannot create the folder: {e}")))?;
+    // Everything is built in memory first, so a scene that cannot be exported leaves
+    // nothing on disk; the XML, the folder's entry point, is written last.
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     let mut xml = String::from(
         "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n\
          <!-- A Sionna RT / Mitsuba 3 scene written by anteumbler (scene, export to Sionna). -->\n\
@@ -748,9 +748,7 @@ pub fn export_sionna(scene: &Scene, dir: &Path) -> Result<SionnaExport, RoomsErr
             &triangles,
             &format!("anteumbler object {object}"),
         );
-        let full = dir.join(&file);
-        std::fs::write(&full, bytes)
-            .map_err(|e| RoomsError::file(&full, format!("cannot write: {e}")))?;
+        files.push((dir.join(&file), bytes));
         let bsdf = bsdf_ids[key.1 as usize].as_deref().unwrap_or_default();
         let _ = write!(
             xml,
@@ -765,6 +763,13 @@ pub fn export_sionna(scene: &Scene, dir: &Path) -> Result<SionnaExport, RoomsErr
         start = end;
     }
     xml.push_str("</scene>\n");
+    let mesh_dir = dir.join(MESH_DIR);
+    std::fs::create_dir_all(&mesh_dir)
+        .map_err(|e| RoomsError::file(&mesh_dir, format!("cannot create the folder: {e}")))?;
+    for (full, bytes) in files {
+        std::fs::write(&full, bytes)
+            .map_err(|e| RoomsError::file(&full, format!("cannot write: {e}")))?;
+    }
     let scene_file = dir.join(SIONNA_SCENE_FILE);
     std::fs::write(&scene_file, xml)
         .map_err(|e| RoomsError::file(&scene_file, format!("cannot write: {e}")))?;
