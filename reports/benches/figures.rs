@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("radio_map_300x200", |b| {
         b.iter(|| {
             radio_map(
-                &dir.join("radio.png"),
+                dir.join("radio.png"),
                 &RadioMapSpec {
                     title: "bench",
                     grid: Grid {
@@ -60,7 +60,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("orientation_heatmap_45x90", |b| {
         b.iter(|| {
             orientation_heatmap(
-                &dir.join("heat.png"),
+                dir.join("heat.png"),
                 "bench",
                 &Grid {
                     x: &alpha,
@@ -80,7 +80,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("cdf_plot_1000", |b| {
         b.iter(|| {
             cdf_plot(
-                &dir.join("cdf.png"),
+                dir.join("cdf.png"),
                 "bench",
                 "axis error (°)",
                 &[("errors", &errors)],

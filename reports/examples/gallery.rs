@@ -87,7 +87,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
     let a: Vec<f64> = uniform(100, 1).iter().map(|u| 6.0 * u * u).collect();
     let b: Vec<f64> = uniform(100, 2).iter().map(|u| 9.0 * u).collect();
     cdf_plot(
-        &dir.join("cdf.png"),
+        dir.join("cdf.png"),
         "R1: axis error CDF (synthetic)",
         "axis error (°)",
         &[("5 GHz / 40 MHz", &a), ("2.4 GHz / 20 MHz", &b)],
@@ -98,7 +98,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
         .collect();
     let paper = [(3.0, 4.0), (4.0, 2.5), (5.0, 2.8), (6.0, 4.5)];
     line_plot(
-        &dir.join("line.png"),
+        dir.join("line.png"),
         "R1: median E_angle error vs distance (synthetic)",
         "distance (m)",
         "median E_angle error (°)",
@@ -110,7 +110,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
         },
     )?;
     grouped_bar_plot(
-        &dir.join("bars.png"),
+        dir.join("bars.png"),
         "R4: median error by antenna type (synthetic)",
         "median axis error (°)",
         &["type 1", "type 2", "type 3", "type 4", "type 5", "type 6"],
@@ -125,7 +125,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
         },
     )?;
     grouped_bar_plot(
-        &dir.join("bars_log.png"),
+        dir.join("bars_log.png"),
         "R7: time cost per strategy",
         "time at 1 s per state (s)",
         &["traverse_3d", "traverse_2plane", "iterative_paper", "ours"],
@@ -150,7 +150,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
         }
     }
     orientation_heatmap(
-        &dir.join("heatmap.png"),
+        dir.join("heatmap.png"),
         "received power over the local antenna's orientation (cos² model)",
         &Grid {
             x: &alpha,
@@ -186,7 +186,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
         })
         .collect();
     power_curve_plot(
-        &dir.join("power_curves.png"),
+        dir.join("power_curves.png"),
         "received power ratio per plane (synthetic)",
         "power ratio P1/P2 (dB)",
         &[
@@ -286,7 +286,7 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
         },
     ];
     radio_map(
-        &dir.join("radio_map.png"),
+        dir.join("radio_map.png"),
         &RadioMapSpec {
             title: "hall from above, AP1 antenna 1 at 1.2 m (free-space model)",
             grid: Grid {

@@ -58,6 +58,24 @@ pub enum ReportsError {
         /// The encoder's message.
         message: String,
     },
+    /// Converting a figure's SVG into PDF failed for `path`.
+    #[error("converting {path} to PDF: {message}")]
+    Pdf {
+        /// The PDF being written.
+        path: PathBuf,
+        /// usvg's or svg2pdf's message.
+        message: String,
+    },
+    /// A figure format or size that is not one of the known names.
+    #[error("unknown figure {what} '{name}' (expected one of: {expected})")]
+    UnknownFigureOption {
+        /// "format" or "size".
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The accepted names.
+        expected: &'static str,
+    },
     /// Serialising or parsing JSON failed for `path`.
     #[error("JSON {path}: {source}")]
     Json {

@@ -14,16 +14,14 @@
 //! | [`power_curve_plot`] | power-ratio curves per plane with the fitted curve and the estimated projection |
 //! | [`radio_map`] | a room from above: power grid, walls and obstacles, APs and robot positions, equal aspect |
 
-use crate::fsutil::write_atomic;
+use crate::output::{render, Area, Canvas, FigureSize, FigureTarget};
 use crate::stats::Ecdf;
 use crate::style::*;
 use crate::ReportsError;
 use plotters::coord::types::RangedCoordf64;
-use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use std::path::Path;
 
 type DrawResult = Result<(), String>;
 
@@ -37,7 +35,6 @@ impl<T, E: std::fmt::Display> OrMessage<T> for Result<T, E> {
         self.map_err(|e| e.to_string())
     }
 }
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// A line series with at most this many points gets a dot at each point; denser series
 /// (pattern cuts, sweeps) are drawn as plain lines.
@@ -365,39 +362,6 @@ fn font(px: u32) -> FontDesc<'static> {
     (FONT_FAMILY, px as f64).into_font()
 }
 
-/// Renders into an RGB buffer of `size_px`, encodes PNG and writes it atomically to `path`.
-fn render(
-    path: &Path,
-    size_px: (u32, u32),
-    draw: impl FnOnce(&Area) -> DrawResult,
-) -> Result<(u32, u32), ReportsError> {
-    ensure_font()?;
-    let (w, h) = size_px;
-    let mut buf = vec![0u8; w as usize * h as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, size_px).into_drawing_area();
-        let plot_err = |message: String| ReportsError::Plot {
-            path: path.to_path_buf(),
-            message,
-        };
-        root.fill(&WHITE).map_err(|e| plot_err(e.to_string()))?;
-        draw(&root).map_err(plot_err)?;
-        root.present().map_err(|e| plot_err(e.to_string()))?;
-    }
-    let mut png = Vec::new();
-    {
-        use image::ImageEncoder;
-        image::codecs::png::PngEncoder::new(&mut png)
-            .write_image(&buf, w, h, image::ExtendedColorType::Rgb8)
-            .map_err(|e| ReportsError::Png {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })?;
-    }
-    write_atomic(path, &png)?;
-    Ok(size_px)
-}
-
 /// Draws `title` centred in a band at the top and returns the area below it.
 fn titled<'a>(root: &Area<'a>, title: &str) -> Result<Area<'a>, String> {
     let (band, rest) = root.split_vertically(TITLE_BAND_PX);
@@ -600,8 +564,7 @@ fn draw_sample(band: &Area, sample: Sample, x: i32, y: i32) -> DrawResult {
     Ok(())
 }
 
-type Chart2d<'c, 'b> =
-    ChartContext<'c, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type Chart2d<'c, 'b> = ChartContext<'c, Canvas<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Tick labels: integers without decimals, others with up to three decimals, trailing zeros
 /// trimmed.
@@ -706,7 +669,7 @@ pub fn fmt_value(v: f64) -> String {
 /// x axis starts at 0 for non-negative data. Every series must be non-empty and finite.
 /// Size: [`FIGURE_SIZE_PX`].
 pub fn cdf_plot(
-    path: &Path,
+    target: impl Into<FigureTarget>,
     title: &str,
     x_label: &str,
     series: &[(&str, &[f64])],
@@ -756,7 +719,9 @@ pub fn cdf_plot(
             )
         })
         .collect();
-    render(path, FIGURE_SIZE_PX, |root| {
+    let target = target.into();
+    let size_px = target.options.size.canvas_px(FIGURE_SIZE_PX);
+    render(&target, size_px, |root| {
         let area = with_legend_band(&titled(root, title)?, &entries)?;
         let mut chart = build_chart(&area, (x0, x1), (0.0, 1.02))?;
         configure_mesh(&mut chart, x_label, "fraction of trials ≤ x (CDF)")?;
@@ -792,7 +757,7 @@ pub fn cdf_plot(
 /// (e.g. the paper's 6° bound, dashed grey). Every series must be non-empty with finite
 /// points. Size: [`FIGURE_SIZE_PX`].
 pub fn line_plot(
-    path: &Path,
+    target: impl Into<FigureTarget>,
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -871,7 +836,9 @@ pub fn line_plot(
             Mark::None,
         ));
     }
-    render(path, FIGURE_SIZE_PX, |root| {
+    let target = target.into();
+    let size_px = target.options.size.canvas_px(FIGURE_SIZE_PX);
+    render(&target, size_px, |root| {
         let area = with_legend_band(&titled(root, title)?, &entries)?;
         let mut chart = build_chart(&area, (x0, x1), (y0, y1))?;
         configure_mesh(&mut chart, x_label, y_label)?;
@@ -927,7 +894,7 @@ pub fn line_plot(
 /// non-NaN value must be > 0. A single series without bounds gets no legend.
 /// Size: [`FIGURE_SIZE_PX`].
 pub fn grouped_bar_plot(
-    path: &Path,
+    target: impl Into<FigureTarget>,
     title: &str,
     y_label: &str,
     categories: &[&str],
@@ -1024,7 +991,9 @@ pub fn grouped_bar_plot(
             Mark::None,
         ));
     }
-    render(path, FIGURE_SIZE_PX, |root| {
+    let target = target.into();
+    let size_px = target.options.size.canvas_px(FIGURE_SIZE_PX);
+    render(&target, size_px, |root| {
         let area = with_legend_band(&titled(root, title)?, &entries)?;
         let mut chart = build_chart(&area, x_range, (y0, y1))?;
         let n_decades = (y1 - y0).round() as usize + 1;
@@ -1131,7 +1100,7 @@ pub fn grouped_bar_plot(
 /// plane's colour; the legend gives the two angles. x axis: "motor state α of local
 /// antenna 1 (°)". Size: [`FIGURE_SIZE_PX`].
 pub fn power_curve_plot(
-    path: &Path,
+    target: impl Into<FigureTarget>,
     title: &str,
     y_label: &str,
     curves: &[PlaneCurve],
@@ -1224,7 +1193,9 @@ pub fn power_curve_plot(
             ));
         }
     }
-    render(path, FIGURE_SIZE_PX, |root| {
+    let target = target.into();
+    let size_px = target.options.size.canvas_px(FIGURE_SIZE_PX);
+    render(&target, size_px, |root| {
         let area = with_legend_band(&titled(root, title)?, &entries)?;
         let mut chart = build_chart(&area, (x0, x1), (y0, y1))?;
         configure_mesh(&mut chart, "motor state α of local antenna 1 (°)", y_label)?;
@@ -1563,7 +1534,10 @@ fn draw_colorbar(bar: &Area, label: &str, lo: f64, hi: f64) -> DrawResult {
 
 /// A value grid as coloured cells (viridis: low = dark purple, high = yellow; NaN grey) with
 /// a colour bar, markers and a legend above the plot. Size: [`HEATMAP_SIZE_PX`].
-pub fn heatmap(path: &Path, spec: &HeatmapSpec) -> Result<(u32, u32), ReportsError> {
+pub fn heatmap(
+    target: impl Into<FigureTarget>,
+    spec: &HeatmapSpec,
+) -> Result<(u32, u32), ReportsError> {
     check_grid("heatmap", &spec.grid)?;
     check_value_range("heatmap", spec.value_range)?;
     check_markers("heatmap", spec.markers)?;
@@ -1581,7 +1555,9 @@ pub fn heatmap(path: &Path, spec: &HeatmapSpec) -> Result<(u32, u32), ReportsErr
         y_range: (ye[0], ye[ye.len() - 1]),
     };
     let entries = grid_legend(&[], spec.markers);
-    render(path, HEATMAP_SIZE_PX, |root| {
+    let target = target.into();
+    let size_px = target.options.size.canvas_px(HEATMAP_SIZE_PX);
+    render(&target, size_px, |root| {
         let area = with_legend_band(&titled(root, spec.title)?, &entries)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);
@@ -1594,7 +1570,7 @@ pub fn heatmap(path: &Path, spec: &HeatmapSpec) -> Result<(u32, u32), ReportsErr
 /// the target's true orientation `(alpha_deg, beta_deg)` is marked with a cross, and an
 /// estimate, if given, with a circle. Size: [`HEATMAP_SIZE_PX`].
 pub fn orientation_heatmap(
-    path: &Path,
+    target: impl Into<FigureTarget>,
     title: &str,
     grid: &Grid,
     true_orientation_deg: (f64, f64),
@@ -1618,7 +1594,7 @@ pub fn orientation_heatmap(
         });
     }
     heatmap(
-        path,
+        target,
         &HeatmapSpec {
             title,
             x_label: "local antenna E_angle α (°)",
@@ -1635,17 +1611,28 @@ pub fn orientation_heatmap(
 /// area is [`RADIO_MAP_PLOT_WIDTH_PX`] wide and as tall as the aspect ratio asks; when that
 /// exceeds the maximum of [`RADIO_MAP_PLOT_HEIGHT_RANGE_PX`] the height is the maximum and the
 /// width shrinks; a height below the minimum is raised (the ranges are then padded to keep
-/// the scale equal).
-fn radio_map_plot_px(width_m: f64, depth_m: f64) -> (u32, u32) {
+/// the scale equal). At [`FigureSize::Column`] the whole figure narrows by the size's width
+/// scale (the colour bar and label areas keep their pixels, the plot gives up the rest) and
+/// the height range by its height scale.
+fn radio_map_plot_px(width_m: f64, depth_m: f64, size: FigureSize) -> (u32, u32) {
     let (hmin, hmax) = RADIO_MAP_PLOT_HEIGHT_RANGE_PX;
+    let (hmin, hmax) = (
+        hmin as f64 * size.height_scale(),
+        hmax as f64 * size.height_scale(),
+    );
+    let frame = (2 * MARGIN_PX + Y_LABEL_AREA_PX + COLORBAR_AREA_PX) as f64;
     let aspect = depth_m / width_m;
-    let mut plot_w = RADIO_MAP_PLOT_WIDTH_PX as f64;
+    let mut plot_w = if size == FigureSize::Page {
+        RADIO_MAP_PLOT_WIDTH_PX as f64
+    } else {
+        ((RADIO_MAP_PLOT_WIDTH_PX as f64 + frame) * size.width_scale() - frame).max(100.0)
+    };
     let mut plot_h = plot_w * aspect;
-    if plot_h > hmax as f64 {
-        plot_h = hmax as f64;
+    if plot_h > hmax {
+        plot_h = hmax;
         plot_w = plot_h / aspect;
     }
-    let plot_h = plot_h.max(hmin as f64);
+    let plot_h = plot_h.max(hmin);
     (plot_w.round().max(1.0) as u32, plot_h.round() as u32)
 }
 
@@ -1655,17 +1642,21 @@ fn radio_map_plot_px(width_m: f64, depth_m: f64) -> (u32, u32) {
 /// span the grid's cells and every segment and marker. The image size follows from the
 /// room's aspect ratio (plotting area about [`RADIO_MAP_PLOT_WIDTH_PX`] wide) and is
 /// returned.
-pub fn radio_map(path: &Path, spec: &RadioMapSpec) -> Result<(u32, u32), ReportsError> {
-    radio_map_labelled(path, spec, "received power (dBm)")
+pub fn radio_map(
+    target: impl Into<FigureTarget>,
+    spec: &RadioMapSpec,
+) -> Result<(u32, u32), ReportsError> {
+    radio_map_labelled(target, spec, "received power (dBm)")
 }
 
 /// [`radio_map`] of any quantity over the floor, its colour bar labelled `colorbar_label`
 /// (e.g. a difference of two maps in dB).
 pub fn radio_map_labelled(
-    path: &Path,
+    target: impl Into<FigureTarget>,
     spec: &RadioMapSpec,
     colorbar_label: &str,
 ) -> Result<(u32, u32), ReportsError> {
+    let target = target.into();
     check_grid("radio_map", &spec.grid)?;
     check_value_range("radio_map", spec.value_range)?;
     check_markers("radio_map", spec.markers)?;
@@ -1694,7 +1685,7 @@ pub fn radio_map_labelled(
     let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
     let pad = 0.02 * (xh - xl).max(yh - yl);
     let (x0, x1, y0, y1) = (xl - pad, xh + pad, yl - pad, yh + pad);
-    let plot = radio_map_plot_px(x1 - x0, y1 - y0);
+    let plot = radio_map_plot_px(x1 - x0, y1 - y0, target.options.size);
     // Equal scale: the larger metres-per-pixel of the two axes applies to both, the other
     // range is widened about its centre.
     let m_per_px = ((x1 - x0) / plot.0 as f64).max((y1 - y0) / plot.1 as f64);
@@ -1716,7 +1707,7 @@ pub fn radio_map_labelled(
         x_range: (cx - half_w, cx + half_w),
         y_range: (cy - half_h, cy + half_h),
     };
-    render(path, (total_w, total_h), |root| {
+    render(&target, (total_w, total_h), |root| {
         let area = with_legend_band(&titled(root, spec.title)?, &entries)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);

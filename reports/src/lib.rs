@@ -60,6 +60,8 @@ pub mod evaluation;
 pub mod figures;
 pub mod floorplan;
 mod fsutil;
+pub mod html;
+pub mod output;
 pub mod report;
 pub mod stats;
 mod style;
@@ -74,6 +76,7 @@ pub use figures::{
 };
 pub use floorplan::{slice_at_height, CutSegment};
 pub use fsutil::write_atomic;
+pub use output::{FigureFormat, FigureOptions, FigureSize, FigureTarget};
 pub use report::{
     text_table, write_csv, Agreement, ErrorSummary, ExperimentResults, FigureRef, OutputDir,
     Report, Results, Section, Table,

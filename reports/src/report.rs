@@ -15,6 +15,7 @@
 //! `median_a_error_deg`, `median_axis_error_deg`, `p90_axis_error_deg`.
 
 use crate::fsutil::{sibling_temp, write_atomic};
+use crate::output::{FigureFormat, FigureOptions, FigureTarget};
 use crate::stats::{percentile, sorted_finite};
 use crate::ReportsError;
 use serde::{Deserialize, Serialize};
@@ -418,9 +419,24 @@ impl Report {
         md
     }
 
-    /// Writes `report.md` and `results.json` into `dir` (which must exist), each atomically.
+    /// Writes `report.md`, `report.html` and `results.json` into `dir` (which must exist and
+    /// hold the PNG figures the report shows), each atomically.
     pub fn write(&self, dir: &Path) -> Result<(), ReportsError> {
-        write_atomic(&dir.join(REPORT_MD), self.to_markdown().as_bytes())?;
+        self.write_showing(dir, FigureFormat::Png)
+    }
+
+    /// [`Report::write`] for a report whose figures were written as `shown` (see
+    /// [`FigureOptions::display_format`]): `report.md` links `figures/*.svg` or `*.pdf`
+    /// instead of `*.png`, and `report.html` ([`crate::html::report_html`]) inlines what it
+    /// can show (PNG, SVG) and links the rest.
+    pub fn write_showing(&self, dir: &Path, shown: FigureFormat) -> Result<(), ReportsError> {
+        let mut md = self.to_markdown();
+        if shown != FigureFormat::Png {
+            md = crate::html::figure_links_as(&md, shown.extension());
+        }
+        let page = crate::html::report_html(&self.title, &md, dir)?;
+        write_atomic(&dir.join(REPORT_MD), md.as_bytes())?;
+        write_atomic(&dir.join(crate::html::REPORT_HTML), page.as_bytes())?;
         let mut json = self.results().to_json_string();
         json.push('\n');
         write_atomic(&dir.join(RESULTS_JSON), json.as_bytes())
@@ -555,6 +571,7 @@ pub struct OutputDir {
     final_dir: PathBuf,
     staging: PathBuf,
     committed: bool,
+    figure_options: FigureOptions,
 }
 
 fn check_replaceable(final_dir: &Path) -> Result<(), ReportsError> {
@@ -606,6 +623,7 @@ impl OutputDir {
             final_dir: final_dir.to_path_buf(),
             staging,
             committed: false,
+            figure_options: FigureOptions::default(),
         };
         for sub in [FIGURES_DIR, CSV_DIR] {
             let p = out.staging.join(sub);
@@ -632,7 +650,20 @@ impl OutputDir {
     where
         E: From<ReportsError>,
     {
-        let out = OutputDir::create(final_dir)?;
+        OutputDir::write_with(final_dir, FigureOptions::default(), f)
+    }
+
+    /// [`OutputDir::write`] with the figures in `figure_options`' formats and size.
+    pub fn write_with<T, E>(
+        final_dir: &Path,
+        figure_options: FigureOptions,
+        f: impl FnOnce(&OutputDir) -> Result<T, E>,
+    ) -> Result<T, E>
+    where
+        E: From<ReportsError>,
+    {
+        let mut out = OutputDir::create(final_dir)?;
+        out.set_figure_options(figure_options);
         let value = f(&out)?;
         out.commit()?;
         Ok(value)
@@ -648,9 +679,24 @@ impl OutputDir {
         &self.final_dir
     }
 
-    /// Path of a figure file `figures/<name>` in the staging folder.
-    pub fn figure(&self, name: &str) -> PathBuf {
-        self.staging.join(FIGURES_DIR).join(name)
+    /// The formats and size every figure of this folder is written in (PNG at page width
+    /// unless [`OutputDir::set_figure_options`] said otherwise).
+    pub fn figure_options(&self) -> &FigureOptions {
+        &self.figure_options
+    }
+
+    /// Sets the formats and size of the figures drawn from now on.
+    pub fn set_figure_options(&mut self, options: FigureOptions) {
+        self.figure_options = options;
+    }
+
+    /// Where figure `figures/<name>` goes in the staging folder (`name` ends in `.png`; the
+    /// folder's [`FigureOptions`] decide which of `.png`, `.svg`, `.pdf` are written).
+    pub fn figure(&self, name: &str) -> FigureTarget {
+        FigureTarget::new(
+            self.staging.join(FIGURES_DIR).join(name),
+            self.figure_options.clone(),
+        )
     }
 
     /// Path of a 3-D view page `view/<name>` in the staging folder (the folder is made on

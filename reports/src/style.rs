@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 /// DejaVu Sans 2.37 (Bitstream Vera licence, see `fonts/LICENSE-DejaVu.txt`), embedded so that
 /// figures have text on machines without system fonts.
-static DEJAVU_SANS_TTF: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+pub(crate) static DEJAVU_SANS_TTF: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
 /// The font family name every figure asks plotters for.
 pub(crate) const FONT_FAMILY: &str = "sans-serif";
@@ -99,3 +99,6 @@ pub fn viridis(t: f64) -> RGBColor {
     let mix = |x: u8, y: u8| (x as f64 + f * (y as f64 - x as f64)).round() as u8;
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
+
+/// The family name inside the embedded font file (what a font database lists it under).
+pub(crate) const DEJAVU_SANS_FAMILY: &str = "DejaVu Sans";

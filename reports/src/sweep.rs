@@ -31,7 +31,7 @@ use estimator::hardware::{HardwareConfig, ShieldingModel};
 use serde::{Deserialize, Serialize};
 
 use crate::evaluation::{Baseline, Contrast};
-use crate::{write_atomic, OutputDir, Report, ReportsError, Results};
+use crate::{write_atomic, FigureOptions, OutputDir, Report, ReportsError, Results};
 
 type Result<T> = std::result::Result<T, ReportsError>;
 
@@ -304,6 +304,9 @@ pub struct Sweep {
     box_runs: Vec<(BoxVariant, RunConfig)>,
     units: Vec<Unit>,
     fingerprint: String,
+    /// Formats and size of the report's figures: how results are shown, not what is
+    /// computed, so not part of the settings or the fingerprint.
+    figure_options: FigureOptions,
 }
 
 /// An output of a sweep: a unit and what it computed.
@@ -475,6 +478,7 @@ impl Sweep {
             box_runs,
             units,
             fingerprint,
+            figure_options: FigureOptions::default(),
         })
     }
 
@@ -626,6 +630,11 @@ impl Sweep {
         self.write_report(out, outputs, run_s, compare).map(Some)
     }
 
+    /// Sets the formats and size of the report's figures (PNG at page width by default).
+    pub fn set_figure_options(&mut self, options: FigureOptions) {
+        self.figure_options = options;
+    }
+
     /// Repeats per cell.
     pub fn repeats(&self) -> usize {
         self.settings.repeats.unwrap_or(if self.settings.quick {
@@ -724,7 +733,7 @@ impl Sweep {
                 outputs,
             })
             .collect();
-        OutputDir::write(out, |dir| {
+        OutputDir::write_with(out, self.figure_options.clone(), |dir| {
             crate::evaluation::write_report_full(
                 dir,
                 &ctx,
@@ -887,6 +896,16 @@ pub fn read_manifest(dir: &Path) -> Result<ShardManifest> {
 /// unit, each with a one-line error naming the folders. The preamble's run time is the sum
 /// of the units' wall times.
 pub fn merge(dirs: &[PathBuf], out: &Path, compare: Option<(&str, &Results)>) -> Result<Report> {
+    merge_with(dirs, out, compare, FigureOptions::default())
+}
+
+/// [`merge`] with the report's figures in `figure_options`' formats and size.
+pub fn merge_with(
+    dirs: &[PathBuf],
+    out: &Path,
+    compare: Option<(&str, &Results)>,
+    figure_options: FigureOptions,
+) -> Result<Report> {
     let Some(first_dir) = dirs.first() else {
         return Err(ReportsError::invalid("merge", "no shard folder given"));
     };
@@ -931,7 +950,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, compare: Option<(&str, &Results)>) ->
             ),
         ));
     }
-    let sweep = Sweep::new(first.settings.clone())?;
+    let mut sweep = Sweep::new(first.settings.clone())?;
+    sweep.set_figure_options(figure_options);
     if sweep.fingerprint != first.fingerprint {
         return Err(ReportsError::invalid(
             "merge",

@@ -772,10 +772,14 @@ fn results_json_round_trip_and_schema() {
         Results::read(&dir.join(RESULTS_JSON)).unwrap(),
         report.results()
     );
-    // Both files written atomically, nothing else left behind.
+    // The three files written atomically, nothing else left behind.
     assert_eq!(
         entries(&dir),
-        vec![REPORT_MD.to_string(), RESULTS_JSON.to_string()]
+        vec![
+            reports::html::REPORT_HTML.to_string(),
+            REPORT_MD.to_string(),
+            RESULTS_JSON.to_string()
+        ]
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -885,14 +889,23 @@ fn output_dir_commits_a_complete_folder() {
     let out = parent.join("out");
     OutputDir::write(&out, |o| {
         assert!(!out.exists(), "final folder visible before commit");
-        cdf_plot(&o.figure("f.png"), "t", "x", &[("s", &[1.0, 2.0])])?;
+        cdf_plot(o.figure("f.png"), "t", "x", &[("s", &[1.0, 2.0])])?;
         write_csv(&o.csv("e.csv"), &["a"], &[vec!["1"]])?;
         sample_report().write(o.path())
     })
     .unwrap();
     let mut names = entries(&out);
     names.retain(|n| n != REPORT_MARKER_FILE);
-    assert_eq!(names, vec![CSV_DIR, FIGURES_DIR, REPORT_MD, RESULTS_JSON]);
+    assert_eq!(
+        names,
+        vec![
+            CSV_DIR,
+            FIGURES_DIR,
+            reports::html::REPORT_HTML,
+            REPORT_MD,
+            RESULTS_JSON
+        ]
+    );
     assert!(out.join(REPORT_MARKER_FILE).exists());
     assert!(decode(&out.join("figures/f.png")).width() > 0);
     // No staging folder left next to it.
@@ -924,7 +937,7 @@ fn output_dir_leaves_nothing_when_the_run_fails() {
     assert!(entries(&parent).is_empty(), "left: {:?}", entries(&parent));
     // A figure error inside the run propagates as the caller's error type.
     let r: Result<(), RunError> = OutputDir::write(&out, |o| {
-        cdf_plot(&o.figure("f.png"), "t", "x", &[])?;
+        cdf_plot(o.figure("f.png"), "t", "x", &[])?;
         Ok(())
     });
     match r {

@@ -1,4 +1,4 @@
-//! `anteumbler antenna NAME|FILE [--json] [--plot FILE.png] [--freq-hz F]` and
+//! `anteumbler antenna NAME|FILE [--json] [--plot FILE.png [--figure-format png,svg,pdf]] [--freq-hz F]` and
 //! `anteumbler antenna --list`.
 use std::path::PathBuf;
 
@@ -22,9 +22,11 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Draw the elevation cut (through the peak) and the azimuth cut (at the peak's theta)
-    /// to this PNG file.
+    /// to this figure file (PNG; see --figure-format for .svg and .pdf).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::FigureArgs,
     /// Frequency, Hz (matters for antennas of physical length: local_dipole).
     #[arg(long, default_value_t = 5.19e9)]
     pub freq_hz: f64,
@@ -42,8 +44,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let pattern = antenna.pattern.as_ref();
     let summary = antennas::summarize(pattern);
     let ap_type = ApAntennaType::from_name(spec);
-    if let Some(path) = &args.plot {
-        plot(pattern, &summary, spec, path)?;
+    let target = args
+        .plot
+        .as_deref()
+        .map(|p| args.figure.target(p))
+        .transpose()?;
+    if let Some(target) = &target {
+        plot(pattern, &summary, spec, target)?;
     }
     if args.json {
         let doc = serde_json::json!({
@@ -59,6 +66,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "nominal_gain_dbi": ap_type.map(|t| t.nominal_gain_dbi()),
             "element_centre_height_m": antenna.phase_centre_local_m.z,
             "plot": args.plot.as_ref().map(|p| p.display().to_string()),
+            "plot_files": target.as_ref().map(|t| {
+                t.files().iter().map(|f| f.display().to_string()).collect::<Vec<_>>()
+            }),
         });
         outln!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
@@ -85,8 +95,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "element centre:       {:.3} m above the mounting point",
             antenna.phase_centre_local_m.z
         );
-        if let Some(p) = &args.plot {
-            outln!("plot:                 {}", p.display());
+        if let Some(t) = &target {
+            outln!("plot:                 {}", super::figure_files(t));
         }
     }
     Ok(())
@@ -96,7 +106,7 @@ fn plot(
     pattern: &dyn FieldPattern,
     summary: &antennas::PatternSummary,
     spec: &str,
-    path: &std::path::Path,
+    target: &reports::FigureTarget,
 ) -> anyhow::Result<()> {
     let floor = summary.peak_gain_dbi - PLOT_RANGE_DB;
     let clip = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
@@ -122,7 +132,7 @@ fn plot(
     );
     let title = format!("{spec}: {:.2} dBi", summary.directivity_dbi);
     reports::line_plot(
-        path,
+        target,
         &title,
         "angle (deg)",
         "gain (dBi)",
@@ -132,6 +142,6 @@ fn plot(
         ],
         &reports::LineOverlay::default(),
     )
-    .with_context(|| format!("{}: cannot draw the antenna plot", path.display()))?;
+    .with_context(|| format!("{}: cannot draw the antenna plot", target.path.display()))?;
     Ok(())
 }

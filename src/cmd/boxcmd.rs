@@ -1,5 +1,5 @@
 //! `anteumbler box [--band 5g40|2g20] [--hardware FILE] [--model cone|traced] [--json]
-//! [--plot FILE.png]`: the shielding box's response versus arrival angle.
+//! [--plot FILE.png [--figure-format png,svg,pdf]]`: the shielding box's response versus arrival angle.
 use std::path::PathBuf;
 
 use estimator::hardware::{HardwareConfig, ShieldingModel};
@@ -27,9 +27,12 @@ pub struct Args {
     /// space, at each angle off the box axis in the horizontal cut (-300 dB: nothing gets in).
     #[arg(long)]
     pub json: bool,
-    /// Draw both models at both bands (every band of the hardware file) to this PNG file.
+    /// Draw both models at both bands (every band of the hardware file) to this figure file
+    /// (PNG; see --figure-format for .svg and .pdf).
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::FigureArgs,
 }
 
 fn response(
@@ -76,7 +79,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let n = (180.0 / ANGLE_STEP_DEG).round() as usize;
     let angles: Vec<f64> = (0..=n).map(|i| i as f64 * ANGLE_STEP_DEG).collect();
     let curve = response(&hw, model, band.center_freq_hz, &angles)?;
-    if let Some(path) = &args.plot {
+    let target = args
+        .plot
+        .as_deref()
+        .map(|p| args.figure.target(p))
+        .transpose()?;
+    if let Some(target) = &target {
         let mut curves = Vec::new();
         for b in &hw.bands {
             for m in [ShieldingModel::Cone, ShieldingModel::Traced] {
@@ -93,7 +101,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|(l, p)| (l.as_str(), p.as_slice()))
             .collect();
         reports::line_plot(
-            path,
+            target,
             "Shielding box response (horizontal cut)",
             "angle off the box axis (deg)",
             "gain relative to free space (dB)",

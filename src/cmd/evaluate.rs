@@ -1,6 +1,7 @@
 //! `anteumbler evaluate [--scenario all|hall|office|FILE.toml] [--out DIR] [--seed N]
-//! [--quick] [--repeats N]`: the paper's experiments (`estimator::experiments::REGISTRY`),
-//! then `report.md`, `results.json`, `figures/*.png` and `csv/*.csv` under one output folder
+//! [--quick] [--repeats N] [--figure-format png,svg,pdf] [--figure-size column|page]`: the
+//! paper's experiments (`estimator::experiments::REGISTRY`), then `report.md`, `report.html`,
+//! `results.json`, `figures/*.png` (and `.svg`, `.pdf`) and `csv/*.csv` under one output folder
 //! written atomically (`reports::OutputDir`). Each experiment's output is kept in
 //! `--out`'s `units/` as it finishes, so a killed run restarted with the same `--out` goes
 //! on where it stopped; `--shard K/N` runs a slice of them for `anteumbler merge`
@@ -23,6 +24,8 @@ pub struct Args {
     /// Output folder (replaced atomically when the run succeeds).
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub figure: super::FigureArgs,
     /// Run seed: every random draw derives from it.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -201,7 +204,8 @@ impl Args {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
-    let sweep = Sweep::new(args.settings())?;
+    let mut sweep = Sweep::new(args.settings())?;
+    sweep.set_figure_options(args.figure.options(None)?);
     if args.list_cells {
         outln!("{}", sweep.units().len());
         return Ok(());

@@ -15,6 +15,8 @@ pub struct Args {
     /// Another run's output folder: its numbers go beside this run's in report.md.
     #[arg(long)]
     pub compare: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::FigureArgs,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -26,10 +28,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let report = reports::sweep::merge(
+    let report = reports::sweep::merge_with(
         &args.dirs,
         &args.out,
         compare.as_ref().map(|(l, r)| (l.as_str(), r)),
+        args.figure.options(None)?,
     )?;
     outln!("{}", report.summary_table());
     outln!(

@@ -65,3 +65,51 @@ impl Mechanisms {
         }
     }
 }
+
+/// The figure flags of every command that draws figures (`evaluate`, `radiomap`,
+/// `antenna --plot`, `box --plot`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct FigureArgs {
+    /// Figure file formats, comma-separated: png, svg, pdf (e.g. `png,svg,pdf`). Each figure
+    /// FILE.png is also written as FILE.svg and FILE.pdf (vector, same drawing; the PDF embeds
+    /// its font). Default: png, or for a command that writes one file the format its name
+    /// ends in (`--out map.pdf`).
+    #[arg(long, value_name = "png,svg,pdf")]
+    pub figure_format: Option<String>,
+    /// Figure layout size: `page` (IEEE page width, 7.16 in: the PNGs' 1200 px canvas) or
+    /// `column` (one IEEE column, 3.5 in: a narrower canvas, same font sizes).
+    #[arg(long, value_name = "column|page", default_value = "page")]
+    pub figure_size: String,
+}
+
+impl FigureArgs {
+    /// The options these flags ask for; without `--figure-format`, the format `file` names by
+    /// its extension (PNG for any other).
+    pub fn options(
+        &self,
+        file: Option<&std::path::Path>,
+    ) -> anyhow::Result<reports::FigureOptions> {
+        let implied = file
+            .and_then(|f| f.extension())
+            .and_then(|e| e.to_str())
+            .filter(|e| reports::FigureFormat::parse(e).is_ok())
+            .unwrap_or("png");
+        let formats = self.figure_format.as_deref().unwrap_or(implied);
+        Ok(reports::FigureOptions::parse(formats, &self.figure_size)?)
+    }
+
+    /// The options and the target of a command that writes one figure `file`.
+    pub fn target(&self, file: &std::path::Path) -> anyhow::Result<reports::FigureTarget> {
+        Ok(reports::FigureTarget::new(file, self.options(Some(file))?))
+    }
+}
+
+/// The files a figure target wrote, for a "wrote ..." line.
+pub fn figure_files(target: &reports::FigureTarget) -> String {
+    target
+        .files()
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,5 +1,6 @@
 //! `anteumbler radiomap --scenario NAME --ap ID [--antenna K] [--height-m H] [--cell-m C]
-//! [--band B] --out FILE.png`: received power over a horizontal grid from one AP antenna,
+//! [--band B] --out FILE.png [--figure-format png,svg,pdf] [--figure-size column|page]`:
+//! received power over a horizontal grid from one AP antenna,
 //! with the floor plan (walls, obstacles), the APs and the robot positions drawn.
 use std::path::PathBuf;
 
@@ -27,9 +28,11 @@ pub struct Args {
     /// Band of the hardware configuration.
     #[arg(long, default_value = "5g40")]
     pub band: String,
-    /// Output PNG file.
+    /// Output figure file (FILE.png; see --figure-format for .svg and .pdf).
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub figure: super::FigureArgs,
     /// Every antenna by its isolated pattern (the hardware file's `[coupling] enabled =
     /// false`): no mutual coupling between the AP's antennas or the robot's pair.
     #[arg(long)]
@@ -39,6 +42,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let target = args.figure.target(&args.out)?;
     let scenario = rooms::scenario::Scenario::from_arg(&args.scenario)?;
     if args.antenna == 0 {
         anyhow::bail!("--antenna counts from 1");
@@ -78,11 +82,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         args.antenna - 1,
         height,
         args.cell_m,
-        &args.out,
+        &target,
     )?;
     eprintln!(
         "wrote {} in {:.1} s",
-        args.out.display(),
+        super::figure_files(&target),
         t0.elapsed().as_secs_f64()
     );
     Ok(())

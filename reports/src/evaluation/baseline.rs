@@ -155,7 +155,7 @@ pub(crate) fn r1(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     let e2 = pooled(&out.cells, band_is("2g20"), e_of);
     if !e5.is_empty() && !e2.is_empty() {
         crate::cdf_plot(
-            &dir.figure("r1_cdf.png"),
+            dir.figure("r1_cdf.png"),
             "R1: E_angle error CDF by band",
             "E_angle error (°)",
             &[("5 GHz / 40 MHz", &e5), ("2.4 GHz / 20 MHz", &e2)],

@@ -41,7 +41,7 @@ fn samples_cdf(
         .map(|smp| (smp.label.as_str(), smp.values.as_slice()))
         .collect();
     if !series.is_empty() {
-        crate::cdf_plot(&dir.figure(file), labels[0], labels[1], &series)?;
+        crate::cdf_plot(dir.figure(file), labels[0], labels[1], &series)?;
         figure(s, file, caption);
     }
     Ok(())

@@ -135,7 +135,7 @@ pub fn write_report_full(
         report.push(section)?;
     }
     if let Some(study) = box_study {
-        report.push(shielding::section(dir.path(), study)?)?;
+        report.push(shielding::section(dir, study)?)?;
     }
     for base in baselines {
         let other = results_of(ctx.seed, ctx.quick, base.outputs)?;
@@ -167,7 +167,7 @@ pub fn write_report_full(
         report.preamble.push('\n');
         report.preamble.push_str(&md);
     }
-    report.write(dir.path())?;
+    report.write_showing(dir.path(), dir.figure_options().display_format())?;
     Ok(report)
 }
 
@@ -520,7 +520,7 @@ pub(crate) fn line_figure(
     caption: &str,
 ) -> Result<()> {
     crate::line_plot(
-        &dir.figure(name),
+        dir.figure(name),
         labels[0],
         labels[1],
         labels[2],

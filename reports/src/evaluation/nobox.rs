@@ -156,7 +156,7 @@ pub(crate) fn r12(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> R
         }
         let file = format!("r12_cdf_{band}.png");
         crate::cdf_plot(
-            &dir.figure(&file),
+            dir.figure(&file),
             &format!("R12: axis error without the shielding box, {band}"),
             "axis error (°)",
             &sel,

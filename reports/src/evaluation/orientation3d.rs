@@ -160,7 +160,7 @@ pub(crate) fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
             })
             .collect();
         crate::power_curve_plot(
-            &dir.figure("r3_power_curves.png"),
+            dir.figure("r3_power_curves.png"),
             "R3: received power ratio per plane (one scan)",
             "power ratio |H1|²/|H2|² (dB)",
             &curves,
@@ -170,7 +170,7 @@ pub(crate) fn r3(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     for (i, h) in out.heatmaps.iter().enumerate() {
         let name = format!("r3_heatmap_{}.png", i + 1);
         crate::orientation_heatmap(
-            &dir.figure(&name),
+            dir.figure(&name),
             &h.title,
             &crate::Grid {
                 x: &h.alpha_deg,
@@ -295,7 +295,7 @@ pub(crate) fn bars_section(
     if !cats.is_empty() && ok(&es) && ok(&as_) {
         let cr: Vec<&str> = cats.iter().map(String::as_str).collect();
         crate::grouped_bar_plot(
-            &dir.figure(&format!("{fig}.png")),
+            dir.figure(&format!("{fig}.png")),
             &format!("{}: median errors", s.id),
             "median error (°)",
             &cr,

@@ -1,7 +1,7 @@
 //! The radio-map figure of a scenario: received power over a horizontal grid from one AP
 //! antenna, with the floor plan, the APs and the robot positions (`anteumbler radiomap` and
 //! the report's preamble).
-use std::path::Path;
+use crate::FigureTarget;
 
 use estimator::experiments::{
     floor_plan_segments, radio_map_grid, radio_map_grids, Bench, Layer, RadioMapGrid,
@@ -15,7 +15,7 @@ use crate::{Grid, Marker, MarkerKind, RadioMapSpec, ReportsError, Segment, Segme
 pub const RADIO_MAP_RANGE_DB: f64 = 60.0;
 
 /// Traces the radio map of `bench` from `ap_id`'s antenna `antenna` (0-based) on `band` at
-/// `height_m` with `cell_m` cells, draws it into `out` (PNG) and returns it.
+/// `height_m` with `cell_m` cells, draws it into `out` (its formats and size) and returns it.
 pub fn draw_radio_map(
     bench: &Bench,
     hw: &HardwareConfig,
@@ -24,7 +24,7 @@ pub fn draw_radio_map(
     antenna: usize,
     height_m: f64,
     cell_m: f64,
-    out: &Path,
+    out: &FigureTarget,
 ) -> Result<RadioMapGrid, ReportsError> {
     let grid = radio_map_grid(bench, hw, band, ap_id, antenna, height_m, cell_m)?;
     let range = power_range(&[&grid.power_dbm]);
@@ -59,7 +59,7 @@ pub fn draw_radio_map_pair(
     ap_id: &str,
     height_m: f64,
     cell_m: f64,
-    out: [&Path; 3],
+    out: [&FigureTarget; 3],
 ) -> Result<RadioMapGrid, ReportsError> {
     let one = "one grid per layer expected";
     let [a, b]: [RadioMapGrid; 2] = match (contrast, without) {
@@ -161,7 +161,7 @@ fn draw(
     what: &str,
     range: Option<(f64, f64)>,
     colorbar_label: &str,
-    out: &Path,
+    out: &FigureTarget,
 ) -> Result<(), ReportsError> {
     // The floor plan where the map's plane cuts the scene.
     let segments: Vec<Segment> = floor_plan_segments(&bench.scene, grid.height_m)

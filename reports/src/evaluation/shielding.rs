@@ -1,12 +1,11 @@
 //! The shielding box section (issue 19): R1-R5 with the cone and the traced box side by
 //! side, the box's response figure and the aperture/depth sweep.
-use std::path::Path;
 
 use estimator::experiments::shielding::{ResponseCurve, ShieldingStudy};
 use serde_json::{Map, Value};
 
 use super::{fmt_deg, Result};
-use crate::{FigureRef, LineOverlay, ReportsError, Section, Table};
+use crate::{FigureRef, LineOverlay, OutputDir, ReportsError, Section, Table};
 
 /// The section's id in report.md and results.json.
 pub const SECTION_ID: &str = "BOX";
@@ -31,8 +30,8 @@ fn json_rows<T: serde::Serialize>(items: &[T], kind: &str) -> Result<Vec<Map<Str
         .collect()
 }
 
-/// The section, its figure drawn into `out_dir/figures/`.
-pub fn section(out_dir: &Path, study: &ShieldingStudy) -> Result<Section> {
+/// The section, its figure drawn into `dir`'s `figures/`.
+pub fn section(dir: &OutputDir, study: &ShieldingStudy) -> Result<Section> {
     let mut s = Section {
         id: SECTION_ID.into(),
         title: "Shielding box: cone vs traced".into(),
@@ -124,7 +123,7 @@ pub fn section(out_dir: &Path, study: &ShieldingStudy) -> Result<Section> {
         .map(|(l, p)| (l.as_str(), p.as_slice()))
         .collect();
     crate::line_plot(
-        &out_dir.join("figures").join(RESPONSE_FIGURE),
+        dir.figure(RESPONSE_FIGURE),
         "Shielding box response (horizontal cut)",
         "angle off the box axis (deg)",
         "gain relative to free space (dB)",

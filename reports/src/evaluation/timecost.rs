@@ -116,7 +116,7 @@ pub(crate) fn r7(dir: &OutputDir, out: &ExperimentOutput, s: &mut Section) -> Re
     if states.iter().all(|v| v.is_finite()) && !cats.is_empty() {
         let cr: Vec<&str> = cats.iter().map(String::as_str).collect();
         crate::grouped_bar_plot(
-            &dir.figure("r7_time_cost.png"),
+            dir.figure("r7_time_cost.png"),
             "R7: states measured (1 s each)",
             "time (s, log scale)",
             &cr,
