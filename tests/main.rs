@@ -5,6 +5,7 @@ mod cli_pipes;
 mod csi_cli;
 mod estimator_plan;
 mod evaluate;
+mod figures_cli;
 mod nec_cli;
 mod paths_cli;
 mod scene_bad_input;

@@ -50,3 +50,32 @@ pub fn view_data(html: &str) -> serde_json::Value {
         .expect("view-data is closed");
     serde_json::from_str(&html[start..start + len]).expect("view-data is JSON")
 }
+
+/// `evaluate`'s smallest real run (R1 on the office, one repeat, no box study, no
+/// side-by-side runs: a few seconds) into `out`, with `extra` arguments; panics on failure.
+pub fn small_evaluate(out: &Path, extra: &[&str]) {
+    let o = anteumbler()
+        .args([
+            "evaluate",
+            "--quick",
+            "--repeats",
+            "1",
+            "--only",
+            "R1",
+            "--scenario",
+            "office",
+            "--no-box-study",
+            "--side-by-side",
+            "none",
+        ])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("run anteumbler");
+    assert!(
+        o.status.success(),
+        "evaluate failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -362,14 +362,25 @@ fn font(px: u32) -> FontDesc<'static> {
     (FONT_FAMILY, px as f64).into_font()
 }
 
+/// Smallest title font, px: a title that does not fit at [`TITLE_FONT_PX`] (a long one on a
+/// column-wide canvas) shrinks to fit, down to this.
+const MIN_TITLE_FONT_PX: u32 = 14;
+
 /// Draws `title` centred in a band at the top and returns the area below it.
 fn titled<'a>(root: &Area<'a>, title: &str) -> Result<Area<'a>, String> {
     let (band, rest) = root.split_vertically(TITLE_BAND_PX);
     let (w, h) = band.dim_in_pixel();
+    let room = w.saturating_sub(2 * MARGIN_PX) as i32;
+    let natural = text_width_px(title, TITLE_FONT_PX);
+    let px = if natural > room && natural > 0 {
+        ((TITLE_FONT_PX as i64 * room as i64 / natural as i64) as u32).max(MIN_TITLE_FONT_PX)
+    } else {
+        TITLE_FONT_PX
+    };
     band.draw(&Text::new(
         title.to_string(),
         ((w / 2) as i32, (h / 2 + 4) as i32),
-        TextStyle::from(font(TITLE_FONT_PX)).pos(Pos::new(HPos::Center, VPos::Center)),
+        TextStyle::from(font(px)).pos(Pos::new(HPos::Center, VPos::Center)),
     ))
     .m()?;
     Ok(rest)
