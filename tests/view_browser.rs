@@ -1,4 +1,4 @@
-//! `anteumbler view` in a real browser: headless Chromium (WebGL through SwiftShader) opens
+//! `anteumbler view` and `evaluate`'s `report.html` in a real browser: headless Chromium (WebGL through SwiftShader) opens
 //! the page from `file://` with the network off. The page writes what it drew into
 //! `<pre id="view-status">` (read with `--dump-dom`); a screenshot shows that the canvas is
 //! not blank. Chromium must be installed (`tests/run.sh` installs Debian's package): without
@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::support::{run, scratch_dir, view_data};
+use crate::support::{run, scratch_dir, small_evaluate, view_data};
 
 /// Longest a Chromium run may take before the test gives up on it.
 const BROWSER_TIMEOUT: Duration = Duration::from_secs(180);
@@ -258,4 +258,103 @@ fn hall_view_renders_in_chromium() {
 #[test]
 fn office_view_renders_in_chromium() {
     check_scenario("office", "2,2,1.5", "6,4,1.2");
+}
+
+/// What the test adds to a copy of `report.html` (the page itself has no script): after
+/// `load`, the images, whether each decoded, every resource the page fetched and the links,
+/// written into `<pre id="view-status">` as the view's self-test does.
+const REPORT_PROBE: &str = r#"<script>
+window.addEventListener('load', () => {
+  const imgs = Array.from(document.images);
+  const status = {
+    images: imgs.length,
+    loaded: imgs.filter((i) => i.complete && i.naturalWidth > 0).length,
+    inline: imgs.filter((i) => i.src.startsWith('data:')).length,
+    resources: performance.getEntriesByType('resource').map((r) => r.name)
+      .filter((n) => !n.startsWith('data:')),
+    links: Array.from(document.querySelectorAll('a[href]')).map((a) => a.getAttribute('href')),
+    tables: document.querySelectorAll('table').length,
+    headings: Array.from(document.querySelectorAll('h2')).map((h) => h.textContent),
+    height: document.documentElement.scrollHeight,
+  };
+  const pre = document.createElement('pre');
+  pre.id = 'view-status';
+  pre.textContent = JSON.stringify(status);
+  document.body.appendChild(pre);
+});
+</script>"#;
+
+/// Opens `out/report.html` (with [`REPORT_PROBE`]) from `file://` with the network off and
+/// checks that it renders, fetches nothing and shows every image; returns the status.
+fn check_report_page(out: &Path) -> serde_json::Value {
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    // Nothing in the page itself may reach out: no scripts, style sheets, frames, remote URLs.
+    for needle in [
+        "<script", "<link", "<iframe", "@import", "url(", "http://", "https://",
+    ] {
+        assert!(!html.contains(needle), "report.html contains {needle:?}");
+    }
+    let probe = out.join("report-probe.html");
+    std::fs::write(
+        &probe,
+        html.replace("</body>", &format!("{REPORT_PROBE}\n</body>")),
+    )
+    .unwrap();
+    let dom = browse(
+        &out.join("profile-report"),
+        &format!("file://{}", probe.display()),
+        "--dump-dom",
+    );
+    let status = status_of(&dom);
+    assert_eq!(
+        status["resources"],
+        serde_json::json!([]),
+        "the page fetched: {status}"
+    );
+    let images = status["images"].as_u64().unwrap();
+    assert!(images > 0, "{status}");
+    assert_eq!(
+        status["loaded"].as_u64(),
+        Some(images),
+        "an image did not load: {status}"
+    );
+    assert_eq!(status["inline"].as_u64(), Some(images), "{status}");
+    assert!(status["tables"].as_u64().unwrap() > 0, "{status}");
+    assert!(
+        status["height"].as_u64().unwrap() > WINDOW.1 as u64,
+        "{status}"
+    );
+    // The 3-D view is linked relatively and is there.
+    let links: Vec<&str> = status["links"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|l| l.as_str())
+        .collect();
+    let views: Vec<&&str> = links.iter().filter(|l| l.starts_with("view/")).collect();
+    assert!(!views.is_empty(), "no link to a 3-D view: {links:?}");
+    for v in views {
+        assert!(out.join(v).is_file(), "{v} is linked but missing");
+    }
+    status
+}
+
+#[test]
+fn report_page_renders_offline_with_every_figure() {
+    let dir = scratch_dir("report-browser");
+    let out = dir.join("png");
+    small_evaluate(&out, &[]);
+    let status = check_report_page(&out);
+    assert!(
+        status["headings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|h| h.as_str().is_some_and(|h| h.starts_with("R1"))),
+        "{status}"
+    );
+    // With SVG figures only, the page shows the SVGs, inline too.
+    let out = dir.join("svg");
+    small_evaluate(&out, &["--figure-format", "svg"]);
+    check_report_page(&out);
 }
