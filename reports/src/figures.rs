@@ -1,5 +1,7 @@
-//! PNG figures for the evaluation report, drawn with plotters into an RGB buffer, encoded
-//! with `image` and written atomically (temporary sibling + rename).
+//! Figures for the evaluation report, drawn with plotters and written atomically (temporary
+//! sibling + rename) as PNG (an RGB buffer encoded with `image`), SVG and PDF as the
+//! [`FigureTarget`] asks ([`crate::output`]); every function takes `impl Into<FigureTarget>`,
+//! so a bare path is a PNG at page width.
 //!
 //! Every function takes plain data (slices and the small structs of this module), checks it
 //! (non-empty, finite where required, matching lengths) and returns the pixel size written.

@@ -6,13 +6,18 @@
 //!
 //! - [`stats`]: [`median`], [`percentile`] (linear interpolation between order statistics,
 //!   "type 7") and the empirical CDF [`Ecdf`].
-//! - [`figures`]: PNG figures drawn with plotters and the embedded DejaVu Sans font:
+//! - [`figures`]: figures drawn with plotters and the embedded DejaVu Sans font:
 //!   [`cdf_plot`], [`line_plot`], [`grouped_bar_plot`], [`heatmap`] /
 //!   [`orientation_heatmap`], [`power_curve_plot`], [`radio_map`]. Colour maps are viridis,
 //!   series colours the Okabe-Ito palette.
+//! - [`output`]: where a figure goes ([`FigureTarget`]: a path and [`FigureOptions`], the
+//!   [`FigureFormat`]s PNG / SVG / PDF and the [`FigureSize`], IEEE column or page width);
+//!   every figure is drawn once per format through one backend, the PDF converted from the
+//!   SVG by svg2pdf with the font embedded.
 //! - [`floorplan`]: [`slice_at_height`] cuts a triangle mesh at a height into the wall and
 //!   obstacle segments a radio map draws.
-//! - [`report`]: [`Report`] (sections -> `report.md` and `results.json`),
+//! - [`report`]: [`Report`] (sections -> `report.md`, `report.html` ([`html`]) and
+//!   `results.json`),
 //!   [`ErrorSummary`] (the stable row keys), [`write_csv`], [`text_table`] and
 //!   [`OutputDir`], which stages a whole output folder and renames it into place only after
 //!   success.

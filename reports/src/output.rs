@@ -3,7 +3,7 @@
 //! `--figure-format` and `--figure-size` set them) and [`FigureTarget`] (a path plus the
 //! options).
 //!
-//! Every figure is drawn by one closure onto a [`Canvas`], a plotters backend that is either
+//! Every figure is drawn by one closure onto a `Canvas`, a plotters backend that is either
 //! the RGB bitmap (PNG) or plotters' SVG writer; the PDF is the SVG converted by svg2pdf with a
 //! font database that holds the embedded DejaVu Sans, so the PDF embeds (a subset of) that
 //! font and shows the same text as the PNG.
