@@ -460,9 +460,10 @@ fn text_width_px(text: &str, px: u32) -> i32 {
 /// (row, x offset) and the number of rows.
 fn legend_layout(entries: &[LegendEntry], width_px: u32) -> (Vec<(u32, i32)>, u32) {
     let usable = width_px as i32 - 2 * MARGIN_PX as i32;
+    let px = legend_font_px(entries, width_px);
     let widths: Vec<i32> = entries
         .iter()
-        .map(|e| LEGEND_SAMPLE_PX + LEGEND_TEXT_GAP_PX + text_width_px(&e.text, LEGEND_FONT_PX))
+        .map(|e| LEGEND_SAMPLE_PX + LEGEND_TEXT_GAP_PX + text_width_px(&e.text, px))
         .collect();
     let mut rows: Vec<Vec<usize>> = Vec::new();
     let mut row_w = 0;
@@ -493,6 +494,26 @@ fn legend_layout(entries: &[LegendEntry], width_px: u32) -> (Vec<(u32, i32)>, u3
     (place, rows.len() as u32)
 }
 
+/// Smallest legend font, px (see [`legend_font_px`]).
+const MIN_LEGEND_FONT_PX: u32 = 12;
+
+/// The legend's font size: [`LEGEND_FONT_PX`], smaller (down to [`MIN_LEGEND_FONT_PX`]) when
+/// the widest entry would not fit on a row of `width_px` (a long label on a column-wide
+/// canvas).
+fn legend_font_px(entries: &[LegendEntry], width_px: u32) -> u32 {
+    let room = width_px as i32 - 2 * MARGIN_PX as i32 - LEGEND_SAMPLE_PX - LEGEND_TEXT_GAP_PX;
+    let widest = entries
+        .iter()
+        .map(|e| text_width_px(&e.text, LEGEND_FONT_PX))
+        .max()
+        .unwrap_or(0);
+    if widest > room && widest > 0 && room > 0 {
+        ((LEGEND_FONT_PX as i64 * room as i64 / widest as i64) as u32).max(MIN_LEGEND_FONT_PX)
+    } else {
+        LEGEND_FONT_PX
+    }
+}
+
 /// Height of the legend band for these entries at this width (0 without entries).
 fn legend_band_px(entries: &[LegendEntry], width_px: u32) -> u32 {
     if entries.is_empty() {
@@ -510,6 +531,7 @@ fn with_legend_band<'a>(area: &Area<'a>, entries: &[LegendEntry]) -> Result<Area
     }
     let (w, _) = area.dim_in_pixel();
     let (band, rest) = area.split_vertically(legend_band_px(entries, w));
+    let px = legend_font_px(entries, w);
     let (place, _) = legend_layout(entries, w);
     for (e, &(row, x)) in entries.iter().zip(&place) {
         let y = (LEGEND_PAD_PX + row * LEGEND_ROW_PX + LEGEND_ROW_PX / 2) as i32;
@@ -517,7 +539,7 @@ fn with_legend_band<'a>(area: &Area<'a>, entries: &[LegendEntry]) -> Result<Area
         band.draw(&Text::new(
             e.text.clone(),
             (x + LEGEND_SAMPLE_PX + LEGEND_TEXT_GAP_PX, y),
-            TextStyle::from(font(LEGEND_FONT_PX)).pos(Pos::new(HPos::Left, VPos::Center)),
+            TextStyle::from(font(px)).pos(Pos::new(HPos::Left, VPos::Center)),
         ))
         .m()?;
     }
