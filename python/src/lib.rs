@@ -1290,14 +1290,17 @@ fn list_units(
 }
 
 /// Runs the paper's experiments as `anteumbler evaluate` does and writes `out`: the report
-/// (`results.json`, `report.md`, figures, CSV), or with `shard = (k, n)` (1 <= k <= n)
-/// the shard folder of the k-th of n slices for [`merge`]. A killed run restarted with the
-/// same `out` goes on where it stopped. Returns the unit keys this call covered.
+/// (`results.json`, `report.md`, `report.html`, figures, CSV), or with `shard = (k, n)`
+/// (1 <= k <= n) the shard folder of the k-th of n slices for [`merge`]. A killed run
+/// restarted with the same `out` goes on where it stopped. `figure_format` ("png,svg,pdf")
+/// and `figure_size` ("column" or "page") are `--figure-format` and `--figure-size`.
+/// Returns the unit keys this call covered.
 #[pyfunction]
 #[pyo3(signature = (
     out, *, shard = None, scenario = "all", hardware = None, seed = 1, quick = false,
     repeats = None, packets_per_state = None, max_edges = 2, only = Vec::new(),
-    side_by_side = None, box_study = true, coupling = true
+    side_by_side = None, box_study = true, coupling = true, figure_format = "png",
+    figure_size = "page"
 ))]
 fn evaluate(
     py: Python<'_>,
@@ -1314,7 +1317,10 @@ fn evaluate(
     side_by_side: Option<Vec<String>>,
     box_study: bool,
     coupling: bool,
+    figure_format: &str,
+    figure_size: &str,
 ) -> PyResult<Vec<String>> {
+    let figures = reports::FigureOptions::parse(figure_format, figure_size).map_err(py_err)?;
     let s = settings(
         scenario,
         hardware,
@@ -1333,7 +1339,8 @@ fn evaluate(
         .transpose()
         .map_err(py_err)?;
     py.allow_threads(|| -> anyhow::Result<Vec<String>> {
-        let sweep = reports::sweep::Sweep::new(s)?;
+        let mut sweep = reports::sweep::Sweep::new(s)?;
+        sweep.set_figure_options(figures);
         let mut keys = Vec::new();
         sweep.evaluate(
             &out,
@@ -1349,10 +1356,18 @@ fn evaluate(
 
 /// Merges the shard folders of one evaluation into the report of an unsharded run in
 /// `out` (`anteumbler merge`); refuses missing or duplicated units and shards of other
-/// settings or code versions.
+/// settings or code versions. `figure_format` and `figure_size` as for [`evaluate`].
 #[pyfunction]
-fn merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<()> {
-    py.allow_threads(|| reports::sweep::merge(&dirs, &out, None).map(|_| ()))
+#[pyo3(signature = (dirs, out, *, figure_format = "png", figure_size = "page"))]
+fn merge(
+    py: Python<'_>,
+    dirs: Vec<PathBuf>,
+    out: PathBuf,
+    figure_format: &str,
+    figure_size: &str,
+) -> PyResult<()> {
+    let figures = reports::FigureOptions::parse(figure_format, figure_size).map_err(py_err)?;
+    py.allow_threads(|| reports::sweep::merge_with(&dirs, &out, None, figures).map(|_| ()))
         .map_err(py_err)
 }
 

@@ -269,7 +269,12 @@ def test_shards_from_python_merge_to_the_cli_run(cli, tmp_path):
     assert units == ["R2", "R11"]
     got = [au.evaluate(tmp_path / f"s{k}", shard=(k, 2), **opts) for k in (1, 2)]
     assert sorted(sum(got, [])) == sorted(units)
-    au.merge([tmp_path / "s1", tmp_path / "s2"], tmp_path / "merged")
+    au.merge([tmp_path / "s1", tmp_path / "s2"], tmp_path / "merged", figure_format="png,svg,pdf")
+    figures = tmp_path / "merged" / "figures"
+    pngs = sorted(figures.glob("*.png"))
+    assert pngs and all(p.with_suffix(".svg").is_file() and p.with_suffix(".pdf").is_file()
+                        for p in pngs)
+    assert (tmp_path / "merged" / "report.html").is_file()
     cli("evaluate", "--quick", "--repeats", "1", "--only", "R2,R11", "--side-by-side", "none",
         "--out", tmp_path / "cli")
     assert (tmp_path / "merged" / "results.json").read_bytes() == (

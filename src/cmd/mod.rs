@@ -66,14 +66,14 @@ impl Mechanisms {
     }
 }
 
-/// The figure flags of every command that draws figures (`evaluate`, `radiomap`,
+/// The figure flags of every command that draws figures (`evaluate`, `merge`, `radiomap`,
 /// `antenna --plot`, `box --plot`).
 #[derive(Debug, Clone, clap::Args)]
 pub struct FigureArgs {
     /// Figure file formats, comma-separated: png, svg, pdf (e.g. `png,svg,pdf`). Each figure
-    /// FILE.png is also written as FILE.svg and FILE.pdf (vector, same drawing; the PDF embeds
-    /// its font). Default: png, or for a command that writes one file the format its name
-    /// ends in (`--out map.pdf`).
+    /// is written once per format listed, as FILE.png, FILE.svg, FILE.pdf: the same drawing,
+    /// SVG and PDF as vectors, the PDF with its font embedded. Default: png, or for a command
+    /// that writes one file the format its name ends in (`--out map.pdf`).
     #[arg(long, value_name = "png,svg,pdf")]
     pub figure_format: Option<String>,
     /// Figure layout size: `page` (IEEE page width, 7.16 in: the PNGs' 1200 px canvas) or
