@@ -56,12 +56,17 @@ fn report_without_timings(dir: &Path) -> String {
     out.join("\n")
 }
 
-/// Every file under `dir` (relative path, bytes), report.md with its timings masked.
+/// Every file under `dir` (relative path, bytes), report.md with its timings masked and
+/// report.html (the same report as a page) only by its presence.
 fn folder_bytes(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut files = crate::support::folder_files(dir);
     for (rel, bytes) in &mut files {
         if rel == Path::new("report.md") {
             *bytes = report_without_timings(dir).into_bytes();
+        } else if rel == Path::new("report.html") {
+            // report.md rendered with its figures inlined: the same timings, and nothing
+            // the comparison of report.md and figures/ does not cover.
+            *bytes = b"(report.md as a page)".to_vec();
         }
     }
     files

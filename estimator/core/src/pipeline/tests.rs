@@ -638,7 +638,7 @@ fn single_captures(
             if echo {
                 // A cross-polarised echo off a wall, 20 ns behind the LoS at -10 dB.
                 for paths in &mut spec.paths_per_tx {
-                    let mut e = paths[0].clone();
+                    let mut e = paths[0];
                     e.field = [
                         e.field[1] * 0.2,
                         e.field[0] * -0.2,
