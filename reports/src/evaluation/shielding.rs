@@ -46,8 +46,10 @@ pub fn section(dir: &OutputDir, study: &ShieldingStudy) -> Result<Section> {
     s.setup = format!(
         "{} run with the same seed and {} repeats under the paper's cone (`shielding.model = \
          \"cone\"`) and with the box traced as geometry (`\"traced\"`: a metal shell lined with \
-         absorber (the hardware file's lining), rim diffraction, reflections inside, leakage through the walls; \
-         its transfer precomputed on a {:.0}° grid of arrival directions and applied to every \
+         absorber (the hardware file's lining), rim diffraction, reflections inside, \
+         diffraction round the outer edges to the rim from beside and behind, leakage through \
+         the walls and their seams; each link's weakest sub-rays left out while they add up to \
+         at most -60 dB of its strongest; its transfer precomputed on a {:.0}° grid of arrival directions and applied to every \
          room path), those after R1 at each band (R1 runs both). \
          Errors: axis errors (E_angle errors where the experiment has none), pooled per \
          experiment and band; their run times are in the preamble's table (`box traced`: \
