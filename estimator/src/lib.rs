@@ -22,6 +22,7 @@
 //!   correct the array geometry).
 #![forbid(unsafe_code)]
 
+pub mod audit;
 pub mod casestudy;
 pub mod coupling;
 pub mod error;

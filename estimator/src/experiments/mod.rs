@@ -361,6 +361,11 @@ impl Bench {
         })
     }
 
+    /// The tracer over the scene.
+    pub fn tracer(&self) -> &rt::Tracer {
+        &self.tracer
+    }
+
     /// The candidate chains seen from `tx_m` (computed once, then cached). Computing them
     /// does not hold the cache lock, so a concurrent first request may compute them twice;
     /// the result is the same (the shooting stage is deterministic).
