@@ -22,7 +22,11 @@ struct Cli {
 enum Command {
     /// Run the paper's experiments and write report.md, results.json, figures and CSVs.
     Evaluate(cmd::evaluate::Args),
-    /// Merge the shard folders of `evaluate --shard K/N` into one report.
+    /// Audit a whole building: plan robot stops and a route for every AP, simulate the
+    /// captures, estimate every antenna's orientation and flag the misoriented ones.
+    Audit(cmd::audit::Args),
+    /// Merge the shard folders of `evaluate --shard K/N` (or `audit --shard K/N`) into one
+    /// report.
     Merge(cmd::merge::Args),
     /// Draw the received power over a room from one AP antenna (PNG).
     Radiomap(cmd::radiomap::Args),
@@ -53,6 +57,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Evaluate(args) => cmd::evaluate::run(args),
+        Command::Audit(args) => cmd::audit::run(args),
         Command::Merge(args) => cmd::merge::run(args),
         Command::Radiomap(args) => cmd::radiomap::run(args),
         Command::Antenna(args) => cmd::antenna::run(args),

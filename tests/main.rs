@@ -1,5 +1,6 @@
 //! Integration tests across crates: one binary, one module per subject.
 mod antenna;
+mod audit_cli;
 mod box_cli;
 mod cli_pipes;
 mod csi_cli;

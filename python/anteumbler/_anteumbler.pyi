@@ -248,4 +248,23 @@ def evaluate(
 def merge(
     dirs: Sequence[_Path], out: _Path, *, figure_format: str = "png", figure_size: str = "page"
 ) -> None: ...
+def audit(
+    out: _Path,
+    *,
+    scenario: Optional[str] = None,
+    scene: Optional[_Path] = None,
+    aps: Optional[_Path] = None,
+    shard: Optional[Tuple[int, int]] = None,
+    hardware: Optional[_Path] = None,
+    seed: int = 1,
+    quick: bool = False,
+    max_edges: int = 2,
+    coupling: bool = True,
+    flag_deg: float = 10.0,
+    positions: int = 1,
+    speed_m_s: Optional[float] = None,
+    start: Optional[Tuple[float, float]] = None,
+    figure_format: str = "png",
+    figure_size: str = "page",
+) -> Optional[dict[str, Any]]: ...
 def code_version() -> str: ...

@@ -1386,8 +1386,102 @@ fn merge(
     figure_size: &str,
 ) -> PyResult<()> {
     let figures = reports::FigureOptions::parse(figure_format, figure_size).map_err(py_err)?;
-    py.allow_threads(|| reports::sweep::merge_with(&dirs, &out, None, figures).map(|_| ()))
-        .map_err(py_err)
+    py.allow_threads(|| {
+        if dirs
+            .first()
+            .is_some_and(|d| reports::audit_sweep::is_audit_shard(d))
+        {
+            reports::audit_sweep::merge_audit(&dirs, &out, figures).map(|_| ())
+        } else {
+            reports::sweep::merge_with(&dirs, &out, None, figures).map(|_| ())
+        }
+    })
+    .map_err(py_err)
+}
+
+/// Audits a whole building as `anteumbler audit` does and writes `out` (`audit.md`,
+/// `audit.json`, `route.png`, `csv/`, `view.html`), or with `shard = (k, n)` the shard folder
+/// of the k-th of n slices of the APs for [`merge`]. The building is `scenario` (a built-in
+/// name such as "floor", or a scenario TOML) or `scene` with `aps` (an `[[ap]]` TOML). A
+/// killed run restarted with the same `out` goes on where it stopped. Returns `audit.json`
+/// as a dict (`None` for a shard).
+#[pyfunction]
+#[pyo3(signature = (
+    out, *, scenario = None, scene = None, aps = None, shard = None, hardware = None, seed = 1,
+    quick = false, max_edges = 2, coupling = true, flag_deg = 10.0, positions = 1,
+    speed_m_s = None, start = None, figure_format = "png", figure_size = "page"
+))]
+fn audit(
+    py: Python<'_>,
+    out: PathBuf,
+    scenario: Option<String>,
+    scene: Option<PathBuf>,
+    aps: Option<PathBuf>,
+    shard: Option<(usize, usize)>,
+    hardware: Option<PathBuf>,
+    seed: u64,
+    quick: bool,
+    max_edges: u32,
+    coupling: bool,
+    flag_deg: f64,
+    positions: usize,
+    speed_m_s: Option<f64>,
+    start: Option<(f64, f64)>,
+    figure_format: &str,
+    figure_size: &str,
+) -> PyResult<Option<PyObject>> {
+    if max_edges > 2 {
+        return Err(bad(format!("max_edges: {max_edges} (expected 0, 1 or 2)")));
+    }
+    let figures = reports::FigureOptions::parse(figure_format, figure_size).map_err(py_err)?;
+    let shard = shard
+        .map(|(k, n)| reports::sweep::Shard::parse(&format!("{k}/{n}")))
+        .transpose()
+        .map_err(py_err)?;
+    let mut config = estimator::audit::AuditConfig {
+        flag_deg,
+        positions_per_plane: positions,
+        ..Default::default()
+    };
+    if let Some(v) = speed_m_s {
+        config.speed_m_s = v;
+    }
+    let scenario = match (&scenario, &scene) {
+        (None, None) => Some("floor".to_string()),
+        _ => scenario,
+    };
+    let settings = reports::audit_sweep::AuditSettings {
+        scenario,
+        scene,
+        aps,
+        hardware,
+        seed,
+        quick,
+        max_edges,
+        coupling,
+        config,
+        start_m: start.map(|(x, y)| [x, y]),
+    };
+    let run = py
+        .allow_threads(|| -> anyhow::Result<reports::audit_sweep::AuditRun> {
+            let mut a = reports::audit_sweep::Audit::new(settings)?;
+            a.set_figure_options(figures);
+            Ok(a.run(
+                &out,
+                shard,
+                &estimator::experiments::NoProgress,
+                &mut |_, _| {},
+            )?)
+        })
+        .map_err(py_err)?;
+    match run {
+        reports::audit_sweep::AuditRun::Shard(_) => Ok(None),
+        reports::audit_sweep::AuditRun::Report(outcome) => {
+            let text = serde_json::to_string(&outcome).map_err(|e| bad(e.to_string()))?;
+            let json = py.import("json")?;
+            Ok(Some(json.call_method1("loads", (text,))?.unbind()))
+        }
+    }
 }
 
 /// The version of the code (crate version + git commit) that shard folders record.
@@ -1418,6 +1512,7 @@ fn _anteumbler(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(list_units, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(audit, m)?)?;
     m.add_function(wrap_pyfunction!(code_version, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -70,6 +70,7 @@ pub mod output;
 pub mod report;
 pub mod stats;
 mod style;
+pub mod audit_sweep;
 pub mod sweep;
 pub mod view;
 

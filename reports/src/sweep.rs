@@ -1037,7 +1037,7 @@ fn describe(m: &ShardManifest) -> String {
 
 /// FNV-1a, 64 bits: a hash whose value is fixed by its definition (std's hasher may change
 /// between Rust releases).
-fn fnv1a64(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })

@@ -11,8 +11,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use estimator::experiments::{ExperimentOutput, Progress};
-use indicatif::{ProgressBar, ProgressStyle};
+use estimator::experiments::ExperimentOutput;
 use reports::evaluation::Contrast;
 use reports::sweep::{Settings, Shard, Sweep, Unit};
 
@@ -132,42 +131,6 @@ impl Without {
     }
 }
 
-/// Progress bars on stderr (hidden when stderr is not a terminal).
-struct Bars {
-    bar: std::sync::Mutex<Option<ProgressBar>>,
-}
-
-impl Progress for Bars {
-    fn start(&self, _id: &str, title: &str, total: u64) {
-        let pb = ProgressBar::new(total);
-        pb.set_style(
-            ProgressStyle::with_template(
-                "{msg:<24} [{bar:40}] {pos}/{len} {elapsed_precise} eta {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        pb.set_message(title.to_string());
-        if let Ok(mut b) = self.bar.lock() {
-            *b = Some(pb);
-        }
-    }
-    fn inc(&self, n: u64) {
-        if let Ok(b) = self.bar.lock() {
-            if let Some(pb) = b.as_ref() {
-                pb.inc(n);
-            }
-        }
-    }
-    fn finish(&self) {
-        if let Ok(mut b) = self.bar.lock() {
-            if let Some(pb) = b.take() {
-                pb.finish_and_clear();
-            }
-        }
-    }
-}
-
 impl Args {
     /// The sweep these options describe.
     fn settings(&self) -> Settings {
@@ -220,9 +183,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let bars = Bars {
-        bar: std::sync::Mutex::new(None),
-    };
+    let bars = super::Bars::default();
     let mut log = |unit: &Unit, out: &ExperimentOutput, resumed: bool| {
         let tag = match (unit.without, unit.shielding) {
             (Some(c), _) => format!(" (without {})", c.name()),

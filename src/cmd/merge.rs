@@ -1,5 +1,6 @@
 //! `anteumbler merge DIR... --out DIR`: the shard folders of `anteumbler evaluate --shard
-//! K/N` into the report an unsharded run writes (`reports::sweep::merge`).
+//! K/N` into the report an unsharded run writes (`reports::sweep::merge`); the shard
+//! folders of `anteumbler audit --shard K/N` into the audit's (`reports::audit_sweep`).
 use std::path::PathBuf;
 
 use anyhow::Context as _;
@@ -20,6 +21,27 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args
+        .dirs
+        .first()
+        .is_some_and(|d| reports::audit_sweep::is_audit_shard(d))
+    {
+        if args.compare.is_some() {
+            anyhow::bail!("--compare: not for audit shards");
+        }
+        let outcome = reports::audit_sweep::merge_audit(
+            &args.dirs,
+            &args.out,
+            args.figure.options(None)?,
+        )?;
+        outln!("{}", super::audit::summary(&outcome));
+        outln!(
+            "merged {} audit shard folders into {}",
+            args.dirs.len(),
+            args.out.display()
+        );
+        return Ok(());
+    }
     let compare = match &args.compare {
         Some(d) => {
             let results = reports::Results::read(&d.join("results.json"))
