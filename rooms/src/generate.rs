@@ -1,4 +1,5 @@
-//! The generator of the committed scene assets `assets/hall.gltf` and `assets/office.gltf`.
+//! The generator of the committed scene assets `assets/hall.gltf`, `assets/office.gltf` and
+//! `assets/floor.gltf`.
 //!
 //! Geometry is built in the world frame (metres, z up) and written as glTF 2.0 under a root
 //! node `world_z_up` whose matrix turns it into glTF's +y-up frame, so viewers show the
@@ -73,12 +74,14 @@ pub enum BufferStorage<'a> {
 }
 
 /// An opening cut in a wall, in wall coordinates: `u` metres along the wall from its start,
-/// `v` metres height; `glass` names the window mesh filling it (`None`: a door, left open).
+/// `v` metres height; `glass` names the mesh filling it (`None`: a door, left open), of
+/// material `fill` (`None`: the wall's glass material; e.g. a closed door's wooden leaf).
 #[derive(Debug, Clone)]
 pub struct Opening {
     pub u_m: (f64, f64),
     pub v_m: (f64, f64),
     pub glass: Option<String>,
+    pub fill: Option<&'static str>,
 }
 
 impl MeshSpec {
@@ -94,12 +97,23 @@ impl MeshSpec {
     /// Appends the quad `a b c d` (counter-clockwise seen from the side its normal
     /// `(b - a) x (c - a)` points to) as two triangles.
     pub fn quad(&mut self, a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) {
-        let base = self.positions.len() as u16;
-        for p in [a, b, c, d] {
-            self.positions.push(p.map(|x| x as f32));
+        self.polygon(&[a, b, c, d]);
+    }
+
+    /// Appends the convex planar polygon `p` (counter-clockwise seen from the side its normal
+    /// points to) as a fan of triangles from `p[0]`.
+    pub fn polygon(&mut self, p: &[[f64; 3]]) {
+        let base = self.positions.len();
+        assert!(
+            base + p.len() <= usize::from(u16::MAX) + 1,
+            "generator: mesh `{}` has more vertices than u16 indices address",
+            self.name
+        );
+        self.positions.extend(p.iter().map(|v| v.map(|x| x as f32)));
+        let base = base as u16;
+        for k in 1..p.len().saturating_sub(1) as u16 {
+            self.indices.extend([base, base + k, base + k + 1]);
         }
-        self.indices
-            .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
     }
 
     /// A vertical rectangle from `p0` to `p1` (plan coordinates) between heights `z0 < z1`;
@@ -127,14 +141,40 @@ impl MeshSpec {
     /// top when `top` is set.
     pub fn box_sides(&mut self, x: (f64, f64), y: (f64, f64), z: (f64, f64), top: bool) {
         let corners = [[x.0, y.0], [x.1, y.0], [x.1, y.1], [x.0, y.1]];
-        for k in 0..4 {
+        self.prism(&corners, z, top, false);
+    }
+
+    /// The vertical prism over the convex plan polygon `corners` (counter-clockwise seen
+    /// from above) between heights `z.0 < z.1`: its sides (outward normals), and its top
+    /// and bottom caps when asked (a prism standing on the floor or under a board leaves
+    /// that end to the surface it meets).
+    pub fn prism(&mut self, corners: &[[f64; 2]], z: (f64, f64), top: bool, bottom: bool) {
+        let n = corners.len();
+        for k in 0..n {
             // Corners run counter-clockwise seen from above, so each edge's right-hand
             // normal points outwards.
-            self.vertical_rect(corners[k], corners[(k + 1) % 4], z.0, z.1);
+            self.vertical_rect(corners[k], corners[(k + 1) % n], z.0, z.1);
         }
         if top {
-            self.horizontal_rect(x, y, z.1, true);
+            let cap: Vec<[f64; 3]> = corners.iter().map(|c| [c[0], c[1], z.1]).collect();
+            self.polygon(&cap);
         }
+        if bottom {
+            let cap: Vec<[f64; 3]> = corners.iter().rev().map(|c| [c[0], c[1], z.0]).collect();
+            self.polygon(&cap);
+        }
+    }
+
+    /// A vertical cylinder of radius `r_m` about plan point `c`, as a prism over a regular
+    /// `n`-gon with one corner on +x.
+    pub fn cylinder(&mut self, c: [f64; 2], r_m: f64, z: (f64, f64), n: usize, caps: (bool, bool)) {
+        let corners: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                [c[0] + r_m * t.cos(), c[1] + r_m * t.sin()]
+            })
+            .collect();
+        self.prism(&corners, z, caps.1, caps.0);
     }
 }
 
@@ -217,7 +257,8 @@ impl SceneSpec {
         self.add_fixed(wall);
         for o in openings {
             if let Some(window) = &o.glass {
-                let mut m = MeshSpec::new(window.clone(), glass_mat);
+                let fill = o.fill.map_or(glass_mat, |f| self.material(f));
+                let mut m = MeshSpec::new(window.clone(), fill);
                 m.vertical_rect(at(o.u_m.0), at(o.u_m.1), o.v_m.0, o.v_m.1);
                 self.add_fixed(m);
             }
@@ -482,6 +523,7 @@ fn windows(prefix: &str, len_m: f64, n: usize, width_m: f64, v_m: (f64, f64)) ->
                 u_m: (c - width_m / 2.0, c + width_m / 2.0),
                 v_m,
                 glass: Some(format!("{prefix}_{}", k + 1)),
+                fill: None,
             }
         })
         .collect()
@@ -607,6 +649,7 @@ pub fn office() -> SceneSpec {
         u_m: (u0, u0 + 0.9),
         v_m: (0.0, 2.1),
         glass: None,
+        fill: None,
     };
     // Meeting room in the north-east corner: x > 11, y > 6.5.
     s.wall(
@@ -619,6 +662,7 @@ pub fn office() -> SceneSpec {
             u_m: (1.0, 3.0),
             v_m: (0.9, 2.1),
             glass: Some("glass_meeting".into()),
+            fill: None,
         }],
         "itu_glass",
     );
@@ -696,11 +740,446 @@ pub fn office() -> SceneSpec {
     s
 }
 
-/// The generated scene by name (`hall`, `office`).
+/// Floor of the generated office floor, m: 60 m x 40 m, ceiling 3 m.
+pub const FLOOR_SIZE_M: [f64; 3] = [60.0, 40.0, 3.0];
+/// The two east-west corridors (y ranges, m) and the two cross corridors beside the core
+/// (x ranges, m) that join them.
+pub const FLOOR_CORRIDORS_Y_M: [(f64, f64); 2] = [(12.0, 14.0), (26.0, 28.0)];
+pub const FLOOR_CROSS_CORRIDORS_X_M: [(f64, f64); 2] = [(22.0, 24.0), (36.0, 38.0)];
+/// The concrete core (stairs west and east, two lift shafts between), plan box, m.
+pub const FLOOR_CORE_M: [(f64, f64); 2] = [(24.0, 36.0), (16.0, 24.0)];
+/// Concrete column centres (plan, m), 0.6 m square, in the odd-numbered offices.
+pub const FLOOR_COLUMNS_M: [[f64; 2]; 8] = [
+    [11.25, 7.5],
+    [26.25, 7.5],
+    [41.25, 7.5],
+    [56.25, 7.5],
+    [11.25, 32.5],
+    [26.25, 32.5],
+    [41.25, 32.5],
+    [56.25, 32.5],
+];
+pub const FLOOR_COLUMN_WIDTH_M: f64 = 0.6;
+
+/// What a room of the floor is furnished as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoomKind {
+    /// Eight desks (monitor, computer, chair each) and two metal cabinets.
+    Office,
+    /// A glass front on its corridor, one table, eight chairs, a cabinet.
+    Meeting,
+}
+
+/// A room of the generated floor: a plasterboard box opening onto a corridor by one door.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FloorRoom {
+    pub name: String,
+    pub kind: RoomKind,
+    pub x_m: (f64, f64),
+    pub y_m: (f64, f64),
+    /// The corridor wall (y, m) and the door's x range in it, m.
+    pub door_y_m: f64,
+    pub door_x_m: (f64, f64),
+    /// A wooden door leaf fills the doorway (else it is left open).
+    pub door_closed: bool,
+}
+
+impl FloorRoom {
+    /// Plan centre, m.
+    pub fn centre_m(&self) -> [f64; 2] {
+        [
+            0.5 * (self.x_m.0 + self.x_m.1),
+            0.5 * (self.y_m.0 + self.y_m.1),
+        ]
+    }
+}
+
+/// Door height of the floor's doors, m.
+const FLOOR_DOOR_HEIGHT_M: f64 = 2.1;
+
+/// The 22 rooms of the floor: offices s1-s8 south of the south corridor and n1-n8 north of
+/// the north corridor (7.5 m x 12 m), meeting rooms m1-m3 west and m4-m6 east of the core
+/// between the corridors (glass fronts: the west ones on the south corridor, the east ones
+/// on the north corridor). Every third office and two meeting rooms have closed doors.
+pub fn floor_rooms() -> Vec<FloorRoom> {
+    let mut rooms = Vec::new();
+    for (band, y, door_y) in [("s", (0.0, 12.0), 12.0), ("n", (28.0, 40.0), 28.0)] {
+        for k in 0..8 {
+            let x0 = 7.5 * k as f64;
+            rooms.push(FloorRoom {
+                name: format!("office_{band}{}", k + 1),
+                kind: RoomKind::Office,
+                x_m: (x0, x0 + 7.5),
+                y_m: y,
+                door_y_m: door_y,
+                door_x_m: (x0 + 3.3, x0 + 4.2),
+                door_closed: k % 3 == 2,
+            });
+        }
+    }
+    let meeting_x = [
+        (0.0, 7.5),
+        (7.5, 15.0),
+        (15.0, 22.0),
+        (38.0, 45.0),
+        (45.0, 52.5),
+        (52.5, 60.0),
+    ];
+    for (k, &x) in meeting_x.iter().enumerate() {
+        let west = k < 3;
+        rooms.push(FloorRoom {
+            name: format!("meeting_m{}", k + 1),
+            kind: RoomKind::Meeting,
+            x_m: x,
+            y_m: (14.0, 26.0),
+            door_y_m: if west { 14.0 } else { 26.0 },
+            door_x_m: (x.1 - 1.4, x.1 - 0.5),
+            door_closed: k == 1 || k == 4,
+        });
+    }
+    rooms
+}
+
+/// Desk and meeting table tops (x, y, height), m; the desk's modesty panel is on local +y.
+const FLOOR_DESK_M: [f64; 3] = [1.6, 0.8, 0.75];
+const FLOOR_TABLE_M: [f64; 3] = [2.4, 1.2, 0.75];
+
+/// Four round metal legs (12-gons, capped under the top) for a top of `size` (x, y, height).
+fn legs(mesh: &mut MeshSpec, size: [f64; 3]) {
+    let (hx, hy) = (size[0] / 2.0 - 0.08, size[1] / 2.0 - 0.08);
+    for [sx, sy] in [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]] {
+        mesh.cylinder(
+            [sx * hx, sy * hy],
+            0.025,
+            (0.0, size[2] - 0.01),
+            12,
+            (false, true),
+        );
+    }
+}
+
+/// The generated office floor for `audit` (issue 31): 60 m x 40 m, ceiling 3 m, concrete
+/// shell with windows north and south; 22 rooms ([`floor_rooms`]) of plasterboard off two
+/// corridors, meeting rooms with glass fronts; a concrete core with two stairs (wooden fire
+/// doors, closed) and two lifts (metal doors, closed); eight concrete columns (solids);
+/// desks on metal legs with a monitor and a computer, swivel chairs on five casters, metal
+/// cabinets (solids). Furniture is instanced through nodes.
+pub fn floor() -> SceneSpec {
+    let material = |name, thickness_m, rgba, metallic, solid| MaterialSpec {
+        name,
+        thickness_m,
+        rgba,
+        metallic,
+        solid,
+    };
+    let mut s = SceneSpec {
+        name: "floor",
+        materials: vec![
+            material("itu_concrete", 0.2, [0.62, 0.62, 0.6, 1.0], 0.0, false),
+            material(
+                "itu_concrete.column",
+                FLOOR_COLUMN_WIDTH_M / 2.0,
+                [0.5, 0.5, 0.48, 1.0],
+                0.0,
+                true,
+            ),
+            material("itu_glass", 0.01, [0.55, 0.75, 0.85, 0.35], 0.0, false),
+            // Two 12.5 mm boards (the stud cavity is not modelled).
+            material(
+                "itu_plasterboard",
+                0.025,
+                [0.92, 0.92, 0.88, 1.0],
+                0.0,
+                false,
+            ),
+            material("itu_wood", 0.03, [0.6, 0.42, 0.22, 1.0], 0.0, false),
+            material("itu_wood.door", 0.04, [0.5, 0.34, 0.18, 1.0], 0.0, false),
+            material("itu_plywood", 0.012, [0.2, 0.22, 0.3, 1.0], 0.0, false),
+            material("itu_metal", 0.002, [0.7, 0.72, 0.75, 1.0], 1.0, true),
+            material(
+                "itu_metal.lift_door",
+                0.002,
+                [0.8, 0.8, 0.82, 1.0],
+                1.0,
+                false,
+            ),
+        ],
+        meshes: Vec::new(),
+        nodes: Vec::new(),
+    };
+    let [l, _, h] = FLOOR_SIZE_M;
+    let south = windows("window_south", l, 16, 2.4, (0.9, 2.4));
+    let north = windows("window_north", l, 16, 2.4, (0.9, 2.4));
+    s.shell(FLOOR_SIZE_M, "itu_concrete", "itu_glass", &south, &north);
+    let rooms = floor_rooms();
+    let board = |s: &mut SceneSpec, name: &str, p0: [f64; 2], p1: [f64; 2], o: &[Opening]| {
+        s.wall(name, p0, p1, (0.0, h), "itu_plasterboard", o, "itu_glass");
+    };
+    // Corridor walls: each room's door (and a meeting room's glass front) cut where the
+    // room meets the corridor.
+    for (name, y, x) in [
+        ("corridor_south_wall_s", 12.0, (0.0, 60.0)),
+        ("corridor_north_wall_n", 28.0, (0.0, 60.0)),
+        ("corridor_south_wall_w", 14.0, (0.0, 22.0)),
+        ("corridor_south_wall_e", 14.0, (38.0, 60.0)),
+        ("corridor_north_wall_w", 26.0, (0.0, 22.0)),
+        ("corridor_north_wall_e", 26.0, (38.0, 60.0)),
+    ] {
+        let mut openings = Vec::new();
+        for r in rooms
+            .iter()
+            .filter(|r| r.door_y_m == y && r.x_m.0 >= x.0 && r.x_m.1 <= x.1)
+        {
+            let u = |xw: f64| xw - x.0;
+            openings.push(Opening {
+                u_m: (u(r.door_x_m.0), u(r.door_x_m.1)),
+                v_m: (0.0, FLOOR_DOOR_HEIGHT_M),
+                glass: r.door_closed.then(|| format!("door_{}", r.name)),
+                fill: Some("itu_wood.door"),
+            });
+            if r.kind == RoomKind::Meeting {
+                openings.push(Opening {
+                    u_m: (u(r.x_m.0 + 0.4), u(r.door_x_m.0 - 0.4)),
+                    v_m: (0.1, 2.7),
+                    glass: Some(format!("glass_front_{}", r.name)),
+                    fill: None,
+                });
+            }
+        }
+        board(&mut s, name, [x.0, y], [x.1, y], &openings);
+    }
+    // Partitions between neighbouring rooms and at the ends of the middle band.
+    for k in 1..8 {
+        let x = 7.5 * k as f64;
+        board(&mut s, &format!("partition_s{k}"), [x, 0.0], [x, 12.0], &[]);
+        board(
+            &mut s,
+            &format!("partition_n{k}"),
+            [x, 28.0],
+            [x, 40.0],
+            &[],
+        );
+    }
+    for x in [7.5, 15.0, 22.0, 38.0, 45.0, 52.5] {
+        board(
+            &mut s,
+            &format!("partition_m{x}"),
+            [x, 14.0],
+            [x, 26.0],
+            &[],
+        );
+    }
+    // The core: concrete walls, closed wooden fire doors to the stairs (west, east), closed
+    // metal lift doors (south, north).
+    let ([cx0, cx1], [cy0, cy1]) = (FLOOR_CORE_M[0].into(), FLOOR_CORE_M[1].into());
+    let door = |name: &str, u0: f64, fill| Opening {
+        u_m: (u0, u0 + 1.0),
+        v_m: (0.0, FLOOR_DOOR_HEIGHT_M),
+        glass: Some(name.to_string()),
+        fill: Some(fill),
+    };
+    let concrete = |s: &mut SceneSpec, name: &str, p0, p1, o: &[Opening]| {
+        s.wall(name, p0, p1, (0.0, h), "itu_concrete", o, "itu_glass");
+    };
+    let half_y = 0.5 * (cy0 + cy1);
+    concrete(
+        &mut s,
+        "core_west",
+        [cx0, cy0],
+        [cx0, cy1],
+        &[door("door_stair_west", half_y - cy0 - 0.5, "itu_wood.door")],
+    );
+    concrete(
+        &mut s,
+        "core_east",
+        [cx1, cy0],
+        [cx1, cy1],
+        &[door("door_stair_east", half_y - cy0 - 0.5, "itu_wood.door")],
+    );
+    concrete(
+        &mut s,
+        "core_south",
+        [cx0, cy0],
+        [cx1, cy0],
+        &[door("door_lift_1", 5.5, "itu_metal.lift_door")],
+    );
+    concrete(
+        &mut s,
+        "core_north",
+        [cx0, cy1],
+        [cx1, cy1],
+        &[door("door_lift_2", 5.5, "itu_metal.lift_door")],
+    );
+    concrete(
+        &mut s,
+        "core_stair_west",
+        [cx0 + 4.0, cy0],
+        [cx0 + 4.0, cy1],
+        &[],
+    );
+    concrete(
+        &mut s,
+        "core_stair_east",
+        [cx1 - 4.0, cy0],
+        [cx1 - 4.0, cy1],
+        &[],
+    );
+    concrete(
+        &mut s,
+        "core_lifts",
+        [cx0 + 4.0, half_y],
+        [cx1 - 4.0, half_y],
+        &[],
+    );
+    let half = FLOOR_COLUMN_WIDTH_M / 2.0;
+    let mut column = MeshSpec::new("column", s.material("itu_concrete.column"));
+    column.box_sides((-half, half), (-half, half), (0.0, h), false);
+    let column = s.add_mesh(column);
+    for (k, c) in FLOOR_COLUMNS_M.iter().enumerate() {
+        s.place(format!("column_{}", k + 1), column, [c[0], c[1], 0.0], 0.0);
+    }
+    // Furniture meshes, placed per room below.
+    let (wood, metal) = (s.material("itu_wood"), s.material("itu_metal"));
+    let [dx, dy, dz] = FLOOR_DESK_M;
+    let mut desk = MeshSpec::new("desk", wood);
+    desk.horizontal_rect((-dx / 2.0, dx / 2.0), (-dy / 2.0, dy / 2.0), dz, true);
+    desk.vertical_rect([dx / 2.0, dy / 2.0], [-dx / 2.0, dy / 2.0], 0.3, dz);
+    let desk = s.add_mesh(desk);
+    let mut kit = MeshSpec::new("desk_frame", metal);
+    legs(&mut kit, FLOOR_DESK_M);
+    // Monitor (stand, screen) and a computer under the desk.
+    kit.cylinder([0.0, 0.22], 0.02, (dz, dz + 0.12), 8, (false, true));
+    kit.prism(
+        &[[-0.28, 0.2], [0.28, 0.2], [0.28, 0.24], [-0.28, 0.24]],
+        (dz + 0.13, dz + 0.46),
+        true,
+        true,
+    );
+    kit.box_sides((0.45, 0.65), (-0.2, 0.25), (0.0, 0.45), true);
+    let kit = s.add_mesh(kit);
+    let [tx, ty, tz] = FLOOR_TABLE_M;
+    let mut table = MeshSpec::new("table", wood);
+    table.horizontal_rect((-tx / 2.0, tx / 2.0), (-ty / 2.0, ty / 2.0), tz, true);
+    let table = s.add_mesh(table);
+    let mut table_legs = MeshSpec::new("table_legs", metal);
+    legs(&mut table_legs, FLOOR_TABLE_M);
+    let table_legs = s.add_mesh(table_legs);
+    // Swivel chair: plywood seat and back (the sitter faces local +y), a metal base: gas
+    // lift, hub, five legs, five casters.
+    let mut shell = MeshSpec::new("chair_shell", s.material("itu_plywood"));
+    shell.horizontal_rect((-0.23, 0.23), (-0.23, 0.23), 0.46, true);
+    shell.vertical_rect([-0.23, -0.25], [0.23, -0.25], 0.52, 0.95);
+    let shell = s.add_mesh(shell);
+    let mut base = MeshSpec::new("chair_base", metal);
+    base.cylinder([0.0, 0.0], 0.025, (0.11, 0.44), 12, (true, true));
+    base.cylinder([0.0, 0.0], 0.045, (0.06, 0.1), 10, (true, true));
+    for k in 0..5 {
+        let t = std::f64::consts::TAU * k as f64 / 5.0;
+        let (sn, cs) = t.sin_cos();
+        let at = |r: f64, w: f64| [r * cs - w * sn, r * sn + w * cs];
+        base.prism(
+            &[
+                at(0.05, -0.02),
+                at(0.3, -0.02),
+                at(0.3, 0.02),
+                at(0.05, 0.02),
+            ],
+            (0.06, 0.1),
+            true,
+            true,
+        );
+        base.cylinder(at(0.3, 0.0), 0.025, (0.0, 0.055), 12, (false, true));
+    }
+    let base = s.add_mesh(base);
+    let [cx, cy, cz] = CABINET_SIZE_M;
+    let mut cabinet = MeshSpec::new("cabinet", metal);
+    cabinet.box_sides(
+        (-cx / 2.0, cx / 2.0),
+        (-cy / 2.0, cy / 2.0),
+        (0.0, cz),
+        true,
+    );
+    let cabinet = s.add_mesh(cabinet);
+    let chair = |s: &mut SceneSpec, name: &str, at: [f64; 2], yaw: f64| {
+        s.place(format!("{name}_shell"), shell, [at[0], at[1], 0.0], yaw);
+        s.place(format!("{name}_base"), base, [at[0], at[1], 0.0], yaw);
+    };
+    for r in &rooms {
+        let [mx, my] = r.centre_m();
+        match r.kind {
+            RoomKind::Office => {
+                // South offices face the windows (y = 0), north ones are their mirror.
+                let north = r.y_m.0 > 20.0;
+                let y = |d: f64| if north { r.y_m.1 - d } else { r.y_m.0 + d };
+                let yaw = if north { 180.0 } else { 0.0 };
+                let mut k = 0;
+                for row in [1.8, 4.2, 6.6, 9.0] {
+                    for x in [r.x_m.0 + 1.5, r.x_m.0 + 6.0] {
+                        k += 1;
+                        let at = [x, y(row), 0.0];
+                        s.place(format!("{}_desk_{k}", r.name), desk, at, yaw);
+                        s.place(format!("{}_desk_frame_{k}", r.name), kit, at, yaw);
+                        chair(
+                            &mut s,
+                            &format!("{}_chair_{k}", r.name),
+                            [x, y(row - 0.75)],
+                            yaw,
+                        );
+                    }
+                }
+                for (k, x) in [r.x_m.0 + 0.35, r.x_m.1 - 0.35].iter().enumerate() {
+                    let at = [*x, y(10.9), 0.0];
+                    s.place(format!("{}_cabinet_{}", r.name, k + 1), cabinet, at, 0.0);
+                }
+            }
+            RoomKind::Meeting => {
+                s.place(format!("{}_table", r.name), table, [mx, my, 0.0], 0.0);
+                s.place(
+                    format!("{}_table_legs", r.name),
+                    table_legs,
+                    [mx, my, 0.0],
+                    0.0,
+                );
+                let mut k = 0;
+                for (side, yaw) in [(-1.0, 0.0), (1.0, 180.0)] {
+                    for dxc in [-0.8, 0.0, 0.8] {
+                        k += 1;
+                        let at = [mx + dxc, my + side * 1.0];
+                        chair(&mut s, &format!("{}_chair_{k}", r.name), at, yaw);
+                    }
+                }
+                chair(
+                    &mut s,
+                    &format!("{}_chair_7", r.name),
+                    [mx - 1.65, my],
+                    -90.0,
+                );
+                chair(
+                    &mut s,
+                    &format!("{}_chair_8", r.name),
+                    [mx + 1.65, my],
+                    90.0,
+                );
+                // In the corner away from the door, against the back wall.
+                let back_y = if r.door_y_m == r.y_m.0 {
+                    r.y_m.1 - 0.8
+                } else {
+                    r.y_m.0 + 0.8
+                };
+                let at = [r.x_m.0 + 0.4, back_y, 0.0];
+                s.place(format!("{}_cabinet", r.name), cabinet, at, 0.0);
+            }
+        }
+    }
+    s
+}
+
+/// The generated scene by name (`hall`, `office`, `floor`).
 pub fn by_name(name: &str) -> Option<SceneSpec> {
     match name {
         "hall" => Some(hall()),
         "office" => Some(office()),
+        "floor" => Some(floor()),
         _ => None,
     }
 }

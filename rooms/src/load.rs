@@ -1,4 +1,5 @@
-//! Scene loading: format by extension, bytes in memory, and the embedded hall and office.
+//! Scene loading: format by extension, bytes in memory, and the embedded hall, office and
+//! floor.
 
 use std::path::Path;
 
@@ -42,6 +43,7 @@ pub const BUILTIN_SCENES: &[(&str, &str, &str)] = &[
         "office.gltf",
         include_str!("../assets/office.gltf"),
     ),
+    ("floor", "floor.gltf", include_str!("../assets/floor.gltf")),
 ];
 
 /// Loads a scene file; the format comes from the extension (`.gltf`, `.glb`, `.obj`, `.xml`).
@@ -88,7 +90,8 @@ pub fn load_scene_from_slice(bytes: &[u8], kind: SceneKind) -> Result<Scene, Roo
     load_bytes(bytes, kind, Path::new("<memory>"), None)
 }
 
-/// One of the embedded scenes by name (`hall`, `office`), readable from any directory.
+/// One of the embedded scenes by name (`hall`, `office`, `floor`), readable from any
+/// directory.
 pub fn builtin_scene(name: &str) -> Result<Scene, RoomsError> {
     let (_, file, text) = BUILTIN_SCENES
         .iter()
