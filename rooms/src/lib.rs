@@ -1,4 +1,4 @@
-//! # rooms: scenes, radio materials and the paper's two scenarios
+//! # rooms: scenes, radio materials, the paper's two scenarios and the audit's office floor
 //!
 //! - [`material`]: ITU-R P.2040 materials ([`ItuMaterial`]), half-space Fresnel and the
 //!   single-layer slab model ([`slab_coefficients`]) that every wall uses, the absorber;
@@ -8,12 +8,14 @@
 //! - Loaders: [`load_scene`] picks the format from the extension (glTF 2.0 `.gltf`/`.glb`,
 //!   Wavefront `.obj` + `.mtl`, Sionna RT / Mitsuba 3 `.xml` with PLY and OBJ meshes);
 //!   [`load_scene_from_slice`] reads bytes already in memory;
-//!   [`builtin_scene`] returns the embedded hall or office.
+//!   [`builtin_scene`] returns the embedded hall, office or floor.
 //! - [`sionna`]: Sionna RT scene folders both ways ([`load_sionna_xml`], [`export_sionna`]);
 //!   [`ply`]: the PLY mesh reader and writer they use.
-//! - [`generate`]: the program that writes `assets/hall.gltf` and `assets/office.gltf`.
-//! - [`scenario`]: the hall and office scenario files (APs, antenna orientations, robot
-//!   positions, people), typed with serde and validated before use.
+//! - [`generate`]: the program that writes `assets/hall.gltf`, `assets/office.gltf` and
+//!   `assets/floor.gltf` (a 60 m x 40 m office floor for `anteumbler audit`).
+//! - [`scenario`]: the hall, office and floor scenario files (APs, antenna orientations,
+//!   robot positions, people), typed with serde and validated before use; AP files for an
+//!   audit of the user's own building ([`scenario::load_aps`]).
 //!
 //! ```
 //! let scene = rooms::builtin_scene("hall").unwrap();

@@ -45,7 +45,17 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str, &str)] = &[
         "office.toml",
         include_str!("../scenarios/office.toml"),
     ),
+    (
+        "floor",
+        "floor.toml",
+        include_str!("../scenarios/floor.toml"),
+    ),
 ];
+
+/// The scenarios `all` stands for: the paper's hall and office, which `evaluate` runs. The
+/// generated office `floor` is built-in too but is for `audit` (a building, not the paper's
+/// experiments), so `all` leaves it out.
+pub const PAPER_SCENARIOS: &[&str] = &["hall", "office"];
 
 /// Antenna layout on the AP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -111,6 +121,11 @@ pub struct Ap {
     /// True orientation of each antenna, `[alpha, beta]` in degrees: alpha (E_angle) in
     /// [0, 90], beta (A_angle) in [-180, 180].
     pub orientations_deg: Vec<[f64; 2]>,
+    /// The orientation the installer intended for each antenna (same form and length as
+    /// `orientations_deg`); an audit flags antennas whose estimate is far from it. Default:
+    /// every antenna vertical.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_deg: Option<Vec<[f64; 2]>>,
     pub condition: Condition,
     /// Object (node name in the scene) that blocks the LoS: required for `pillar`/`board`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -118,9 +133,14 @@ pub struct Ap {
     /// Objects that give the strong reflections: required for `reflectors`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reflectors: Vec<String>,
-    /// Azimuths beta of the measurement planes, degrees, in [-180, 180].
+    /// Azimuths beta of the measurement planes, degrees, in [-180, 180]. Required in a
+    /// scenario ([`Scenario::validate`]); an AP file ([`load_aps`]) may leave it out, since
+    /// the audit plans its own stops.
+    #[serde(default)]
     pub plane_azimuths_deg: Vec<f64>,
-    /// Robot distances from the AP, m; every azimuth is measured at every distance.
+    /// Robot distances from the AP, m; every azimuth is measured at every distance. Required
+    /// in a scenario, optional in an AP file, as `plane_azimuths_deg`.
+    #[serde(default)]
     pub distances_m: Vec<f64>,
     /// Height of the robot's local antennas, m; default: the AP's height.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -161,6 +181,18 @@ impl Ap {
             .iter()
             .map(|[a, b]| (a.to_radians(), b.to_radians()))
             .collect()
+    }
+
+    /// The antennas' intended orientations `(alpha, beta)` in radians: `nominal_deg`, or
+    /// every antenna vertical when it is absent.
+    pub fn nominal_rad(&self) -> Vec<(f64, f64)> {
+        match &self.nominal_deg {
+            Some(n) => n
+                .iter()
+                .map(|[a, b]| (a.to_radians(), b.to_radians()))
+                .collect(),
+            None => vec![(0.0, 0.0); self.orientations_deg.len()],
+        }
     }
 
     /// The AP centre as a vector, m.
@@ -236,6 +268,17 @@ pub enum Origin {
     Builtin(&'static str),
 }
 
+impl Origin {
+    /// The file name or path errors report.
+    pub fn display_path(&self) -> PathBuf {
+        match self {
+            Origin::File(p) => p.clone(),
+            Origin::Builtin(f) => PathBuf::from(f),
+            Origin::Unknown => PathBuf::from("<scenario>"),
+        }
+    }
+}
+
 /// A scenario file (`rooms/scenarios/*.toml`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -263,19 +306,11 @@ pub struct Scenario {
 impl Scenario {
     /// The file name or path errors report.
     pub fn display_path(&self) -> PathBuf {
-        match &self.origin {
-            Origin::File(p) => p.clone(),
-            Origin::Builtin(f) => PathBuf::from(f),
-            Origin::Unknown => PathBuf::from("<scenario>"),
-        }
+        self.origin.display_path()
     }
 
     fn err(&self, field: impl Into<String>, message: impl Into<String>) -> RoomsError {
-        RoomsError::Scenario {
-            path: self.display_path(),
-            field: field.into(),
-            message: message.into(),
-        }
+        field_err(&self.display_path(), field, message)
     }
 
     /// Reads, parses and validates a scenario file.
@@ -296,20 +331,20 @@ impl Scenario {
         }
     }
 
-    /// `all` (every embedded scenario, in [`BUILTIN_SCENARIOS`] order) or one scenario as
-    /// [`Scenario::from_arg`] reads it.
+    /// `all` (the paper's scenarios, [`PAPER_SCENARIOS`]: hall and office, not `floor`) or
+    /// one scenario as [`Scenario::from_arg`] reads it.
     pub fn all_or_one(arg: &str) -> Result<Vec<Scenario>, RoomsError> {
         if arg == "all" {
-            BUILTIN_SCENARIOS
+            PAPER_SCENARIOS
                 .iter()
-                .map(|(name, _, _)| Scenario::builtin(name))
+                .map(|name| Scenario::builtin(name))
                 .collect()
         } else {
             Scenario::from_arg(arg).map(|s| vec![s])
         }
     }
 
-    /// One of the embedded scenarios (`hall`, `office`), validated.
+    /// One of the embedded scenarios (`hall`, `office`, `floor`), validated.
     pub fn builtin(name: &str) -> Result<Scenario, RoomsError> {
         let (_, file, text) = BUILTIN_SCENARIOS
             .iter()
@@ -329,27 +364,8 @@ impl Scenario {
 
     /// Parses TOML text and validates it; errors name `origin`'s file.
     pub fn parse(text: &str, origin: Origin) -> Result<Scenario, RoomsError> {
-        let mut s: Scenario = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                // Count bytes, not chars: a span need not fall on a char boundary.
-                .map(|sp| {
-                    let head = &text.as_bytes()[..sp.start.min(text.len())];
-                    head.iter().filter(|&&b| b == b'\n').count() + 1
-                });
-            let probe = Scenario {
-                name: String::new(),
-                description: String::new(),
-                scene: String::new(),
-                thickness_overrides_m: BTreeMap::new(),
-                solid_overrides: BTreeMap::new(),
-                ap: Vec::new(),
-                person: Vec::new(),
-                origin: origin.clone(),
-            };
-            let field = line.map(|l| format!("line {l}")).unwrap_or_default();
-            probe.err(field, e.message().replace('\n', " "))
-        })?;
+        let mut s: Scenario =
+            toml::from_str(text).map_err(|e| toml_error(text, &origin.display_path(), &e))?;
         s.origin = origin;
         s.validate()?;
         Ok(s)
@@ -385,16 +401,7 @@ impl Scenario {
                 return Err(self.err(f, format!("thickness must be positive metres, got {t}")));
             }
         }
-        if self.ap.is_empty() {
-            return Err(self.err("ap", "the scenario has no AP"));
-        }
-        let mut ids = BTreeSet::new();
-        for (i, ap) in self.ap.iter().enumerate() {
-            self.validate_ap(i, ap)?;
-            if !ids.insert(ap.id.as_str()) {
-                return Err(self.err(format!("ap[{i}].id"), format!("duplicate id `{}`", ap.id)));
-            }
-        }
+        let ids = validate_aps(&self.display_path(), &self.ap, true)?;
         let mut pids = BTreeSet::new();
         for (i, p) in self.person.iter().enumerate() {
             let f = |name: &str| format!("person[{i}].{name}");
@@ -424,118 +431,6 @@ impl Scenario {
                 if !(v.is_finite() && v > 0.0) {
                     return Err(self.err(f(name), format!("must be positive, got {v}")));
                 }
-            }
-        }
-        Ok(())
-    }
-
-    fn validate_ap(&self, i: usize, ap: &Ap) -> Result<(), RoomsError> {
-        let f = |name: &str| format!("ap[{i}].{name}");
-        if ap.id.trim().is_empty() {
-            return Err(self.err(f("id"), "must not be empty"));
-        }
-        if ap.position_m.iter().any(|x| !x.is_finite()) {
-            return Err(self.err(f("position_m"), "coordinates must be finite"));
-        }
-        if !ANTENNA_TYPES.contains(&ap.antenna_type.as_str()) {
-            return Err(self.err(
-                f("antenna_type"),
-                format!(
-                    "unknown antenna type `{}` (expected one of {})",
-                    ap.antenna_type,
-                    ANTENNA_TYPES.join(", ")
-                ),
-            ));
-        }
-        let n = ap.orientations_deg.len();
-        match ap.layout {
-            Layout::Triangular if n != 3 => {
-                return Err(self.err(
-                    f("orientations_deg"),
-                    format!("expected 3 entries for a triangular layout, got {n}"),
-                ))
-            }
-            Layout::Linear if !(2..=8).contains(&n) => {
-                return Err(self.err(
-                    f("orientations_deg"),
-                    format!("expected 2 to 8 entries for a linear layout, got {n}"),
-                ))
-            }
-            _ => {}
-        }
-        for (k, [a, b]) in ap.orientations_deg.iter().enumerate() {
-            if !(a.is_finite() && (0.0..=90.0).contains(a)) {
-                return Err(self.err(
-                    format!("ap[{i}].orientations_deg[{k}]"),
-                    format!("alpha must be in [0, 90] degrees, got {a}"),
-                ));
-            }
-            if !(b.is_finite() && (-180.0..=180.0).contains(b)) {
-                return Err(self.err(
-                    format!("ap[{i}].orientations_deg[{k}]"),
-                    format!("beta must be in [-180, 180] degrees, got {b}"),
-                ));
-            }
-        }
-        match (ap.condition.blocks_los(), &ap.obstacle) {
-            (true, None) => {
-                return Err(self.err(
-                    f("obstacle"),
-                    format!("required for condition {:?}", ap.condition),
-                ))
-            }
-            (false, Some(_)) => {
-                return Err(self.err(
-                    f("obstacle"),
-                    format!(
-                        "only for the pillar and board conditions, not {:?}",
-                        ap.condition
-                    ),
-                ))
-            }
-            _ => {}
-        }
-        if ap.condition == Condition::Reflectors && ap.reflectors.is_empty() {
-            return Err(self.err(f("reflectors"), "required for condition reflectors"));
-        }
-        if ap.plane_azimuths_deg.is_empty() {
-            return Err(self.err(f("plane_azimuths_deg"), "must not be empty"));
-        }
-        for &b in &ap.plane_azimuths_deg {
-            if !(b.is_finite() && (-180.0..=180.0).contains(&b)) {
-                return Err(self.err(
-                    f("plane_azimuths_deg"),
-                    format!("azimuths must be in [-180, 180] degrees, got {b}"),
-                ));
-            }
-        }
-        // The dual-plane intersection needs two different planes (beta and beta + 180 are
-        // one plane).
-        let first = ap.plane_azimuths_deg[0];
-        let distinct = ap
-            .plane_azimuths_deg
-            .iter()
-            .any(|b| common::angle::line_spacing_deg(first, *b) > 1e-9);
-        if !distinct {
-            return Err(self.err(
-                f("plane_azimuths_deg"),
-                "needs at least two different planes (beta and beta+180 are the same plane)",
-            ));
-        }
-        if ap.distances_m.is_empty() {
-            return Err(self.err(f("distances_m"), "must not be empty"));
-        }
-        for &d in &ap.distances_m {
-            if !(d.is_finite() && d > 0.0) {
-                return Err(self.err(
-                    f("distances_m"),
-                    format!("distances must be positive, got {d}"),
-                ));
-            }
-        }
-        if let Some(h) = ap.robot_height_m {
-            if !(h.is_finite() && h > 0.0) {
-                return Err(self.err(f("robot_height_m"), format!("must be positive, got {h}")));
             }
         }
         Ok(())
@@ -746,6 +641,220 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// A scenario or AP file error at `field`.
+fn field_err(path: &Path, field: impl Into<String>, message: impl Into<String>) -> RoomsError {
+    RoomsError::Scenario {
+        path: path.to_path_buf(),
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// Checks a list of APs (`ap[i]` in errors): not empty, ids unique, each AP valid
+/// ([`validate_ap`]). Returns the ids.
+fn validate_aps<'a>(
+    path: &Path,
+    aps: &'a [Ap],
+    plan: bool,
+) -> Result<BTreeSet<&'a str>, RoomsError> {
+    if aps.is_empty() {
+        return Err(field_err(path, "ap", "no AP (expected [[ap]] tables)"));
+    }
+    let mut ids = BTreeSet::new();
+    for (i, ap) in aps.iter().enumerate() {
+        validate_ap(path, i, ap, plan)?;
+        if !ids.insert(ap.id.as_str()) {
+            return Err(field_err(
+                path,
+                format!("ap[{i}].id"),
+                format!("duplicate id `{}`", ap.id),
+            ));
+        }
+    }
+    Ok(ids)
+}
+
+/// Checks the fields of AP `i` that need no scene. `plan`: the measurement plan
+/// (`plane_azimuths_deg`, `distances_m`) is required, as a scenario needs it; an AP file
+/// for the audit may leave it out (whatever is given is still range-checked).
+fn validate_ap(path: &Path, i: usize, ap: &Ap, plan: bool) -> Result<(), RoomsError> {
+    let f = |name: &str| format!("ap[{i}].{name}");
+    let err = |field: String, message: String| field_err(path, field, message);
+    if ap.id.trim().is_empty() {
+        return Err(err(f("id"), "must not be empty".into()));
+    }
+    if ap.position_m.iter().any(|x| !x.is_finite()) {
+        return Err(err(f("position_m"), "coordinates must be finite".into()));
+    }
+    if !ANTENNA_TYPES.contains(&ap.antenna_type.as_str()) {
+        return Err(err(
+            f("antenna_type"),
+            format!(
+                "unknown antenna type `{}` (expected one of {})",
+                ap.antenna_type,
+                ANTENNA_TYPES.join(", ")
+            ),
+        ));
+    }
+    let n = ap.orientations_deg.len();
+    match ap.layout {
+        Layout::Triangular if n != 3 => {
+            return Err(err(
+                f("orientations_deg"),
+                format!("expected 3 entries for a triangular layout, got {n}"),
+            ))
+        }
+        Layout::Linear if !(2..=8).contains(&n) => {
+            return Err(err(
+                f("orientations_deg"),
+                format!("expected 2 to 8 entries for a linear layout, got {n}"),
+            ))
+        }
+        _ => {}
+    }
+    let mut axes = vec![("orientations_deg", &ap.orientations_deg)];
+    if let Some(nominal) = &ap.nominal_deg {
+        if nominal.len() != n {
+            return Err(err(
+                f("nominal_deg"),
+                format!(
+                    "expected {n} entries (one per antenna of orientations_deg), got {}",
+                    nominal.len()
+                ),
+            ));
+        }
+        axes.push(("nominal_deg", nominal));
+    }
+    for (name, list) in axes {
+        for (k, [a, b]) in list.iter().enumerate() {
+            if !(a.is_finite() && (0.0..=90.0).contains(a)) {
+                return Err(err(
+                    format!("ap[{i}].{name}[{k}]"),
+                    format!("alpha must be in [0, 90] degrees, got {a}"),
+                ));
+            }
+            if !(b.is_finite() && (-180.0..=180.0).contains(b)) {
+                return Err(err(
+                    format!("ap[{i}].{name}[{k}]"),
+                    format!("beta must be in [-180, 180] degrees, got {b}"),
+                ));
+            }
+        }
+    }
+    match (ap.condition.blocks_los(), &ap.obstacle) {
+        (true, None) => {
+            return Err(err(
+                f("obstacle"),
+                format!("required for condition {:?}", ap.condition),
+            ))
+        }
+        (false, Some(_)) => {
+            return Err(err(
+                f("obstacle"),
+                format!(
+                    "only for the pillar and board conditions, not {:?}",
+                    ap.condition
+                ),
+            ))
+        }
+        _ => {}
+    }
+    if ap.condition == Condition::Reflectors && ap.reflectors.is_empty() {
+        return Err(err(
+            f("reflectors"),
+            "required for condition reflectors".into(),
+        ));
+    }
+    if plan && ap.plane_azimuths_deg.is_empty() {
+        return Err(err(f("plane_azimuths_deg"), "must not be empty".into()));
+    }
+    for &b in &ap.plane_azimuths_deg {
+        if !(b.is_finite() && (-180.0..=180.0).contains(&b)) {
+            return Err(err(
+                f("plane_azimuths_deg"),
+                format!("azimuths must be in [-180, 180] degrees, got {b}"),
+            ));
+        }
+    }
+    // The dual-plane intersection needs two different planes (beta and beta + 180 are
+    // one plane).
+    if let Some(&first) = ap.plane_azimuths_deg.first() {
+        let distinct = ap
+            .plane_azimuths_deg
+            .iter()
+            .any(|b| common::angle::line_spacing_deg(first, *b) > 1e-9);
+        if !distinct {
+            return Err(err(
+                f("plane_azimuths_deg"),
+                "needs at least two different planes (beta and beta+180 are the same plane)".into(),
+            ));
+        }
+    }
+    if plan && ap.distances_m.is_empty() {
+        return Err(err(f("distances_m"), "must not be empty".into()));
+    }
+    for &d in &ap.distances_m {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(err(
+                f("distances_m"),
+                format!("distances must be positive, got {d}"),
+            ));
+        }
+    }
+    if let Some(h) = ap.robot_height_m {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(err(
+                f("robot_height_m"),
+                format!("must be positive, got {h}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// An AP file ("bring your own building"): only `[[ap]]` tables, each as in a scenario file
+/// plus `nominal_deg`; `plane_azimuths_deg` and `distances_m` may be left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ApFile {
+    /// Defaulted so that a file without APs gets the "no AP" error, not a serde one.
+    #[serde(default)]
+    ap: Vec<Ap>,
+}
+
+/// Reads, parses and validates an AP file ([`parse_aps`]).
+pub fn load_aps(path: &Path) -> Result<Vec<Ap>, RoomsError> {
+    let text = std::fs::read_to_string(path).map_err(|e| RoomsError::file(path, e.to_string()))?;
+    parse_aps(&text, path)
+}
+
+/// Parses an AP file's text: `[[ap]]` tables only (unknown keys rejected), at least one,
+/// ids unique, each AP checked as a scenario's is except for the measurement plan. Errors
+/// name `origin` and the field (`ap[3].orientations_deg[1]`).
+pub fn parse_aps(text: &str, origin: &Path) -> Result<Vec<Ap>, RoomsError> {
+    let file: ApFile = toml::from_str(text).map_err(|e| toml_error(text, origin, &e))?;
+    validate_aps(origin, &file.ap, false)?;
+    Ok(file.ap)
+}
+
+/// Writes APs as an AP file's TOML text (what [`parse_aps`] reads back).
+pub fn aps_to_toml(aps: &[Ap]) -> String {
+    toml::to_string(&ApFile { ap: aps.to_vec() }).expect("APs serialise as plain TOML values")
+}
+
+/// A TOML syntax or type error, at its line when known.
+fn toml_error(text: &str, path: &Path, e: &toml::de::Error) -> RoomsError {
+    let line = e
+        .span()
+        // Count bytes, not chars: a span need not fall on a char boundary.
+        .map(|sp| {
+            let head = &text.as_bytes()[..sp.start.min(text.len())];
+            head.iter().filter(|&&b| b == b'\n').count() + 1
+        });
+    let field = line.map(|l| format!("line {l}")).unwrap_or_default();
+    field_err(path, field, e.message().replace('\n', " "))
 }
 
 /// Whether the plan segments `a-b` and `c-d` properly intersect.
