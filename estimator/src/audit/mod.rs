@@ -14,6 +14,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::EstimatorError;
+
+pub mod grid;
+pub mod plan;
+pub mod route;
 
 /// How the planner and the route work (defaults: [`AuditConfig::default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,6 +56,49 @@ impl Default for AuditConfig {
             flag_deg: 10.0,
             positions_per_plane: 1,
         }
+    }
+}
+
+impl AuditConfig {
+    /// Checks every field's range (the error names the field).
+    pub fn validate(&self) -> Result<(), EstimatorError> {
+        let field = |name: &str, message: String| {
+            EstimatorError::invalid(format!("audit config field {name}"), message)
+        };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(field(name, format!("{v} is not a positive finite number")))
+            }
+        };
+        positive("cell_m", self.cell_m)?;
+        positive("robot_body_height_m", self.robot_body_height_m)?;
+        positive("speed_m_s", self.speed_m_s)?;
+        positive("preferred_distance_m", self.preferred_distance_m)?;
+        if !(self.clearance_m.is_finite() && self.clearance_m >= 0.0) {
+            return Err(field(
+                "clearance_m",
+                format!("{} is not a finite number >= 0", self.clearance_m),
+            ));
+        }
+        let [lo, hi] = self.distance_range_m;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
+            return Err(field(
+                "distance_range_m",
+                format!("[{lo}, {hi}] is not an interval 0 < min < max"),
+            ));
+        }
+        if !(self.flag_deg.is_finite() && self.flag_deg >= 0.0) {
+            return Err(field(
+                "flag_deg",
+                format!("{} is not a finite angle >= 0", self.flag_deg),
+            ));
+        }
+        if self.positions_per_plane == 0 {
+            return Err(field("positions_per_plane", "0: at least 1".into()));
+        }
+        Ok(())
     }
 }
 
