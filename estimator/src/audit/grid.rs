@@ -352,7 +352,7 @@ impl NavGrid {
         let range = |l: f64, h: f64, o: f64, n: usize| {
             let a = ((l - o) / self.cell_m - 0.5).ceil().max(0.0);
             let b = ((h - o) / self.cell_m - 0.5).floor().min(n as f64 - 1.0);
-            (a <= b).then(|| (a as usize, b as usize))
+            (a <= b).then_some((a as usize, b as usize))
         };
         let (Some((i0, i1)), Some((j0, j1))) = (
             range(lo[0], hi[0], self.origin_m.x, self.nx),

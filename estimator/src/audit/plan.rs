@@ -398,3 +398,359 @@ fn plan_ap(
         unplanned: None,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::audit::grid::scenes::Builder;
+
+    fn ap(id: &str, p: [f64; 3]) -> rooms::scenario::Ap {
+        rooms::scenario::Ap {
+            id: id.into(),
+            position_m: p,
+            layout: rooms::scenario::Layout::Linear,
+            separation: rooms::scenario::Separation::HalfWavelength,
+            antenna_type: "dipole_2dbi".into(),
+            orientations_deg: vec![[0.0, 0.0], [30.0, 0.0], [45.0, 90.0]],
+            condition: rooms::scenario::Condition::Los,
+            obstacle: None,
+            reflectors: Vec::new(),
+            plane_azimuths_deg: Vec::new(),
+            distances_m: Vec::new(),
+            robot_height_m: None,
+        }
+    }
+
+    fn plan(
+        b: &Builder,
+        aps: &[rooms::scenario::Ap],
+        start: Option<[f64; 2]>,
+    ) -> Result<AuditPlan, EstimatorError> {
+        let tracer = rt::Tracer::new(&b.scene).unwrap();
+        plan_audit(
+            &b.scene,
+            &tracer,
+            aps,
+            &HardwareConfig::paper(),
+            &AuditConfig::default(),
+            start,
+        )
+    }
+
+    /// Distance in plan from segment `a-b` to the rectangle `x x y` (0 when they cross),
+    /// by dense sampling (exact enough at 1 mm).
+    fn segment_rect_distance(a: [f64; 2], b: [f64; 2], x: (f64, f64), y: (f64, f64)) -> f64 {
+        (0..=4000)
+            .map(|k| {
+                let s = k as f64 / 4000.0;
+                let p = [a[0] + (b[0] - a[0]) * s, a[1] + (b[1] - a[1]) * s];
+                let dx = (x.0 - p[0]).max(p[0] - x.1).max(0.0);
+                let dy = (y.0 - p[1]).max(p[1] - y.1).max(0.0);
+                dx.hypot(dy)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn stops_avoid_a_pillars_shadow() {
+        let mut b = Builder::room(14.0, 10.0, 3.0, true);
+        let pillar = ((6.0, 7.0), (4.5, 5.5));
+        b.block("pillar", pillar.0, pillar.1, (0.0, 3.0));
+        let a = ap("P1", [4.0, 5.0, 1.2]);
+        let hw = HardwareConfig::paper();
+        let cfg = AuditConfig::default();
+        let tracer = rt::Tracer::new(&b.scene).unwrap();
+        let grid = NavGrid::from_scene(&b.scene, &cfg).unwrap();
+        let region = grid.largest_component().unwrap();
+        let freq = hw.band(ORIENTATION_BAND).unwrap().center_freq_hz;
+        let antennas = checked_antennas(&b.scene, &a, freq).unwrap();
+        let cands = candidates(&tracer, &grid, region, &a, &antennas, &hw, &cfg);
+        let is_cand = |c: usize| cands.iter().any(|k| k.cell == c);
+        // The antennas and local antenna 2 sit within 3 cm of the centre line: a segment
+        // 5 cm inside the pillar is blocked, one 5 cm clear of it is open.
+        let (mut shadow, mut open) = (0, 0);
+        for c in grid.cells_in_box([0.0, 0.0], [14.0, 10.0]) {
+            let p = grid.centre(c);
+            let d = (p[0] - 4.0).hypot(p[1] - 5.0);
+            if grid.component(c) != Some(region) || !(2.0..=6.0).contains(&d) {
+                continue;
+            }
+            let inner = ((6.05, 6.95), (4.55, 5.45));
+            if segment_rect_distance([4.0, 5.0], p, inner.0, inner.1) == 0.0 {
+                assert!(!is_cand(c), "{p:?} is in the shadow");
+                shadow += 1;
+            } else if segment_rect_distance([4.0, 5.0], p, pillar.0, pillar.1) > 0.05 {
+                assert!(is_cand(c), "{p:?} has a line of sight");
+                open += 1;
+            }
+        }
+        assert!(shadow > 20 && open > 200, "{shadow} {open}");
+        let plan = plan(&b, std::slice::from_ref(&a), None).unwrap();
+        let p = &plan.aps[0];
+        assert!(p.unplanned.is_none());
+        assert_eq!(p.stops.len(), 2);
+        for s in &p.stops {
+            let stop = DVec3::new(s.position_m[0], s.position_m[1], 1.2);
+            assert!(b.scene.objects_on_segment(a.position(), stop).is_empty());
+            // The stop is where the runner puts the robot: target + d (cos b, sin b).
+            let t = target_of(&a);
+            let (sb, cb) = s.plane_azimuth_rad.sin_cos();
+            assert!((t.x + s.distance_m * cb - s.position_m[0]).abs() < 1e-12);
+            assert!((t.y + s.distance_m * sb - s.position_m[1]).abs() < 1e-12);
+        }
+        // An open room allows 90 deg within a cell.
+        assert!(p.spacing_deg.unwrap() > 90.0 - SPACING_SLACK_DEG - 1e-9);
+    }
+
+    #[test]
+    fn a_corridor_gives_the_best_spacing_its_width_allows() {
+        let (w, len) = (2.5, 30.0);
+        let b = Builder::room(len, w, 3.0, true);
+        let a = ap("C1", [15.0, 1.25, 1.2]);
+        let cfg = AuditConfig::default();
+        let plan = plan(&b, &[a], None).unwrap();
+        let p = &plan.aps[0];
+        let spacing = p.spacing_deg.expect("planned");
+        // Continuous bound: lateral offset at most w/2 - clearance at a distance of at
+        // least d_min, on either side: 2 asin(offset / d_min).
+        let [dmin, dmax] = cfg.distance_range_m;
+        let off = w / 2.0 - cfg.clearance_m;
+        let bound = 2.0 * (off / dmin).asin().to_degrees();
+        // Discrete optimum over the cell centres that keep the clearance.
+        let h = cfg.cell_m;
+        let mut lines = Vec::new();
+        for i in 0..(len / h) as usize {
+            for j in 0..(w / h) as usize {
+                let (x, y) = ((i as f64 + 0.5) * h, (j as f64 + 0.5) * h);
+                let d = (x - 15.0).hypot(y - 1.25);
+                if y.min(w - y) > cfg.clearance_m && (dmin..=dmax).contains(&d) {
+                    lines.push((y - 1.25).atan2(x - 15.0).to_degrees());
+                }
+            }
+        }
+        let best = lines
+            .iter()
+            .flat_map(|&u| lines.iter().map(move |&v| spacing_deg(u, v)))
+            .fold(0.0, f64::max);
+        assert!(
+            spacing < 90.0 && spacing <= bound + 1e-9,
+            "{spacing} {bound}"
+        );
+        assert!(
+            spacing >= best - SPACING_SLACK_DEG - 1e-9,
+            "{spacing} {best}"
+        );
+        // The discrete optimum is the continuous one within a cell's angle at d_min.
+        assert!(
+            bound - best < 2.0 * (h / dmin).atan().to_degrees(),
+            "{bound} {best}"
+        );
+        // Too narrow for 20 deg: unplanned, with the reason.
+        let b = Builder::room(len, 0.9, 3.0, true);
+        let plan = plan_audit(
+            &b.scene,
+            &rt::Tracer::new(&b.scene).unwrap(),
+            &[ap("C2", [15.0, 0.45, 1.2])],
+            &HardwareConfig::paper(),
+            &AuditConfig {
+                clearance_m: 0.2,
+                ..cfg
+            },
+            None,
+        )
+        .unwrap();
+        let p = &plan.aps[0];
+        assert!(p.stops.is_empty() && p.spacing_deg.is_none());
+        assert!(p.unplanned.as_ref().unwrap().contains("deg apart"), "{p:?}");
+    }
+
+    #[test]
+    fn an_ap_inside_a_wall_or_a_solid_is_an_error_naming_it() {
+        let mut b = Builder::room(14.0, 10.0, 3.0, true);
+        b.block("pillar", (6.0, 7.0), (4.5, 5.5), (0.0, 3.0));
+        let e = plan(
+            &b,
+            &[ap("OK", [3.0, 5.0, 1.2]), ap("WALLED", [5.0, 0.0, 1.2])],
+            None,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("AP WALLED"), "{e}");
+        let e = plan(&b, &[ap("CORE", [6.5, 5.0, 1.2])], None).unwrap_err();
+        assert!(
+            e.to_string().contains("AP CORE") && e.to_string().contains("inside"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_ap_walled_off_from_the_start_is_reported_not_fatal() {
+        let mut b = Builder::room(14.0, 10.0, 3.0, true);
+        b.wall("partition", [9.0, 0.0], [9.0, 10.0], (0.0, 3.0));
+        let aps = [ap("NEAR", [4.0, 5.0, 1.2]), ap("FAR", [12.0, 5.0, 1.2])];
+        let plan = plan(&b, &aps, Some([2.0, 2.0])).unwrap();
+        assert!(plan.aps[0].unplanned.is_none() && plan.aps[0].stops.len() == 2);
+        assert!(plan.aps[1].stops.is_empty());
+        assert!(plan.aps[1]
+            .unplanned
+            .as_ref()
+            .unwrap()
+            .contains("line of sight"));
+        assert_eq!(plan.order.len(), 2);
+        assert!(plan.order.iter().all(|&(a, _)| a == 0));
+        // The route starts at the start and visits both stops; the time is travel plus
+        // two planes of states x dwell.
+        let hw = HardwareConfig::paper();
+        assert!((plan.route_m[0][0] - 2.0).abs() < 0.25 && (plan.route_m[0][1] - 2.0).abs() < 0.25);
+        let scan = 2.0 * hw.scan.motor_angles_rad().len() as f64 * hw.scan.state_duration_s;
+        assert!((plan.time_s - plan.travel_s - scan).abs() < 1e-9);
+        assert!((plan.travel_s - plan.route_length_m / 0.5).abs() < 1e-9);
+        // A start off the floor is refused.
+        assert!(plan_err_start(&b, &aps).contains("start_m"));
+    }
+
+    fn plan_err_start(b: &Builder, aps: &[rooms::scenario::Ap]) -> String {
+        plan(b, aps, Some([40.0, 40.0])).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn the_plan_does_not_depend_on_the_thread_count() {
+        let mut b = Builder::room(14.0, 10.0, 3.0, true);
+        b.block("pillar", (6.0, 7.0), (4.5, 5.5), (0.0, 3.0));
+        let aps = [
+            ap("A", [4.0, 5.0, 1.2]),
+            ap("B", [10.0, 2.5, 1.5]),
+            ap("C", [11.0, 8.0, 2.0]),
+        ];
+        let run = |n: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+                .install(|| plan(&b, &aps, None).unwrap())
+        };
+        let one = run(1);
+        assert_eq!(one, run(2));
+        assert_eq!(one.order.len(), 6);
+    }
+
+    /// Planning time on the embedded scenarios (run with `--ignored --nocapture`): every AP
+    /// planned or reported, every stop with a line of sight.
+    #[test]
+    #[ignore = "timing on the embedded scenes"]
+    fn planning_the_embedded_scenarios_takes_seconds() {
+        for name in ["hall", "office"] {
+            let sc = rooms::scenario::Scenario::builtin(name).unwrap();
+            let bench = crate::experiments::Bench::new(sc, rt::TraceParams::fast()).unwrap();
+            let t0 = std::time::Instant::now();
+            let plan = plan_audit(
+                &bench.scene,
+                bench.tracer(),
+                &bench.scenario.ap,
+                &HardwareConfig::paper(),
+                &AuditConfig::default(),
+                None,
+            )
+            .unwrap();
+            let dt = t0.elapsed().as_secs_f64();
+            println!(
+                "{name}: {} triangles, {} APs planned in {dt:.2} s, route {:.1} m, time {:.0} s",
+                bench.scene.triangles.len(),
+                plan.aps.len(),
+                plan.route_length_m,
+                plan.time_s
+            );
+            for (p, ap) in plan.aps.iter().zip(&bench.scenario.ap) {
+                println!(
+                    "  {}: spacing {:?}, margins {:?}, reflector {:?}, {:?}",
+                    p.id,
+                    p.spacing_deg.map(|s| (s * 10.0).round() / 10.0),
+                    p.stops.iter().map(|s| s.los_margin_m).collect::<Vec<_>>(),
+                    p.stops
+                        .iter()
+                        .map(|s| s.reflector_in_cone)
+                        .collect::<Vec<_>>(),
+                    p.unplanned
+                );
+                for s in &p.stops {
+                    let z = target_of(ap).z;
+                    let stop = DVec3::new(s.position_m[0], s.position_m[1], z);
+                    assert!(segment_clear(bench.tracer(), ap.position(), stop));
+                }
+            }
+        }
+    }
+
+    /// Planning time on a 60 x 40 m floor of about 100k triangles with 30 APs (run with
+    /// `--ignored --nocapture`).
+    #[test]
+    #[ignore = "timing on a large synthetic floor"]
+    fn planning_a_large_floor_takes_seconds() {
+        let (w, d) = (60.0, 40.0);
+        let mut b = Builder::new();
+        // A finely tessellated floor (76,800 triangles) and ceiling, four walls, a grid of
+        // columns.
+        let h = 0.25;
+        for i in 0..(w / h) as usize {
+            for j in 0..(d / h) as usize {
+                let (x, y) = (i as f64 * h, j as f64 * h);
+                b.horizontal("floor", (x, x + h), (y, y + h), 0.0, (i + j) % 2 == 0);
+            }
+        }
+        for i in 0..(w / 0.5) as usize {
+            for j in 0..(d / 0.5) as usize {
+                let (x, y) = (i as f64 * 0.5, j as f64 * 0.5);
+                b.horizontal("ceiling", (x, x + 0.5), (y, y + 0.5), 3.0, false);
+            }
+        }
+        for (a, c) in [
+            ([0.0, 0.0], [w, 0.0]),
+            ([w, 0.0], [w, d]),
+            ([w, d], [0.0, d]),
+            ([0.0, d], [0.0, 0.0]),
+        ] {
+            b.wall("wall", a, c, (0.0, 3.0));
+        }
+        for i in 0..12 {
+            for j in 0..8 {
+                let (x, y) = (2.5 + 5.0 * i as f64, 2.5 + 5.0 * j as f64);
+                b.block("column", (x - 0.3, x + 0.3), (y - 0.3, y + 0.3), (0.0, 3.0));
+            }
+        }
+        let aps: Vec<rooms::scenario::Ap> = (0..30)
+            .map(|k| {
+                ap(
+                    &format!("F{k}"),
+                    [5.0 + 10.0 * (k % 6) as f64, 5.0 + 7.5 * (k / 6) as f64, 2.5],
+                )
+            })
+            .collect();
+        let t0 = std::time::Instant::now();
+        let tracer = rt::Tracer::new(&b.scene).unwrap();
+        let t_tracer = t0.elapsed().as_secs_f64();
+        let cfg = AuditConfig::default();
+        let t1 = std::time::Instant::now();
+        let grid = NavGrid::from_scene(&b.scene, &cfg).unwrap();
+        let t_grid = t1.elapsed().as_secs_f64();
+        let t2 = std::time::Instant::now();
+        let plan = plan_audit(
+            &b.scene,
+            &tracer,
+            &aps,
+            &HardwareConfig::paper(),
+            &cfg,
+            None,
+        )
+        .unwrap();
+        let t_plan = t2.elapsed().as_secs_f64();
+        println!(
+            "{} triangles: tracer {t_tracer:.2} s, grid {t_grid:.2} s ({} free cells), plan {t_plan:.2} s, \
+             {} stops, route {:.0} m, unplanned {}",
+            b.scene.triangles.len(),
+            grid.free_count(),
+            plan.order.len(),
+            plan.route_length_m,
+            plan.aps.iter().filter(|a| a.unplanned.is_some()).count()
+        );
+        assert!(plan.aps.iter().all(|a| a.unplanned.is_none()));
+    }
+}

@@ -341,6 +341,42 @@ mod tests {
     }
 
     #[test]
+    fn the_route_on_the_grid_walks_three_sides_of_a_rectangle() {
+        use crate::audit::grid::scenes::Builder;
+        use crate::audit::Stop;
+        let cfg = AuditConfig::default();
+        let b = Builder::room(12.0, 8.0, 3.0, true);
+        let g = NavGrid::from_scene(&b.scene, &cfg).unwrap();
+        // Corners of a 6.5 x 2.5 m rectangle on cell centres, two stops per AP, shuffled.
+        let corner = |x: f64, y: f64| Stop {
+            position_m: [x, y],
+            plane_azimuth_rad: 0.0,
+            distance_m: 3.0,
+            los_margin_m: 0.5,
+            reflector_in_cone: false,
+        };
+        let ap = |id: &str, stops| ApPlan {
+            id: id.into(),
+            stops,
+            spacing_deg: Some(90.0),
+            unplanned: None,
+        };
+        let aps = vec![
+            ap("a", vec![corner(2.125, 2.125), corner(8.625, 4.625)]),
+            ap("b", vec![corner(8.625, 2.125), corner(2.125, 4.625)]),
+        ];
+        let hw = HardwareConfig::paper();
+        let plan = build_route(&g, aps, None, [0.0, 0.0], &hw, &cfg).unwrap();
+        assert!((plan.route_length_m - (2.0 * (6.5 + 2.5) - 6.5)).abs() < 1e-9);
+        assert_eq!(plan.order.len(), 4);
+        assert_eq!(plan.route_m.len(), 4);
+        let first = plan.order[0];
+        assert_eq!(plan.start_m, plan.aps[first.0].stops[first.1].position_m);
+        let scan = 4.0 * hw.scan.motor_angles_rad().len() as f64 * hw.scan.state_duration_s;
+        assert!((plan.time_s - (plan.route_length_m / cfg.speed_m_s + scan)).abs() < 1e-9);
+    }
+
+    #[test]
     fn brute_force_refuses_too_many_nodes() {
         let cost = vec![vec![1.0; 10]; 10];
         assert!(brute_force_order(&cost, None).is_err());
