@@ -604,6 +604,16 @@ pub(crate) mod scenes {
             self.scene.push_triangle([v[0], v[2], v[3]], self.mat, o);
         }
 
+        /// A vertical metal sheet from plan point `a` to `b`, `z0..z1`.
+        pub fn metal_sheet(&mut self, name: &str, a: [f64; 2], b: [f64; 2], z: (f64, f64)) {
+            let concrete = self.mat;
+            self.mat = self.scene.add_material(
+                RadioMaterial::from_scene_name("itu_metal", None).expect("ITU metal"),
+            );
+            self.wall(name, a, b, z);
+            self.mat = concrete;
+        }
+
         /// A horizontal rectangle at `z`, wound counter-clockwise from above when `up`.
         pub fn horizontal(&mut self, name: &str, x: (f64, f64), y: (f64, f64), z: f64, up: bool) {
             let o = self.scene.add_object(name);

@@ -111,11 +111,12 @@ pub struct Stop {
     pub plane_azimuth_rad: f64,
     /// Horizontal distance to the AP's centre, m.
     pub distance_m: f64,
-    /// Clearance of the LoS: the shortest distance from the LoS segment (AP centre to the
-    /// local antennas) to any scene triangle it does not end on, m.
+    /// Clearance of the LoS (AP centre to the motor axis), m: the shortest hit of probe rays
+    /// perpendicular to it (8 directions from 8 points along it), capped at
+    /// [`plan::MARGIN_CAP_M`].
     pub los_margin_m: f64,
-    /// A strong reflector (a specular path within `reflector_db` of the LoS) arrives
-    /// inside the box's acceptance cone at this stop.
+    /// A strong reflector (a specular path within [`plan::REFLECTOR_DB`] of the LoS)
+    /// arrives inside the box's acceptance cone at this stop.
     pub reflector_in_cone: bool,
 }
 

@@ -503,6 +503,47 @@ mod tests {
     }
 
     #[test]
+    fn a_metal_sheet_behind_the_ap_is_a_reflector_in_the_cone() {
+        // Facing the AP from the east, the robot's box sees the mirror image of the AP in a
+        // sheet 0.5 m behind it nearly along the LoS: 1 m longer (-2.2 dB of spreading for
+        // 3.5 m), a metal reflection loses almost nothing. The concrete west wall 4 m behind
+        // is 10.3 dB down by spreading alone, and lossy.
+        let hw = HardwareConfig::paper();
+        let a = ap("R", [4.0, 5.0, 1.2]);
+        let stop = |tracer: &rt::Tracer| {
+            let params = rt::TraceParams {
+                max_depth: 2,
+                num_rays: REFLECTOR_RAYS,
+                transmission: false,
+                search: rt::params::CandidateSearch::Rays,
+                ..rt::TraceParams::fast()
+            };
+            let chains = tracer.candidates(a.position(), &params).unwrap();
+            let s = Stop {
+                position_m: [7.5, 5.0],
+                plane_azimuth_rad: 0.0,
+                distance_m: 3.5,
+                los_margin_m: 0.5,
+                reflector_in_cone: false,
+            };
+            reflector_in_cone(
+                tracer,
+                &chains,
+                &params,
+                a.position(),
+                target_of(&a),
+                &s,
+                &hw,
+            )
+            .unwrap()
+        };
+        let mut b = Builder::room(14.0, 10.0, 3.0, true);
+        assert!(!stop(&rt::Tracer::new(&b.scene).unwrap()));
+        b.metal_sheet("sheet", [3.5, 3.0], [3.5, 7.0], (0.0, 3.0));
+        assert!(stop(&rt::Tracer::new(&b.scene).unwrap()));
+    }
+
+    #[test]
     fn a_corridor_gives_the_best_spacing_its_width_allows() {
         let (w, len) = (2.5, 30.0);
         let b = Builder::room(len, w, 3.0, true);
