@@ -14,6 +14,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::EstimatorError;
+
+pub mod grid;
+pub mod plan;
+pub mod route;
 
 /// How the planner and the route work (defaults: [`AuditConfig::default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,6 +59,49 @@ impl Default for AuditConfig {
     }
 }
 
+impl AuditConfig {
+    /// Checks every field's range (the error names the field).
+    pub fn validate(&self) -> Result<(), EstimatorError> {
+        let field = |name: &str, message: String| {
+            EstimatorError::invalid(format!("audit config field {name}"), message)
+        };
+        let positive = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(field(name, format!("{v} is not a positive finite number")))
+            }
+        };
+        positive("cell_m", self.cell_m)?;
+        positive("robot_body_height_m", self.robot_body_height_m)?;
+        positive("speed_m_s", self.speed_m_s)?;
+        positive("preferred_distance_m", self.preferred_distance_m)?;
+        if !(self.clearance_m.is_finite() && self.clearance_m >= 0.0) {
+            return Err(field(
+                "clearance_m",
+                format!("{} is not a finite number >= 0", self.clearance_m),
+            ));
+        }
+        let [lo, hi] = self.distance_range_m;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
+            return Err(field(
+                "distance_range_m",
+                format!("[{lo}, {hi}] is not an interval 0 < min < max"),
+            ));
+        }
+        if !(self.flag_deg.is_finite() && self.flag_deg >= 0.0) {
+            return Err(field(
+                "flag_deg",
+                format!("{} is not a finite angle >= 0", self.flag_deg),
+            ));
+        }
+        if self.positions_per_plane == 0 {
+            return Err(field("positions_per_plane", "0: at least 1".into()));
+        }
+        Ok(())
+    }
+}
+
 /// One robot stop: where the robot measures one plane of one AP.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Stop {
@@ -63,11 +111,12 @@ pub struct Stop {
     pub plane_azimuth_rad: f64,
     /// Horizontal distance to the AP's centre, m.
     pub distance_m: f64,
-    /// Clearance of the LoS: the shortest distance from the LoS segment (AP centre to the
-    /// local antennas) to any scene triangle it does not end on, m.
+    /// Clearance of the LoS (AP centre to the motor axis), m: the shortest hit of probe rays
+    /// perpendicular to it (8 directions from 8 points along it), capped at
+    /// [`plan::MARGIN_CAP_M`].
     pub los_margin_m: f64,
-    /// A strong reflector (a specular path within `reflector_db` of the LoS) arrives
-    /// inside the box's acceptance cone at this stop.
+    /// A strong reflector (a specular path within [`plan::REFLECTOR_DB`] of the LoS)
+    /// arrives inside the box's acceptance cone at this stop.
     pub reflector_in_cone: bool,
 }
 
