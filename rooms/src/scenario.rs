@@ -86,10 +86,11 @@ impl Separation {
 }
 
 /// The propagation condition an AP was placed to create (paper, Fig. different_environment).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Condition {
-    /// Clear line of sight, weak multipath.
+    /// Clear line of sight, weak multipath (the default: an AP file's APs need not say).
+    #[default]
     Los,
     /// Line of sight blocked by a concrete pillar (`obstacle`).
     Pillar,
@@ -126,6 +127,7 @@ pub struct Ap {
     /// every antenna vertical.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nominal_deg: Option<Vec<[f64; 2]>>,
+    #[serde(default)]
     pub condition: Condition,
     /// Object (node name in the scene) that blocks the LoS: required for `pillar`/`board`.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -19,6 +19,7 @@ use crate::error::EstimatorError;
 pub mod grid;
 pub mod plan;
 pub mod route;
+pub mod run;
 
 /// How the planner and the route work (defaults: [`AuditConfig::default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
