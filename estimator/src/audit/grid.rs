@@ -20,6 +20,13 @@ use crate::error::EstimatorError;
 /// does not block a cell, m.
 pub const FLOOR_SLACK_M: f64 = 0.02;
 
+/// A horizontal level up to this far above the scene's lowest z is the floor's top when it
+/// covers [`FLOOR_SLAB_AREA_FRACTION`] of the lowest level's area (a floor modelled as a
+/// slab), m.
+pub const FLOOR_SLAB_MAX_M: f64 = 0.5;
+/// See [`FLOOR_SLAB_MAX_M`].
+pub const FLOOR_SLAB_AREA_FRACTION: f64 = 0.9;
+
 /// Most cells a grid may have (a 1 km x 1 km floor at 0.1 m): a larger one is a unit error.
 pub const MAX_CELLS: usize = 100_000_000;
 
@@ -191,25 +198,58 @@ impl NavGrid {
         let Some([lo, _]) = scene.bounds() else {
             return Err(no_floor("the scene is empty: no floor to plan on".into()));
         };
-        let floor_z = f64::from(lo.z);
+        let lowest_z = f64::from(lo.z);
         let tris: Vec<[DVec3; 3]> = scene
             .triangles
             .iter()
             .map(|t| t.map(|v| v.as_dvec3()))
             .collect();
-        let is_floor = |t: &[DVec3; 3]| {
+        // Horizontal (either winding) and level: (its z, its plan area).
+        let level = |t: &[DVec3; 3]| {
             let n = (t[1] - t[0]).cross(t[2] - t[0]);
-            t.iter().all(|v| v.z <= floor_z + FLOOR_HEIGHT_TOL_M)
-                && n.z.abs() > FLOOR_NORMAL_MIN_Z * n.length()
+            let (zl, zh) = t
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(v.z), h.max(v.z))
+                });
+            (n.z.abs() > FLOOR_NORMAL_MIN_Z * n.length() && zh - zl <= FLOOR_HEIGHT_TOL_M)
+                .then_some((zl, 0.5 * n.z.abs()))
         };
-        let floor: Vec<usize> = (0..tris.len()).filter(|&i| is_floor(&tris[i])).collect();
-        if floor.is_empty() {
+        let mut levels: Vec<(f64, f64)> = tris
+            .iter()
+            .filter_map(&level)
+            .filter(|&(z, _)| z <= lowest_z + FLOOR_SLAB_MAX_M)
+            .collect();
+        levels.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Levels within the height tolerance of the first of a run: (z, total plan area).
+        let mut groups: Vec<(f64, f64)> = Vec::new();
+        for &(z, area) in &levels {
+            match groups.last_mut() {
+                Some(g) if z - g.0 <= FLOOR_HEIGHT_TOL_M => g.1 += area,
+                _ => groups.push((z, area)),
+            }
+        }
+        let base_area = groups
+            .first()
+            .filter(|g| g.0 <= lowest_z + FLOOR_HEIGHT_TOL_M)
+            .map_or(0.0, |g| g.1);
+        if base_area <= 0.0 {
             return Err(no_floor(format!(
-                "no floor: none of its {} triangles is horizontal at its lowest z = {floor_z:.3} m \
+                "no floor: none of its {} triangles is horizontal at its lowest z = {lowest_z:.3} m \
                  (a floor of either winding counts)",
                 tris.len()
             )));
         }
+        // A floor modelled as a slab: its top, if it covers (nearly) the bottom's area.
+        let floor_z = groups
+            .iter()
+            .filter(|g| g.1 >= FLOOR_SLAB_AREA_FRACTION * base_area)
+            .map(|g| g.0)
+            .fold(lowest_z, f64::max);
+        let is_floor = |t: &[DVec3; 3]| {
+            level(t).is_some_and(|(z, _)| (z - floor_z).abs() <= FLOOR_HEIGHT_TOL_M)
+        };
+        let floor: Vec<usize> = (0..tris.len()).filter(|&i| is_floor(&tris[i])).collect();
         let (mut pmin, mut pmax) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
         for &i in &floor {
             for v in tris[i] {
@@ -714,6 +754,71 @@ mod tests {
         // but cut off from the room.
         let inner = g.cell_of([5.0, 4.0]).unwrap();
         assert!(!g.is_free(inner) || g.component(inner) != g.largest_component());
+    }
+
+    #[test]
+    fn bad_configurations_are_refused_naming_the_field() {
+        let scene = Builder::room(6.0, 4.0, 3.0, true).scene;
+        let base = AuditConfig::default();
+        for (cfg, field) in [
+            (
+                AuditConfig {
+                    cell_m: 0.0,
+                    ..base.clone()
+                },
+                "cell_m",
+            ),
+            (
+                AuditConfig {
+                    clearance_m: -0.1,
+                    ..base.clone()
+                },
+                "clearance_m",
+            ),
+            (
+                AuditConfig {
+                    distance_range_m: [3.0, 2.0],
+                    ..base.clone()
+                },
+                "distance_range_m",
+            ),
+            (
+                AuditConfig {
+                    speed_m_s: f64::NAN,
+                    ..base.clone()
+                },
+                "speed_m_s",
+            ),
+            (
+                AuditConfig {
+                    positions_per_plane: 0,
+                    ..base.clone()
+                },
+                "positions_per_plane",
+            ),
+            (
+                AuditConfig {
+                    cell_m: 1e-4,
+                    ..base.clone()
+                },
+                "cell_m",
+            ),
+        ] {
+            let e = NavGrid::from_scene(&scene, &cfg).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_floor_slab_is_walked_on_its_top() {
+        let cfg = AuditConfig::default();
+        let plane = NavGrid::from_scene(&Builder::room(6.0, 4.0, 3.0, true).scene, &cfg).unwrap();
+        let mut slab = Builder::room(6.0, 4.0, 3.0, true);
+        slab.block("slab", (0.0, 6.0), (0.0, 4.0), (-0.3, 0.0));
+        let slab = NavGrid::from_scene(&slab.scene, &cfg).unwrap();
+        assert_eq!(slab.floor_z_m(), 0.0);
+        assert!(plane.free_count() > 0);
+        assert_eq!(plane.free, slab.free);
     }
 
     #[test]
