@@ -465,9 +465,37 @@ impl NavGrid {
     /// Shortest 8-connected path lengths (m) from `from` to every cell (Dijkstra;
     /// infinity where unreachable or blocked).
     pub fn distances_from(&self, from: usize) -> Vec<f64> {
+        self.dijkstra(from, &[])
+    }
+
+    /// Shortest path lengths (m) from `from` to each of `targets` (infinity where
+    /// unreachable); the search stops once every target is settled.
+    pub fn distances_to(&self, from: usize, targets: &[usize]) -> Vec<f64> {
+        let dist = self.dijkstra(from, targets);
+        targets.iter().map(|&t| dist[t]).collect()
+    }
+
+    /// Dijkstra from `from`, stopping early once every cell of `targets` is settled (all
+    /// cells when it is empty).
+    fn dijkstra(&self, from: usize, targets: &[usize]) -> Vec<f64> {
         let mut dist = vec![f64::INFINITY; self.free.len()];
         if !self.is_free(from) {
             return dist;
+        }
+        let mut wanted = vec![
+            false;
+            if targets.is_empty() {
+                0
+            } else {
+                self.free.len()
+            }
+        ];
+        let mut left = 0usize;
+        for &t in targets {
+            if self.is_free(t) && self.component(t) == self.component(from) && !wanted[t] {
+                wanted[t] = true;
+                left += 1;
+            }
         }
         let mut heap = BinaryHeap::new();
         dist[from] = 0.0;
@@ -478,6 +506,13 @@ impl NavGrid {
         while let Some(Entry { key, cell }) = heap.pop() {
             if key > dist[cell] {
                 continue;
+            }
+            if !wanted.is_empty() && wanted[cell] {
+                wanted[cell] = false;
+                left -= 1;
+                if left == 0 {
+                    break;
+                }
             }
             for (n, len) in self.neighbours(cell) {
                 let d = key + len;
@@ -539,17 +574,14 @@ impl NavGrid {
             cells.push(prev[c]);
         }
         cells.reverse();
-        // String pulling: from each kept cell, jump to the furthest cell of the path still
-        // in line of sight.
+        // String pulling: from each kept cell, walk along the path while the next cell is
+        // still in line of sight (linear in the path per kept cell, not quadratic).
         let mut kept = vec![cells[0]];
         let mut k = 0;
         while k + 1 < cells.len() {
             let mut next = k + 1;
-            for m in (k + 2..cells.len()).rev() {
-                if self.line_of_sight(cells[k], cells[m]) {
-                    next = m;
-                    break;
-                }
+            while next + 1 < cells.len() && self.line_of_sight(cells[k], cells[next + 1]) {
+                next += 1;
             }
             kept.push(cells[next]);
             k = next;
@@ -861,6 +893,7 @@ mod tests {
         let end = [5.0, 6.0 + cfg.clearance_m];
         let taut = (end[0] - pa[0]).hypot(end[1] - pa[1]) + (pc[0] - end[0]).hypot(pc[1] - end[1]);
         let grid_len = g.distances_from(a)[c];
+        assert_eq!(g.distances_to(a, &[c, a]), vec![grid_len, 0.0]);
         assert!(
             len >= taut - 1e-9 && len <= grid_len + 1e-9,
             "{taut} {len} {grid_len}"

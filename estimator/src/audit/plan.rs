@@ -51,6 +51,9 @@ pub const MARGIN_DIRECTIONS: usize = 8;
 pub const SHORT_LIST_STOPS: usize = 12;
 /// Rays shot from each AP to find its reflection chains (depth 2).
 pub const REFLECTOR_RAYS: usize = 20_000;
+/// Candidate stops are the free cells on a lattice about this fine (every cell of a grid
+/// of 0.25 m or coarser, every other cell of a 0.1 m grid...), m.
+pub const CANDIDATE_SPACING_M: f64 = 0.25;
 /// A pair's score grows by this per flagged stop: more than any distance and margin terms
 /// (at most 4 for a pair), so a pair with fewer flagged stops always wins.
 const REFLECTOR_PENALTY: f64 = 4.0;
@@ -222,12 +225,16 @@ pub fn candidates(
     let target = target_of(ap);
     let [dmin, dmax] = cfg.distance_range_m;
     let mut out = Vec::new();
+    // A fine grid (narrow doors) keeps the candidates about CANDIDATE_SPACING_M apart.
+    let stride = ((CANDIDATE_SPACING_M / grid.cell_m()).round() as usize).max(1);
+    let nx = grid.dims().0;
     for cell in grid.cells_in_box(
         [target.x - dmax, target.y - dmax],
         [target.x + dmax, target.y + dmax],
     ) {
         {
-            if grid.component(cell) != Some(region) {
+            let (i, j) = (cell % nx, cell / nx);
+            if i % stride != 0 || j % stride != 0 || grid.component(cell) != Some(region) {
                 continue;
             }
             let [x, y] = grid.centre(cell);
@@ -768,7 +775,10 @@ mod tests {
         let t0 = std::time::Instant::now();
         let tracer = rt::Tracer::new(&b.scene).unwrap();
         let t_tracer = t0.elapsed().as_secs_f64();
-        let cfg = AuditConfig::default();
+        let cfg = AuditConfig {
+            cell_m: std::env::var("AUDIT_CELL_M").map_or(0.25, |v| v.parse().unwrap()),
+            ..AuditConfig::default()
+        };
         let t1 = std::time::Instant::now();
         let grid = NavGrid::from_scene(&b.scene, &cfg).unwrap();
         let t_grid = t1.elapsed().as_secs_f64();

@@ -193,10 +193,7 @@ pub fn cost_matrix(grid: &NavGrid, cells: &[usize]) -> Vec<Vec<f64>> {
     use rayon::prelude::*;
     let rows: Vec<Vec<f64>> = cells
         .par_iter()
-        .map(|&c| {
-            let d = grid.distances_from(c);
-            cells.iter().map(|&o| d[o]).collect()
-        })
+        .map(|&c| grid.distances_to(c, cells))
         .collect();
     let n = cells.len();
     let mut m = rows;
