@@ -48,8 +48,8 @@ pub struct AuditConfig {
 impl Default for AuditConfig {
     fn default() -> Self {
         Self {
-            cell_m: 0.25,
-            clearance_m: 0.35,
+            cell_m: 0.1,
+            clearance_m: 0.3,
             robot_body_height_m: 1.0,
             distance_range_m: [2.0, 6.0],
             preferred_distance_m: 3.5,
