@@ -299,5 +299,106 @@ fn draw_all(dir: &std::path::Path) -> Result<(), ReportsError> {
             markers: &markers,
         },
     )?;
+    route_figure(dir)?;
+    Ok(())
+}
+
+/// An audit's route figure on a made-up 60 x 40 m floor: two rows of 15 rooms (4 x 12 m)
+/// off a 4 m corridor, one AP per room, two stops each, a snake route, every fifth
+/// antenna tilted and flagged: the density `anteumbler audit` draws for a 30-AP floor.
+fn route_figure(dir: &std::path::Path) -> Result<(), ReportsError> {
+    let wall = |a: [f64; 2], b: [f64; 2]| Segment {
+        a_m: a,
+        b_m: b,
+        kind: SegmentKind::Wall,
+    };
+    let inner = |a: [f64; 2], b: [f64; 2]| Segment {
+        a_m: a,
+        b_m: b,
+        kind: SegmentKind::Obstacle,
+    };
+    let mut segments = vec![
+        wall([0.0, 0.0], [60.0, 0.0]),
+        wall([60.0, 0.0], [60.0, 40.0]),
+        wall([60.0, 40.0], [0.0, 40.0]),
+        wall([0.0, 40.0], [0.0, 0.0]),
+    ];
+    // Corridor walls with a 1 m door per room.
+    for (y, row) in [(18.0, 0), (22.0, 1)] {
+        for k in 0..15 {
+            let x0 = 4.0 * k as f64;
+            segments.push(inner([x0, y], [x0 + 1.5, y]));
+            segments.push(inner([x0 + 2.5, y], [x0 + 4.0, y]));
+            let (ya, yb) = if row == 0 { (0.0, 18.0) } else { (22.0, 40.0) };
+            if k > 0 {
+                segments.push(inner([x0, ya], [x0, yb]));
+            }
+        }
+    }
+    let u = uniform(120, 31);
+    let mut labels = Vec::new();
+    let mut stops = Vec::new();
+    let mut axes = Vec::new();
+    let mut positions = Vec::new();
+    for row in 0..2 {
+        for k in 0..15 {
+            let i = row * 15 + k;
+            let x = 4.0 * k as f64 + 2.0;
+            let y = if row == 0 { 9.0 } else { 31.0 };
+            labels.push(format!("AP{}", i + 1));
+            positions.push([x, y]);
+            stops.push(vec![
+                [x, y + if row == 0 { 4.0 } else { -4.0 }],
+                [x + 1.2, y],
+            ]);
+            axes.push(
+                (0..3)
+                    .map(|a| {
+                        let flagged = (3 * i + a) % 5 == 0;
+                        let alpha: f64 = if flagged {
+                            30.0 + 40.0 * u[3 * i + a]
+                        } else {
+                            8.0 * u[3 * i + a]
+                        };
+                        let beta = std::f64::consts::TAU * u[(3 * i + a + 7) % 120];
+                        PlanAxis {
+                            horizontal: [
+                                alpha.to_radians().sin() * beta.cos(),
+                                alpha.to_radians().sin() * beta.sin(),
+                            ],
+                            flagged,
+                        }
+                    })
+                    .collect::<Vec<_>>(),
+            );
+        }
+    }
+    // Snake: along the lower row, back along the upper one.
+    let mut route = vec![[1.0, 20.0]];
+    for i in (0..15).chain((15..30).rev()) {
+        let door = [positions[i][0], 20.0];
+        route.push(door);
+        route.extend(stops[i].iter().copied());
+        route.push(door);
+    }
+    let aps: Vec<RouteAp> = (0..30)
+        .map(|i| RouteAp {
+            label: &labels[i],
+            position_m: positions[i],
+            stops_m: &stops[i],
+            axes: &axes[i],
+            unplanned: i == 17,
+        })
+        .collect();
+    route_map(
+        dir.join("route.png"),
+        &RouteMapSpec {
+            title: "example floor: audit route, 30 APs",
+            segments: &segments,
+            aps: &aps,
+            route_m: &route,
+            flag_deg: 10.0,
+        },
+    )?;
     Ok(())
 }

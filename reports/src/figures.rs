@@ -15,6 +15,7 @@
 //! | [`heatmap`] / [`orientation_heatmap`] | a value grid with a colour bar and markers |
 //! | [`power_curve_plot`] | power-ratio curves per plane with the fitted curve and the estimated projection |
 //! | [`radio_map`] | a room from above: power grid, walls and obstacles, APs and robot positions, equal aspect |
+//! | [`route_map`] | an audit's floor from above: walls, APs, stops, the route, estimated axes as arrows, flagged ones in the warning colour |
 
 use crate::output::{render, Area, Canvas, FigureSize, FigureTarget};
 use crate::stats::Ecdf;
@@ -404,6 +405,8 @@ enum Sample {
     Marker(MarkerKind),
     /// A floor-plan segment.
     Segment(SegmentKind),
+    /// A route-map shape.
+    Glyph(Glyph),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -582,6 +585,8 @@ fn draw_sample(band: &Area, sample: Sample, x: i32, y: i32) -> DrawResult {
             ))
             .m()?,
         Sample::Marker(kind) => draw_marker_px(band, kind, (mid - 2, y))?,
+        Sample::Glyph(g @ Glyph::Arrow { .. }) => draw_glyph(band, g, (x + 2, y))?,
+        Sample::Glyph(g) => draw_glyph(band, g, (mid - 2, y))?,
         Sample::Segment(kind) => {
             let style = kind.style();
             band.draw(&PathElement::new(
@@ -1480,50 +1485,17 @@ fn draw_grid_figure(main: &Area, bar: &Area, f: &GridFigure) -> DrawResult {
             Rectangle::new([(xe[ix], ye[iy]), (xe[ix + 1], ye[iy + 1])], color.filled())
         }))
         .m()?;
-    // Segments with a dark outline first, so light colours read on light cells too.
-    for s in f.segments {
-        let style = s.kind.style();
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
-                BLACK.stroke_width(style.stroke_width + 3),
-            )))
-            .m()?;
-    }
-    for s in f.segments {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
-                s.kind.style(),
-            )))
-            .m()?;
-    }
+    draw_segments(&mut chart, f.segments)?;
     for m in f.markers {
         draw_marker(&mut chart, m)?;
     }
-    // Labels after all markers, on a translucent white box so they read on any colour.
+    // Labels after all markers, so no marker covers one.
     for m in f
         .markers
         .iter()
         .filter(|m| label_beside(m.kind) && !m.label.is_empty())
     {
-        let w = text_width_px(m.label, ANNOTATION_FONT_PX);
-        let h = ANNOTATION_FONT_PX as i32;
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((m.x, m.y))
-                    + Rectangle::new(
-                        [(12, -h / 2 - 3), (12 + w + 8, h / 2 + 3)],
-                        WHITE.mix(0.8).filled(),
-                    )
-                    + Text::new(
-                        m.label.to_string(),
-                        (16, 0),
-                        TextStyle::from(font(ANNOTATION_FONT_PX))
-                            .pos(Pos::new(HPos::Left, VPos::Center)),
-                    ),
-            ))
-            .m()?;
+        draw_label_beside(&mut chart, (m.x, m.y), m.label, BLACK)?;
     }
     draw_colorbar(bar, f.colorbar_label, lo, hi)
 }
@@ -1649,18 +1621,21 @@ pub fn orientation_heatmap(
 /// the scale equal). At [`FigureSize::Column`] the whole figure narrows by the size's width
 /// scale (the colour bar and label areas keep their pixels, the plot gives up the rest) and
 /// the height range by its height scale.
-fn radio_map_plot_px(width_m: f64, depth_m: f64, size: FigureSize) -> (u32, u32) {
+fn radio_map_plot_px(width_m: f64, depth_m: f64, size: FigureSize, side_px: u32) -> (u32, u32) {
     let (hmin, hmax) = RADIO_MAP_PLOT_HEIGHT_RANGE_PX;
     let (hmin, hmax) = (
         hmin as f64 * size.height_scale(),
         hmax as f64 * size.height_scale(),
     );
-    let frame = (2 * MARGIN_PX + Y_LABEL_AREA_PX + COLORBAR_AREA_PX) as f64;
+    // Every plan figure is as wide as a radio map: what has no colour bar gives its room
+    // to the plot.
+    let page_plot_w = (RADIO_MAP_PLOT_WIDTH_PX + COLORBAR_AREA_PX - side_px) as f64;
+    let frame = (2 * MARGIN_PX + Y_LABEL_AREA_PX + side_px) as f64;
     let aspect = depth_m / width_m;
     let mut plot_w = if size == FigureSize::Page {
-        RADIO_MAP_PLOT_WIDTH_PX as f64
+        page_plot_w
     } else {
-        ((RADIO_MAP_PLOT_WIDTH_PX as f64 + frame) * size.width_scale() - frame).max(100.0)
+        ((page_plot_w + frame) * size.width_scale() - frame).max(100.0)
     };
     let mut plot_h = plot_w * aspect;
     if plot_h > hmax {
@@ -1669,6 +1644,107 @@ fn radio_map_plot_px(width_m: f64, depth_m: f64, size: FigureSize) -> (u32, u32)
     }
     let plot_h = plot_h.max(hmin);
     (plot_w.round().max(1.0) as u32, plot_h.round() as u32)
+}
+
+/// The axes of a plan (a floor seen from above) at equal scale: the x and y ranges, the
+/// plotting area's pixels and the metres per pixel.
+struct PlanFrame {
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    plot_px: (u32, u32),
+    m_per_px: f64,
+}
+
+/// The equal-scale frame spanning every x in `xs` and y in `ys` (2 % padding), with
+/// `side_px` right of the plot (a colour bar, or 0).
+fn plan_frame(
+    xs: impl Iterator<Item = f64>,
+    ys: impl Iterator<Item = f64>,
+    size: FigureSize,
+    side_px: u32,
+) -> PlanFrame {
+    let (xl, xh) = min_max(xs).unwrap_or((0.0, 1.0));
+    let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
+    let pad = 0.02 * (xh - xl).max(yh - yl);
+    let (x0, x1, y0, y1) = (xl - pad, xh + pad, yl - pad, yh + pad);
+    let plot = radio_map_plot_px(x1 - x0, y1 - y0, size, side_px);
+    // Equal scale: the larger metres-per-pixel of the two axes applies to both, the other
+    // range is widened about its centre.
+    let m_per_px = ((x1 - x0) / plot.0 as f64).max((y1 - y0) / plot.1 as f64);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let half_w = 0.5 * m_per_px * plot.0 as f64;
+    let half_h = 0.5 * m_per_px * plot.1 as f64;
+    PlanFrame {
+        x_range: (cx - half_w, cx + half_w),
+        y_range: (cy - half_h, cy + half_h),
+        plot_px: plot,
+        m_per_px,
+    }
+}
+
+fn check_segments(what: &str, segments: &[Segment]) -> Result<(), ReportsError> {
+    for (index, s) in segments.iter().enumerate() {
+        if let Some(&value) = s.a_m.iter().chain(&s.b_m).find(|v| !v.is_finite()) {
+            return Err(ReportsError::NonFinite {
+                what: format!("{what}: segments"),
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Walls and obstacles on a plan chart, each with a dark outline first so that light
+/// colours read on any background.
+fn draw_segments(chart: &mut Chart2d<'_, '_>, segments: &[Segment]) -> DrawResult {
+    for s in segments {
+        let style = s.kind.style();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
+                BLACK.stroke_width(style.stroke_width + 3),
+            )))
+            .m()?;
+    }
+    for s in segments {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(s.a_m[0], s.a_m[1]), (s.b_m[0], s.b_m[1])],
+                s.kind.style(),
+            )))
+            .m()?;
+    }
+    Ok(())
+}
+
+/// A label right of the point `(x, y)` on a translucent white box, so it reads on any
+/// colour.
+fn draw_label_beside(
+    chart: &mut Chart2d<'_, '_>,
+    (x, y): (f64, f64),
+    label: &str,
+    color: RGBColor,
+) -> DrawResult {
+    let w = text_width_px(label, ANNOTATION_FONT_PX);
+    let h = ANNOTATION_FONT_PX as i32;
+    chart
+        .draw_series(std::iter::once(
+            EmptyElement::at((x, y))
+                + Rectangle::new(
+                    [(12, -h / 2 - 3), (12 + w + 8, h / 2 + 3)],
+                    WHITE.mix(0.8).filled(),
+                )
+                + Text::new(
+                    label.to_string(),
+                    (16, 0),
+                    TextStyle::from(font(ANNOTATION_FONT_PX))
+                        .color(&color)
+                        .pos(Pos::new(HPos::Left, VPos::Center)),
+                ),
+        ))
+        .m()?;
+    Ok(())
 }
 
 /// A room seen from above: received power (dBm) over x, y as coloured cells with a colour
@@ -1695,15 +1771,7 @@ pub fn radio_map_labelled(
     check_grid("radio_map", &spec.grid)?;
     check_value_range("radio_map", spec.value_range)?;
     check_markers("radio_map", spec.markers)?;
-    for (index, s) in spec.segments.iter().enumerate() {
-        if let Some(&value) = s.a_m.iter().chain(&s.b_m).find(|v| !v.is_finite()) {
-            return Err(ReportsError::NonFinite {
-                what: "radio_map: segments".into(),
-                index,
-                value,
-            });
-        }
-    }
+    check_segments("radio_map", spec.segments)?;
     let xe = cell_edges(spec.grid.x);
     let ye = cell_edges(spec.grid.y);
     let xs = xe
@@ -1716,17 +1784,8 @@ pub fn radio_map_labelled(
         .copied()
         .chain(spec.segments.iter().flat_map(|s| [s.a_m[1], s.b_m[1]]))
         .chain(spec.markers.iter().map(|m| m.y));
-    let (xl, xh) = min_max(xs).unwrap_or((0.0, 1.0));
-    let (yl, yh) = min_max(ys).unwrap_or((0.0, 1.0));
-    let pad = 0.02 * (xh - xl).max(yh - yl);
-    let (x0, x1, y0, y1) = (xl - pad, xh + pad, yl - pad, yh + pad);
-    let plot = radio_map_plot_px(x1 - x0, y1 - y0, target.options.size);
-    // Equal scale: the larger metres-per-pixel of the two axes applies to both, the other
-    // range is widened about its centre.
-    let m_per_px = ((x1 - x0) / plot.0 as f64).max((y1 - y0) / plot.1 as f64);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let half_w = 0.5 * m_per_px * plot.0 as f64;
-    let half_h = 0.5 * m_per_px * plot.1 as f64;
+    let frame = plan_frame(xs, ys, target.options.size, COLORBAR_AREA_PX);
+    let plot = frame.plot_px;
     let entries = grid_legend(spec.segments, spec.markers);
     let total_w = plot.0 + 2 * MARGIN_PX + Y_LABEL_AREA_PX + COLORBAR_AREA_PX;
     let legend_h = legend_band_px(&entries, total_w);
@@ -1739,13 +1798,332 @@ pub fn radio_map_labelled(
         value_range: grid_value_range(&spec.grid, spec.value_range),
         segments: spec.segments,
         markers: spec.markers,
-        x_range: (cx - half_w, cx + half_w),
-        y_range: (cy - half_h, cy + half_h),
+        x_range: frame.x_range,
+        y_range: frame.y_range,
     };
     render(&target, (total_w, total_h), |root| {
         let area = with_legend_band(&titled(root, spec.title)?, &entries)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w - COLORBAR_AREA_PX);
         draw_grid_figure(&main, &bar, &fig)
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Route map (the audit's floor plan)
+// ---------------------------------------------------------------------------------------
+
+/// One antenna's estimated axis seen from above, for [`route_map`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanAxis {
+    /// The axis' horizontal component `sin α (cos β, sin β)` (unit length for a horizontal
+    /// antenna, zero for a vertical one).
+    pub horizontal: [f64; 2],
+    /// The antenna is flagged as misoriented (drawn in the warning colour).
+    pub flagged: bool,
+}
+
+/// One AP of a [`route_map`].
+#[derive(Debug, Clone, Copy)]
+pub struct RouteAp<'a> {
+    pub label: &'a str,
+    pub position_m: [f64; 2],
+    /// Its robot stops, m.
+    pub stops_m: &'a [[f64; 2]],
+    /// Its antennas' estimated axes (antennas without an estimate left out).
+    pub axes: &'a [PlanAxis],
+    /// No stop could be planned: drawn grey.
+    pub unplanned: bool,
+}
+
+/// Everything [`route_map`] needs: a floor seen from above with an audit's route.
+#[derive(Debug, Clone, Copy)]
+pub struct RouteMapSpec<'a> {
+    pub title: &'a str,
+    /// Walls and obstacles, m.
+    pub segments: &'a [Segment],
+    pub aps: &'a [RouteAp<'a>],
+    /// The robot's route as a polyline, start first, m.
+    pub route_m: &'a [[f64; 2]],
+    /// The flag threshold, degrees (for the legend).
+    pub flag_deg: f64,
+}
+
+const ROUTE_COLOR: RGBColor = RGBColor(0x00, 0x9E, 0x73);
+const AXIS_OK_COLOR: RGBColor = RGBColor(0x00, 0x72, 0xB2);
+/// Misoriented antennas: vermillion, the palette's warning colour.
+const WARNING_COLOR: RGBColor = RGBColor(0xD5, 0x5E, 0x00);
+const AP_COLOR: RGBColor = RGBColor(0x22, 0x22, 0x22);
+const UNPLANNED_COLOR: RGBColor = RGBColor(0x9A, 0x9A, 0x9A);
+const STOP_LINK_COLOR: RGBColor = RGBColor(0x80, 0x80, 0x80);
+
+/// The shapes of a route map, drawn in pixels (the same in the plot and in the legend).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Glyph {
+    /// An AP: a dark triangle, grey when unplanned.
+    Ap { planned: bool },
+    /// The ring around an AP with a flagged antenna.
+    Ring,
+    /// The route's start: a hollow square.
+    Start,
+    /// An axis arrow from `at` to `at + (dx, dy)` pixels (y down).
+    Arrow { dx: i32, dy: i32, flagged: bool },
+}
+
+fn draw_glyph(area: &Area, glyph: Glyph, at: (i32, i32)) -> DrawResult {
+    match glyph {
+        Glyph::Ap { planned } => {
+            let fill = if planned { AP_COLOR } else { UNPLANNED_COLOR };
+            area.draw(&marker_shape!(AccessPoint, at, fill, WHITE)).m()
+        }
+        Glyph::Ring => area
+            .draw(&Circle::new(at, 15, WARNING_COLOR.stroke_width(4)))
+            .m(),
+        Glyph::Start => area
+            .draw(&Rectangle::new(
+                [(at.0 - 9, at.1 - 9), (at.0 + 9, at.1 + 9)],
+                BLACK.stroke_width(3),
+            ))
+            .m(),
+        Glyph::Arrow { dx, dy, flagged } => {
+            let (color, width) = if flagged {
+                (WARNING_COLOR, 5)
+            } else {
+                (AXIS_OK_COLOR, 3)
+            };
+            let tip = (at.0 + dx, at.1 + dy);
+            let len = ((dx * dx + dy * dy) as f64).sqrt();
+            const HEAD_PX: f64 = 10.0;
+            if len < HEAD_PX {
+                // An (almost) vertical antenna: no horizontal component to show.
+                return area.draw(&Circle::new(tip, 4, color.filled())).m();
+            }
+            area.draw(&PathElement::new(vec![at, tip], color.stroke_width(width)))
+                .m()?;
+            let (ux, uy) = (dx as f64 / len, dy as f64 / len);
+            for side in [-1.0, 1.0] {
+                // Head lines 25 degrees either side of the shaft.
+                let (s, c) = (side * 25f64.to_radians()).sin_cos();
+                let bx = -(ux * c - uy * s) * HEAD_PX;
+                let by = -(ux * s + uy * c) * HEAD_PX;
+                area.draw(&PathElement::new(
+                    vec![tip, (tip.0 + bx.round() as i32, tip.1 + by.round() as i32)],
+                    color.stroke_width(width),
+                ))
+                .m()?;
+            }
+            Ok(())
+        }
+    }
+}
+
+/// The length a horizontal antenna's arrow gets, m: about 5 % of the plan's larger side,
+/// rounded to 1, 2 or 5 times a power of ten.
+fn arrow_full_length_m(extent_m: f64) -> f64 {
+    let raw = (0.05 * extent_m).max(1e-3);
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|k| k * p)
+        .min_by(|a, b| (a - raw).abs().total_cmp(&(b - raw).abs()))
+        .unwrap_or(p)
+}
+
+/// An audit's floor seen from above: walls and obstacles (`segments`), the APs (labelled;
+/// grey when unplanned, ringed in the warning colour when an antenna is flagged), each AP's
+/// stops (joined to it by a dotted line), the route through them from its start (a
+/// square), and per antenna an arrow from its AP for its estimated axis' horizontal
+/// component: direction β, length sin α times a fixed length the legend states (a vertical
+/// antenna is a dot), flagged antennas in the warning colour. Metres on both axes at equal
+/// scale; the size follows the floor's aspect as a radio map's does, and is returned.
+pub fn route_map(
+    target: impl Into<FigureTarget>,
+    spec: &RouteMapSpec,
+) -> Result<(u32, u32), ReportsError> {
+    let target = target.into();
+    check_segments("route_map", spec.segments)?;
+    let finite2 = |what: String, p: &[f64; 2], index: usize| match p.iter().find(|v| !v.is_finite())
+    {
+        Some(&value) => Err(ReportsError::NonFinite { what, index, value }),
+        None => Ok(()),
+    };
+    for (i, p) in spec.route_m.iter().enumerate() {
+        finite2("route_map: route".into(), p, i)?;
+    }
+    for ap in spec.aps {
+        finite2(
+            format!("route_map: AP {} position", ap.label),
+            &ap.position_m,
+            0,
+        )?;
+        for (i, p) in ap.stops_m.iter().enumerate() {
+            finite2(format!("route_map: AP {} stops", ap.label), p, i)?;
+        }
+        for (i, a) in ap.axes.iter().enumerate() {
+            finite2(format!("route_map: AP {} axes", ap.label), &a.horizontal, i)?;
+        }
+    }
+    let points = || {
+        spec.segments
+            .iter()
+            .flat_map(|s| [s.a_m, s.b_m])
+            .chain(spec.route_m.iter().copied())
+            .chain(
+                spec.aps
+                    .iter()
+                    .flat_map(|a| std::iter::once(a.position_m).chain(a.stops_m.iter().copied())),
+            )
+    };
+    if points().next().is_none() {
+        return Err(ReportsError::Empty {
+            what: "route_map: segments, route and APs".into(),
+        });
+    }
+    let frame = plan_frame(
+        points().map(|p| p[0]),
+        points().map(|p| p[1]),
+        target.options.size,
+        0,
+    );
+    let extent = (frame.x_range.1 - frame.x_range.0).max(frame.y_range.1 - frame.y_range.0);
+    let full_m = arrow_full_length_m(extent);
+    let full_px = full_m / frame.m_per_px;
+
+    let mut entries = grid_legend(spec.segments, &[]);
+    let glyph = |text: String, g: Glyph| LegendEntry {
+        text,
+        sample: Sample::Glyph(g),
+        new_row: false,
+    };
+    entries.push(glyph("AP".into(), Glyph::Ap { planned: true }));
+    if spec.aps.iter().any(|a| a.unplanned) {
+        entries.push(glyph("AP not planned".into(), Glyph::Ap { planned: false }));
+    }
+    if spec.aps.iter().any(|a| a.axes.iter().any(|x| x.flagged)) {
+        entries.push(glyph("AP with a flagged antenna".into(), Glyph::Ring));
+    }
+    entries.push(LegendEntry {
+        text: "stop".into(),
+        sample: Sample::Marker(MarkerKind::Robot),
+        new_row: false,
+    });
+    entries.push(LegendEntry::line(
+        "stop to its AP",
+        STOP_LINK_COLOR,
+        1,
+        Dash::Dotted,
+        Mark::None,
+    ));
+    if !spec.route_m.is_empty() {
+        entries.push(glyph("route start".into(), Glyph::Start));
+        entries.push(LegendEntry::line(
+            "route",
+            ROUTE_COLOR,
+            LINE_WIDTH_PX,
+            Dash::Solid,
+            Mark::None,
+        ));
+    }
+    let sample = |flagged| Glyph::Arrow {
+        dx: LEGEND_SAMPLE_PX - 6,
+        dy: 0,
+        flagged,
+    };
+    entries.push(LegendEntry {
+        new_row: true,
+        ..glyph(
+            format!(
+                "estimated axis from above: direction β, length sin α × {} m (dot: vertical)",
+                fmt_tick(&full_m)
+            ),
+            sample(false),
+        )
+    });
+    entries.push(glyph(
+        format!(
+            "flagged: more than {}° off nominal",
+            fmt_tick(&spec.flag_deg)
+        ),
+        sample(true),
+    ));
+
+    let plot = frame.plot_px;
+    let total_w = plot.0 + 2 * MARGIN_PX + Y_LABEL_AREA_PX;
+    let legend_h = legend_band_px(&entries, total_w);
+    let total_h = plot.1 + 2 * MARGIN_PX + X_LABEL_AREA_PX + TITLE_BAND_PX + legend_h;
+    render(&target, (total_w, total_h), |root| {
+        let area = with_legend_band(&titled(root, spec.title)?, &entries)?;
+        let mut chart = build_chart(&area, frame.x_range, frame.y_range)?;
+        configure_mesh(&mut chart, "x (m)", "y (m)")?;
+        draw_segments(&mut chart, spec.segments)?;
+        let px = |p: [f64; 2]| chart.backend_coord(&(p[0], p[1]));
+        for ap in spec.aps {
+            for s in ap.stops_m {
+                root.draw(&DashedPathElement::new(
+                    vec![px(ap.position_m), px(*s)],
+                    3,
+                    5,
+                    STOP_LINK_COLOR.stroke_width(1),
+                ))
+                .m()?;
+            }
+        }
+        if spec.route_m.len() > 1 {
+            let line: Vec<(i32, i32)> = spec.route_m.iter().map(|p| px(*p)).collect();
+            root.draw(&PathElement::new(
+                line,
+                ROUTE_COLOR.stroke_width(LINE_WIDTH_PX),
+            ))
+            .m()?;
+        }
+        for ap in spec.aps {
+            for s in ap.stops_m {
+                draw_marker_px(root, MarkerKind::Robot, px(*s))?;
+            }
+        }
+        if let Some(&start) = spec.route_m.first() {
+            draw_glyph(root, Glyph::Start, px(start))?;
+        }
+        for ap in spec.aps {
+            let at = px(ap.position_m);
+            if ap.axes.iter().any(|a| a.flagged) {
+                draw_glyph(root, Glyph::Ring, at)?;
+            }
+            draw_glyph(
+                root,
+                Glyph::Ap {
+                    planned: !ap.unplanned,
+                },
+                at,
+            )?;
+            // The flagged arrows last, so they are never under an unflagged one.
+            let mut axes: Vec<&PlanAxis> = ap.axes.iter().collect();
+            axes.sort_by_key(|a| a.flagged);
+            for a in axes {
+                let dx = (a.horizontal[0] * full_px).round() as i32;
+                let dy = -(a.horizontal[1] * full_px).round() as i32;
+                draw_glyph(
+                    root,
+                    Glyph::Arrow {
+                        dx,
+                        dy,
+                        flagged: a.flagged,
+                    },
+                    at,
+                )?;
+            }
+        }
+        // Labels last, so no shape covers one.
+        for ap in spec.aps {
+            let flagged = ap.axes.iter().any(|a| a.flagged);
+            let color = if flagged { WARNING_COLOR } else { BLACK };
+            draw_label_beside(
+                &mut chart,
+                (ap.position_m[0], ap.position_m[1]),
+                ap.label,
+                color,
+            )?;
+        }
+        Ok(())
     })
 }

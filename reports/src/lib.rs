@@ -8,7 +8,7 @@
 //!   "type 7") and the empirical CDF [`Ecdf`].
 //! - [`figures`]: figures drawn with plotters and the embedded DejaVu Sans font:
 //!   [`cdf_plot`], [`line_plot`], [`grouped_bar_plot`], [`heatmap`] /
-//!   [`orientation_heatmap`], [`power_curve_plot`], [`radio_map`]. Colour maps are viridis,
+//!   [`orientation_heatmap`], [`power_curve_plot`], [`radio_map`], [`route_map`]. Colour maps are viridis,
 //!   series colours the Okabe-Ito palette.
 //! - [`output`]: where a figure goes ([`FigureTarget`]: a path and [`FigureOptions`], the
 //!   [`FigureFormat`]s PNG / SVG / PDF and the [`FigureSize`], IEEE column or page width);
@@ -27,6 +27,9 @@
 //!   judged), the radio maps and the raw-error CSV files, from the estimator's
 //!   `ExperimentOutput`s.
 //!
+//! - [`audit`]: the output folder of `anteumbler audit` ([`write_audit`]: `audit.md`,
+//!   `audit.json`, the route figure [`route_map`], a CSV per antenna, the 3-D view with the
+//!   route).
 //! - [`view`]: the 3-D view page of `anteumbler view` and `evaluate`'s `view/*.html`
 //!   ([`view::ViewData`]: scene meshes by material, APs and antenna axes, robot positions,
 //!   paths, radio map; three.js embedded, offline from `file://`).
@@ -60,6 +63,7 @@
 //! ```
 #![forbid(unsafe_code)]
 
+pub mod audit;
 mod error;
 pub mod evaluation;
 pub mod figures;
@@ -73,11 +77,13 @@ mod style;
 pub mod sweep;
 pub mod view;
 
+pub use audit::write_audit;
 pub use error::ReportsError;
 pub use figures::{
     cdf_plot, fmt_value, grouped_bar_plot, heatmap, line_plot, orientation_heatmap,
-    power_curve_plot, radio_map, radio_map_labelled, BarOptions, Grid, HeatmapSpec, LineOverlay,
-    Marker, MarkerKind, PlaneCurve, RadioMapSpec, Segment, SegmentKind,
+    power_curve_plot, radio_map, radio_map_labelled, route_map, BarOptions, Grid, HeatmapSpec,
+    LineOverlay, Marker, MarkerKind, PlanAxis, PlaneCurve, RadioMapSpec, RouteAp, RouteMapSpec,
+    Segment, SegmentKind,
 };
 pub use floorplan::{slice_at_height, CutSegment};
 pub use fsutil::write_atomic;

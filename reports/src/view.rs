@@ -57,6 +57,8 @@ pub struct ViewData {
     pub walkers: Vec<ViewWalker>,
     pub link: Option<ViewLink>,
     pub radio_map: Option<ViewRadioMap>,
+    /// A robot's route over the floor and its stops ([`ViewData::set_route`]).
+    pub route: Option<ViewRoute>,
     /// Viridis from 0 (weakest) to 1, `#rrggbb`: the colour bars of paths and radio map.
     pub colormap: Vec<String>,
     /// [`AXIS_LENGTH_M`] and [`PLANE_SIDE_M`], for the page.
@@ -190,6 +192,22 @@ pub struct ViewRadioMap {
     pub rgba_base64: String,
 }
 
+/// A robot's route: a polyline on the floor and the stops it visits.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewRoute {
+    /// The route's points, start first, m (drawn [`ROUTE_LIFT_M`] above them).
+    pub points_m: Vec<[f64; 3]>,
+    /// The stops, m (drawn as markers at the same lift).
+    pub stops_m: Vec<[f64; 3]>,
+    /// Length of the polyline, m.
+    pub length_m: f64,
+    pub lift_m: f64,
+}
+
+/// How far above its points the route is drawn, m: clear of the floor's faces, which would
+/// otherwise hide it where they coincide.
+pub const ROUTE_LIFT_M: f64 = 0.05;
+
 fn hex(c: plotters::style::RGBColor) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
@@ -275,6 +293,7 @@ impl ViewData {
             walkers: Vec::new(),
             link: None,
             radio_map: None,
+            route: None,
             colormap,
             axis_length_m: AXIS_LENGTH_M,
             plane_side_m: PLANE_SIDE_M,
@@ -412,6 +431,30 @@ impl ViewData {
             ant.estimated_axis = Some(arr(e));
             ant.axis_error_deg = Some(e.dot(t).abs().min(1.0).acos().to_degrees());
         }
+        Ok(())
+    }
+
+    /// Sets the robot's route: `points` (a polyline, start first) and the `stops` it visits,
+    /// both in world coordinates (e.g. on the floor); shown as a layer of its own.
+    pub fn set_route(&mut self, points: &[[f64; 3]], stops: &[[f64; 3]]) -> Result<()> {
+        for (what, list) in [("points", points), ("stops", stops)] {
+            if let Some(i) = list.iter().position(|p| !p.iter().all(|v| v.is_finite())) {
+                return Err(ReportsError::invalid(
+                    format!("view: route {what}[{i}]"),
+                    "is not finite",
+                ));
+            }
+        }
+        let length_m = points
+            .windows(2)
+            .map(|w| (DVec3::from_array(w[1]) - DVec3::from_array(w[0])).length())
+            .sum();
+        self.route = Some(ViewRoute {
+            points_m: points.to_vec(),
+            stops_m: stops.to_vec(),
+            length_m,
+            lift_m: ROUTE_LIFT_M,
+        });
         Ok(())
     }
 

@@ -14,7 +14,6 @@
 
 use serde::{Deserialize, Serialize};
 
-
 /// How the planner and the route work (defaults: [`AuditConfig::default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -124,6 +123,7 @@ pub struct PlaneAudit {
 /// The audit of one AP antenna.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AntennaAudit {
+    /// 0-based, into the AP's antennas (the report and its CSV names count from 1).
     pub index: usize,
     /// Estimated `[alpha, beta]`, degrees (`None`: no estimate).
     pub estimate_deg: Option<[f64; 2]>,

@@ -365,6 +365,21 @@
       colorbar(rm.range_dbm[0], rm.range_dbm[1], 'dBm');
       status.radio_map = { nx: rm.nx, ny: rm.ny };
     }
+    // --- Route ---------------------------------------------------------------------------
+    if (data.route) {
+      var route = data.route, routeGroup = new T.Group();
+      var lift = function (p) { return [p[0], p[1], p[2] + route.lift_m]; };
+      if (route.points_m.length > 1) routeGroup.add(line(route.points_m.map(lift), 0x00c08b));
+      route.stops_m.forEach(function (p) { routeGroup.add(sphere(lift(p), span / 300, 0xffffff)); });
+      if (route.points_m.length) {
+        var s0 = lift(route.points_m[0]);
+        routeGroup.add(label('start', [s0[0], s0[1], s0[2] + span / 60], '#80ffd8'));
+      }
+      scene.add(routeGroup);
+      heading('Route');
+      toggle('robot route (' + route.length_m.toFixed(1) + ' m) and stops (white)', '#00c08b', String(route.stops_m.length), routeGroup, 'layer-route');
+      status.route = { points: route.points_m.length, stops: route.stops_m.length };
+    }
     note('Metres, z up. Drag to orbit, right-drag or shift-drag to pan, wheel to zoom.');
 
     status.aps = data.aps.length;
