@@ -375,8 +375,12 @@ fn audit_view(
     Ok(v)
 }
 
-/// `1 h 05 min` (minutes rounded).
+/// A duration for people: `42 s` under a minute, `17 min` under an hour, else `1 h 05 min`
+/// (minutes rounded).
 pub fn hours_minutes(s: f64) -> String {
+    if s < 59.5 {
+        return format!("{s:.0} s");
+    }
     let m = (s / 60.0).round() as u64;
     if m < 60 {
         format!("{m} min")
@@ -688,4 +692,51 @@ fn audit_markdown(o: &AuditOutcome, csv_names: &[(usize, usize, String)]) -> Str
     }
     md.push_str(&t.to_markdown());
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_read_as_seconds_minutes_or_hours() {
+        assert_eq!(hours_minutes(26.4), "26 s");
+        assert_eq!(hours_minutes(600.0), "10 min");
+        assert_eq!(hours_minutes(3600.0 + 5.0 * 60.0 + 20.0), "1 h 05 min");
+        assert_eq!(hours_minutes(2.0 * 3600.0 - 10.0), "2 h 00 min");
+    }
+
+    #[test]
+    fn ap_ids_become_safe_file_names() {
+        assert_eq!(file_part("AP 3/x"), "AP_3_x");
+        assert_eq!(file_part("ap-1.b_2"), "ap-1.b_2");
+        assert_eq!(file_part("../etc"), ".._etc");
+    }
+
+    #[test]
+    fn a_route_map_needs_something_to_draw() {
+        let dir = std::env::temp_dir().join(format!("reports-route-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let spec = RouteMapSpec {
+            title: "empty",
+            segments: &[],
+            aps: &[],
+            route_m: &[],
+            flag_deg: 10.0,
+        };
+        assert!(matches!(
+            route_map(dir.join("r.png"), &spec),
+            Err(ReportsError::Empty { .. })
+        ));
+        let nan = RouteMapSpec {
+            route_m: &[[0.0, f64::NAN]],
+            ..spec
+        };
+        assert!(matches!(
+            route_map(dir.join("r.png"), &nan),
+            Err(ReportsError::NonFinite { .. })
+        ));
+        assert!(!dir.join("r.png").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -2041,7 +2041,7 @@ pub fn route_map(
     });
     entries.push(glyph(
         format!(
-            "flagged: more than {}° off nominal",
+            "flagged: estimate more than {}° off nominal",
             fmt_tick(&spec.flag_deg)
         ),
         sample(true),

@@ -225,6 +225,8 @@ fn the_folder_holds_every_file_consistent_with_the_outcome() {
     );
     assert!(md.contains("AP 3/x: no reachable LoS stop"));
     assert!(md.contains("| wall |"));
+    // Travel is the route at the robot's speed (13.2 m at 0.5 m/s).
+    assert!(md.contains("travel 26 s at 0.500 m/s"), "{md}");
 
     // The route figure in every format: the PNG at the size it was drawn, the SVG and PDF
     // parse and carry the title.
