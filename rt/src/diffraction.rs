@@ -185,8 +185,6 @@ pub struct Context<'a> {
     /// Padded bounds of each plane's triangles (a cheap test before the exact checks).
     pub plane_bounds_m: &'a [(DVec3, DVec3)],
     pub edges: &'a [Edge],
-    /// [`edge_pairs`] of `edges`.
-    pub edge_pairs: &'a [(u32, u32)],
     pub caster: &'a dyn RayCaster,
     pub materials: &'a [RadioMaterial],
     pub freq_hz: f64,
@@ -253,10 +251,27 @@ pub fn diffracted_paths(
         })
         .collect();
     if max_edges >= 2 && max_depth >= 2 {
-        let doubles: Vec<Candidate> = ctx
-            .edge_pairs
+        // The ordered pairs of this link: a first edge some transmit side sees with room for
+        // a second, a last edge some receive side sees, the two mutually visible, by (first,
+        // last). Pairing every edge of a scene up front cost its edge count squared in
+        // memory (4e9 pairs for a furnished floor) and found no pair these leave out.
+        let first = |v: &[Seen]| v.first().is_some_and(|s| s.len as usize + 2 <= max_depth);
+        let firsts: Vec<u32> = (0..ctx.edges.len() as u32)
+            .filter(|&i| first(&seen[i as usize].0))
+            .collect();
+        let lasts: Vec<u32> = (0..ctx.edges.len() as u32)
+            .filter(|&j| first(&seen[j as usize].1))
+            .collect();
+        let doubles: Vec<Candidate> = firsts
             .par_iter()
-            .flat_map_iter(|&(i, j)| {
+            .flat_map_iter(|&i| {
+                lasts.iter().filter_map(move |&j| {
+                    (i != j
+                        && mutually_visible(&ctx.edges[i as usize], &ctx.edges[j as usize], tol))
+                    .then_some((i, j))
+                })
+            })
+            .flat_map_iter(|(i, j)| {
                 let (e1, e2) = (&ctx.edges[i as usize], &ctx.edges[j as usize]);
                 let (pre, _) = &seen[i as usize];
                 let (_, post) = &seen[j as usize];
@@ -294,15 +309,6 @@ pub fn diffracted_paths(
     candidates
         .par_iter()
         .filter_map(|c| exact(ctx, c, tx_sides, rx_sides, tx_m, rx_m))
-        .collect()
-}
-
-/// The ordered pairs `(i, j)`, `i != j`, of mutually visible edges (neither inside the
-/// other's solid wedge, not both on one line).
-pub fn edge_pairs(edges: &[Edge], tol_m: f64) -> Vec<(u32, u32)> {
-    (0..edges.len())
-        .flat_map(|i| (0..edges.len()).map(move |j| (i as u32, j as u32)))
-        .filter(|&(i, j)| i != j && mutually_visible(&edges[i as usize], &edges[j as usize], tol_m))
         .collect()
 }
 

@@ -48,8 +48,6 @@ pub struct Tracer<C: RayCaster = Bvh8Caster> {
     plane_materials: Vec<Vec<u32>>,
     /// Diffracting edges, found on first use ([`Tracer::edges`]).
     edges: std::sync::OnceLock<Vec<Edge>>,
-    /// Ordered pairs of edges that can see each other ([`Tracer::edge_pairs`]).
-    edge_pairs: std::sync::OnceLock<Vec<(u32, u32)>>,
     /// The lit surface elements per transmitter and parameters traced with diffuse
     /// scattering (every receiver of a radio map or a scan shares them).
     diffuse_cache: std::sync::Arc<std::sync::Mutex<DiffuseCache>>,
@@ -115,7 +113,6 @@ impl<C: RayCaster> Tracer<C> {
             plane_bounds_m,
             plane_materials,
             edges: std::sync::OnceLock::new(),
-            edge_pairs: std::sync::OnceLock::new(),
             diffuse_cache: Default::default(),
         })
     }
@@ -123,13 +120,6 @@ impl<C: RayCaster> Tracer<C> {
     /// The scene's diffracting edges ([`crate::edges`]), found on the first call.
     pub fn edges(&self) -> &[Edge] {
         self.edges.get_or_init(|| extract_edges(&self.caster))
-    }
-
-    /// The ordered pairs of distinct edges neither of which lies wholly inside the other's
-    /// solid wedge: the candidates for double diffraction, the same for every link.
-    pub fn edge_pairs(&self) -> &[(u32, u32)] {
-        self.edge_pairs
-            .get_or_init(|| diffraction::edge_pairs(self.edges(), self.tol_m()))
     }
 
     pub fn geometry(&self) -> &Geometry {
@@ -477,7 +467,6 @@ impl<C: RayCaster> Tracer<C> {
             planes,
             plane_bounds_m: &self.plane_bounds_m,
             edges: self.edges(),
-            edge_pairs: self.edge_pairs(),
             caster: &self.caster,
             materials: &self.materials,
             freq_hz: params.freq_hz,
