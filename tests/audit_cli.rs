@@ -7,15 +7,27 @@ use serde_json::Value;
 
 use crate::support::{anteumbler, scratch_dir};
 
-const APS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/audit/hall_aps.toml");
+const APS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/audit/hall_aps.toml"
+);
 
 /// `audit --scene hall --aps hall_aps.toml --quick` plus `extra`, into `out`; returns stdout.
 fn audit(out: &Path, extra: &[&str], threads: Option<&str>) -> String {
     let mut cmd = anteumbler();
-    cmd.args(["audit", "--scene", "hall", "--aps", APS, "--quick", "--max-edges", "0"])
-        .arg("--out")
-        .arg(out)
-        .args(extra);
+    cmd.args([
+        "audit",
+        "--scene",
+        "hall",
+        "--aps",
+        APS,
+        "--quick",
+        "--max-edges",
+        "0",
+    ])
+    .arg("--out")
+    .arg(out)
+    .args(extra);
     if let Some(t) = threads {
         cmd.env("RAYON_NUM_THREADS", t);
     }
@@ -39,7 +51,12 @@ fn results(v: &Value) -> (Value, Value, Value) {
 
 /// One line on stderr starting `error:`, a failure exit, and no output folder.
 fn fails(args: &[&str], out: &Path) -> String {
-    let o = anteumbler().args(args).arg("--out").arg(out).output().unwrap();
+    let o = anteumbler()
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
     assert!(!o.status.success(), "{args:?} succeeded");
     let err = String::from_utf8_lossy(&o.stderr).trim().to_string();
     assert_eq!(err.lines().count(), 1, "{err}");
@@ -53,7 +70,7 @@ fn a_small_audit_flags_the_antennas_that_are_off_their_nominal_axis() {
     let tmp = scratch_dir("audit");
     let out = tmp.join("one");
     let stdout = audit(&out, &[], None);
-    for f in ["audit.md", "audit.json", "route.png", "view.html"] {
+    for f in ["audit.md", "audit.json", "figures/route.png", "view.html"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let v = json(&out);
@@ -70,12 +87,21 @@ fn a_small_audit_flags_the_antennas_that_are_off_their_nominal_axis() {
         for s in stops {
             let d = (s[0].as_f64().unwrap() - p[0].as_f64().unwrap())
                 .hypot(s[1].as_f64().unwrap() - p[1].as_f64().unwrap());
-            assert!((2.0..=6.0 + 1e-9).contains(&d), "{}: stop at {d} m", ap["id"]);
+            assert!(
+                (2.0..=6.0 + 1e-9).contains(&d),
+                "{}: stop at {d} m",
+                ap["id"]
+            );
         }
         for a in ap["antennas"].as_array().unwrap() {
             let truly_off = a["true_off_nominal_deg"].as_f64().unwrap() > 10.0;
             // The estimate is what flags; it must agree with the truth in this easy hall.
-            assert_eq!(a["flagged"].as_bool().unwrap(), truly_off, "{} {a}", ap["id"]);
+            assert_eq!(
+                a["flagged"].as_bool().unwrap(),
+                truly_off,
+                "{} {a}",
+                ap["id"]
+            );
             flagged += usize::from(truly_off);
             let n = a["planes"].as_array().unwrap().len();
             let csv = out.join(format!(
@@ -134,7 +160,10 @@ fn bad_buildings_are_refused_in_one_line() {
     let out = tmp.join("out");
     let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/audit");
     let wall = format!("{data}/inside_wall.toml");
-    let err = fails(&["audit", "--scene", "hall", "--aps", &wall, "--quick"], &out);
+    let err = fails(
+        &["audit", "--scene", "hall", "--aps", &wall, "--quick"],
+        &out,
+    );
     assert!(err.contains("ap[0]") && err.contains("position"), "{err}");
     let obj = format!("{data}/no_floor.obj");
     let aps = format!("{data}/no_floor_aps.toml");
@@ -143,8 +172,48 @@ fn bad_buildings_are_refused_in_one_line() {
     let err = fails(&["audit", "--scene", "hall", "--aps", "missing.toml"], &out);
     assert!(err.contains("missing.toml"), "{err}");
     let err = fails(
-        &["audit", "--scenario", "floor", "--flag-deg", "-3", "--quick"],
+        &[
+            "audit",
+            "--scenario",
+            "floor",
+            "--flag-deg",
+            "-3",
+            "--quick",
+        ],
         &out,
     );
-    assert!(err.contains("--flag-deg"), "{err}");
+    assert!(err.contains("flag_deg"), "{err}");
+}
+
+#[test]
+fn the_generated_floor_audit_finds_every_misoriented_antenna() {
+    let tmp = scratch_dir("audit-floor");
+    let out = tmp.join("floor");
+    let o = anteumbler()
+        .args(["audit", "--scenario", "floor", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = json(&out);
+    let mut off = 0;
+    let mut unplanned = 0;
+    for ap in v["aps"].as_array().unwrap() {
+        if !ap["unplanned"].is_null() {
+            // A room behind a closed door: reported, not measured.
+            assert!(ap["stops"].as_array().unwrap().is_empty());
+            unplanned += 1;
+            continue;
+        }
+        for a in ap["antennas"].as_array().unwrap() {
+            if a["true_off_nominal_deg"].as_f64().unwrap() > 10.0 {
+                off += 1;
+                assert!(a["flagged"].as_bool().unwrap(), "{} missed: {a}", ap["id"]);
+            }
+        }
+    }
+    // The scenario's misoriented antennas are all in rooms a robot can reach.
+    assert!(off >= 5, "{off}");
+    assert!(unplanned > 0);
+    assert!(out.join("figures/route.png").is_file());
 }

@@ -258,7 +258,7 @@ def audit(
     hardware: Optional[_Path] = None,
     seed: int = 1,
     quick: bool = False,
-    max_edges: int = 2,
+    max_edges: Optional[int] = None,
     coupling: bool = True,
     flag_deg: float = 10.0,
     positions: int = 1,

@@ -1408,7 +1408,7 @@ fn merge(
 #[pyfunction]
 #[pyo3(signature = (
     out, *, scenario = None, scene = None, aps = None, shard = None, hardware = None, seed = 1,
-    quick = false, max_edges = 2, coupling = true, flag_deg = 10.0, positions = 1,
+    quick = false, max_edges = None, coupling = true, flag_deg = 10.0, positions = 1,
     speed_m_s = None, start = None, figure_format = "png", figure_size = "page"
 ))]
 fn audit(
@@ -1421,7 +1421,7 @@ fn audit(
     hardware: Option<PathBuf>,
     seed: u64,
     quick: bool,
-    max_edges: u32,
+    max_edges: Option<u32>,
     coupling: bool,
     flag_deg: f64,
     positions: usize,
@@ -1430,8 +1430,10 @@ fn audit(
     figure_format: &str,
     figure_size: &str,
 ) -> PyResult<Option<PyObject>> {
-    if max_edges > 2 {
-        return Err(bad(format!("max_edges: {max_edges} (expected 0, 1 or 2)")));
+    if max_edges.is_some_and(|e| e > 2) {
+        return Err(bad(format!(
+            "max_edges: {max_edges:?} (expected 0, 1 or 2)"
+        )));
     }
     let figures = reports::FigureOptions::parse(figure_format, figure_size).map_err(py_err)?;
     let shard = shard

@@ -28,6 +28,12 @@ type Result<T> = std::result::Result<T, ReportsError>;
 
 /// The manifest a finished audit shard writes last.
 pub const AUDIT_SHARD_MANIFEST: &str = "audit-shard.json";
+/// Most diffracting edges of a scene that an audit with the default `max_edges` traces
+/// edge diffraction in. Every edge whose wedge opens towards a link's ends is a candidate
+/// that is checked exactly: on the generated floor (80,594 triangles, 63,500 edges) one
+/// link takes 11 s with one edge and over 5 minutes with two (2 cores), against 0.4 s
+/// without; the hall and office have a few hundred.
+pub const AUTO_DIFFRACTION_MAX_EDGES: usize = 5_000;
 /// Version of the audit shard layout.
 const FORMAT: u32 = 1;
 
@@ -45,8 +51,9 @@ pub struct AuditSettings {
     pub seed: u64,
     /// Fewer packets per state and rays (every stage still runs), for tests.
     pub quick: bool,
-    /// Most edges a traced path may diffract at (0: no diffraction).
-    pub max_edges: u32,
+    /// Most edges a traced path may diffract at (0: no diffraction); `None`: 2 in a scene
+    /// with at most [`AUTO_DIFFRACTION_MAX_EDGES`] diffracting edges, else 0.
+    pub max_edges: Option<u32>,
     /// Mutual coupling as the hardware file says (`false`: isolated patterns).
     pub coupling: bool,
     pub config: AuditConfig,
@@ -63,7 +70,7 @@ impl Default for AuditSettings {
             hardware: None,
             seed: 1,
             quick: false,
-            max_edges: 2,
+            max_edges: None,
             coupling: true,
             config: AuditConfig::default(),
             start_m: None,
@@ -127,7 +134,22 @@ impl Audit {
         if !settings.coupling {
             hw.coupling.enabled = false;
         }
-        check_config(&settings.config)?;
+        settings.config.validate()?;
+        let max_edges = match settings.max_edges {
+            Some(e) => e,
+            None => {
+                let scene = scenario.scene().map_err(estimator::EstimatorError::from)?;
+                let edges = rt::Tracer::new(&scene)
+                    .map_err(estimator::EstimatorError::from)?
+                    .edges()
+                    .len();
+                if edges <= AUTO_DIFFRACTION_MAX_EDGES {
+                    2
+                } else {
+                    0
+                }
+            }
+        };
         let config = RunConfig {
             seed: settings.seed,
             quick: settings.quick,
@@ -135,7 +157,7 @@ impl Audit {
             packets_per_state: None,
             hw,
             scenarios: vec![scenario.clone()],
-            max_edges: settings.max_edges,
+            max_edges,
             diffuse_rays: 0,
             solids: true,
             orientation_band: None,
@@ -161,6 +183,11 @@ impl Audit {
     /// The hash of code version and configuration that finished units carry.
     pub fn fingerprint(&self) -> &str {
         &self.fingerprint
+    }
+
+    /// Most edges a traced path diffracts at in this audit (`settings.max_edges` resolved).
+    pub fn max_edges(&self) -> u32 {
+        self.config.max_edges
     }
 
     /// The building's name (the scenario's, or the scene file's stem).
@@ -202,6 +229,26 @@ impl Audit {
         let units_dir = out.join(UNITS_DIR);
         std::fs::create_dir_all(&units_dir)
             .map_err(|e| ReportsError::io("create directory", &units_dir, e))?;
+        // A run killed in the middle of a write leaves its hidden temporary sibling behind.
+        let entries = std::fs::read_dir(&units_dir)
+            .map_err(|e| ReportsError::io("read directory", &units_dir, e))?;
+        for entry in entries.filter_map(std::result::Result::ok) {
+            if entry.file_name().to_string_lossy().starts_with('.') {
+                let p = entry.path();
+                std::fs::remove_file(&p).map_err(|e| ReportsError::io("remove", &p, e))?;
+            }
+        }
+        // The folder may be replaced by the next run (and resumed by it).
+        write_atomic(
+            &out.join(crate::report::REPORT_MARKER_FILE),
+            b"Written by anteumbler; this folder is replaced by the next run.\n",
+        )?;
+        // The folder is not a finished shard until this run says so.
+        let manifest = out.join(AUDIT_SHARD_MANIFEST);
+        if manifest.exists() {
+            std::fs::remove_file(&manifest)
+                .map_err(|e| ReportsError::io("remove", &manifest, e))?;
+        }
         let mine: Vec<usize> = (0..aps.len())
             .filter(|&i| shard.is_none_or(|s| s.owns(i)))
             .collect();
@@ -222,11 +269,7 @@ impl Audit {
                 fingerprint: self.fingerprint.clone(),
                 index: i,
                 ap,
-                times_s: [
-                    after.0 - before.0,
-                    after.1 - before.1,
-                    after.2 - before.2,
-                ],
+                times_s: [after.0 - before.0, after.1 - before.1, after.2 - before.2],
             };
             let text = serde_json::to_string(&record).map_err(|e| ReportsError::Json {
                 path: path.clone(),
@@ -321,9 +364,11 @@ impl Audit {
 /// (the planner ignores the APs' planes and distances).
 fn building(settings: &AuditSettings) -> Result<Scenario> {
     let s = match (&settings.scenario, &settings.scene, &settings.aps) {
-        (Some(name), None, None) => Scenario::from_arg(name)?,
+        (Some(name), None, None) => {
+            Scenario::from_arg(name).map_err(estimator::EstimatorError::from)?
+        }
         (None, Some(scene), Some(aps)) => {
-            let ap = rooms::scenario::load_aps(aps)?;
+            let ap = rooms::scenario::load_aps(aps).map_err(estimator::EstimatorError::from)?;
             // A built-in scene by name (`--scene floor`), as `paths --scene` takes it.
             let builtin = rooms::BUILTIN_SCENES.iter().find(|(n, _, _)| {
                 scene.extension().is_none() && !scene.exists() && Some(*n) == scene.to_str()
@@ -355,7 +400,7 @@ fn building(settings: &AuditSettings) -> Result<Scenario> {
             };
             // The scene's own checks (loads, every AP inside the scene and clear of every
             // surface) before any work.
-            s.scene()?;
+            s.scene().map_err(estimator::EstimatorError::from)?;
             s
         }
         (None, Some(_), None) => {
@@ -383,55 +428,32 @@ fn building(settings: &AuditSettings) -> Result<Scenario> {
             ))
         }
     };
-    Ok(s)
-}
-
-/// Checks the planner's settings (finite, positive, ordered).
-fn check_config(c: &AuditConfig) -> Result<()> {
-    let positive = |name: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(ReportsError::invalid(
-                format!("audit {name}"),
-                format!("must be a positive number, got {v}"),
-            ))
+    // The NIC reports CSI for at most three transmit chains.
+    for (i, ap) in s.ap.iter().enumerate() {
+        let n = ap.orientations_deg.len();
+        if n > 3 {
+            return Err(ReportsError::invalid(
+                format!("{}: ap[{i}].orientations_deg", s.display_path().display()),
+                format!(
+                    "AP {} has {n} antennas; the IWL5300's CSI has at most 3 transmit chains",
+                    ap.id
+                ),
+            ));
         }
-    };
-    positive("cell_m", c.cell_m)?;
-    positive("clearance_m", c.clearance_m)?;
-    positive("robot_body_height_m", c.robot_body_height_m)?;
-    positive("speed_m_s", c.speed_m_s)?;
-    positive("preferred_distance_m", c.preferred_distance_m)?;
-    positive("distance_range_m[0]", c.distance_range_m[0])?;
-    if !(c.distance_range_m[1].is_finite() && c.distance_range_m[1] > c.distance_range_m[0]) {
-        return Err(ReportsError::invalid(
-            "audit distance_range_m",
-            format!(
-                "[{}, {}]: the maximum must exceed the minimum",
-                c.distance_range_m[0], c.distance_range_m[1]
-            ),
-        ));
     }
-    if !(c.flag_deg.is_finite() && (0.0..=90.0).contains(&c.flag_deg)) {
-        return Err(ReportsError::invalid(
-            "--flag-deg",
-            format!("{}: expected 0..90 degrees", c.flag_deg),
-        ));
-    }
-    if c.positions_per_plane == 0 {
-        return Err(ReportsError::invalid(
-            "--positions",
-            "must be at least 1",
-        ));
-    }
-    Ok(())
+    Ok(s)
 }
 
 fn unit_path(out: &Path, index: usize, id: &str) -> PathBuf {
     let safe: String = id
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     out.join(UNITS_DIR)
         .join(format!("audit-{index:03}-{safe}.json"))

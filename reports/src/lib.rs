@@ -64,6 +64,7 @@
 #![forbid(unsafe_code)]
 
 pub mod audit;
+pub mod audit_sweep;
 mod error;
 pub mod evaluation;
 pub mod figures;
@@ -74,7 +75,6 @@ pub mod output;
 pub mod report;
 pub mod stats;
 mod style;
-pub mod audit_sweep;
 pub mod sweep;
 pub mod view;
 

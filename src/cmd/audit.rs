@@ -42,9 +42,11 @@ pub struct Args {
     /// Hardware TOML (default: the paper's platform, estimator/hardware.toml).
     #[arg(long)]
     pub hardware: Option<PathBuf>,
-    /// Edge diffraction (UTD): most edges a traced path may diffract at (0: off).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=2))]
-    pub max_edges: u32,
+    /// Edge diffraction (UTD): most edges a traced path may diffract at (0: off). Default:
+    /// 2 in a scene with at most 5000 diffracting edges (the hall, the office), else 0 (the
+    /// generated floor's 63,500 edges cost 11 s per link with one edge, 0.4 s without).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=2))]
+    pub max_edges: Option<u32>,
     /// Every antenna by its isolated pattern (no mutual coupling).
     #[arg(long)]
     pub no_coupling: bool,
@@ -190,10 +192,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let mut audit = Audit::new(args.settings())?;
     audit.set_figure_options(args.figure.options(None)?);
+    if args.max_edges.is_none() && audit.max_edges() == 0 {
+        eprintln!(
+            "note: edge diffraction is off: the scene has more than {} diffracting edges \
+             (--max-edges 1 turns it on, at several seconds per link)",
+            reports::audit_sweep::AUTO_DIFFRACTION_MAX_EDGES
+        );
+    }
     let shard = args.shard()?;
     let bars = super::Bars::default();
     let mut log = |ap: &estimator::audit::ApAudit, resumed: bool| {
-        let est = ap.antennas.iter().filter(|a| a.estimate_deg.is_some()).count();
+        let est = ap
+            .antennas
+            .iter()
+            .filter(|a| a.estimate_deg.is_some())
+            .count();
         let flagged = ap.antennas.iter().filter(|a| a.flagged).count();
         let how = if resumed { ", from an earlier run" } else { "" };
         match &ap.unplanned {

@@ -29,11 +29,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if args.compare.is_some() {
             anyhow::bail!("--compare: not for audit shards");
         }
-        let outcome = reports::audit_sweep::merge_audit(
-            &args.dirs,
-            &args.out,
-            args.figure.options(None)?,
-        )?;
+        let outcome =
+            reports::audit_sweep::merge_audit(&args.dirs, &args.out, args.figure.options(None)?)?;
         outln!("{}", super::audit::summary(&outcome));
         outln!(
             "merged {} audit shard folders into {}",

@@ -43,6 +43,10 @@ pub struct AuditConfig {
     /// Positions per plane (nearby positions, [`crate::pipeline::combine::offsets_for`]);
     /// 1 is the paper's single capture.
     pub positions_per_plane: usize,
+    /// With mutual coupling on, each plane's projection through the robot pair's
+    /// boresight calibration ([`crate::coupling::PairCalibration`]) instead of the isolated
+    /// pair's sinusoid.
+    pub calibrated_pair: bool,
 }
 
 impl Default for AuditConfig {
@@ -56,6 +60,7 @@ impl Default for AuditConfig {
             speed_m_s: 0.5,
             flag_deg: 10.0,
             positions_per_plane: 1,
+            calibrated_pair: true,
         }
     }
 }

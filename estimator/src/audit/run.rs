@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use rooms::scenario::Ap;
 
 use super::{AntennaAudit, ApAudit, ApPlan, AuditConfig, PlaneAudit};
+use crate::coupling::PairCalibration;
 use crate::error::EstimatorError;
 use crate::experiments::{item, target_of, true_axes, Bench, Context, PlaneJob, PlaneMeasurement};
 use crate::pipeline::combine::offsets_for;
@@ -138,6 +139,25 @@ pub fn audit_ap(
         })
         .collect::<Result<Vec<(usize, PlaneMeasurement)>, EstimatorError>>()?;
     let t0 = std::time::Instant::now();
+    let mut captures = captures;
+    if cfg.calibrated_pair && ctx.hw.coupling.enabled {
+        // The robot's pair calibrated once along the boresight ([`PairCalibration`]): each
+        // capture's projection is the angle whose calibrated ratio curve fits its own, which
+        // takes the pair's coupling out of it (R13). The field mean assumes the isolated
+        // pair's sinusoid, so it is left out.
+        let calibration = PairCalibration::at_boresight(&*ctx.local_pair(band)?, &ctx.hw);
+        for (_, m) in &mut captures {
+            for r in &mut m.results {
+                if let (Some(p), Some(fit)) =
+                    (calibration.projection_rad(&r.ratios), r.fit.as_mut())
+                {
+                    fit.projection_rad = p;
+                    r.subcarrier_projection_rad = Some(p);
+                    r.field = None;
+                }
+            }
+        }
+    }
     out.antennas = truths
         .iter()
         .zip(&nominal)
