@@ -753,6 +753,15 @@ mod tests {
     use super::scenes::Builder;
     use super::*;
 
+    /// The grid these tests were written for: 0.25 m cells, 0.35 m clearance.
+    fn coarse() -> AuditConfig {
+        AuditConfig {
+            cell_m: 0.25,
+            clearance_m: 0.35,
+            ..AuditConfig::default()
+        }
+    }
+
     /// Distance from `p` to the axis-aligned rectangle `x x y` in plan.
     fn rect_distance(p: [f64; 2], x: (f64, f64), y: (f64, f64)) -> f64 {
         let dx = (x.0 - p[0]).max(p[0] - x.1).max(0.0);
@@ -770,7 +779,7 @@ mod tests {
         let desk = ((1.0, 2.0), (6.0, 7.0));
         b.horizontal("desk", desk.0, desk.1, 0.75, true);
         b.horizontal("shelf", (7.0, 9.0), (1.0, 2.0), 1.5, false);
-        let cfg = AuditConfig::default();
+        let cfg = coarse();
         let g = NavGrid::from_scene(&b.scene, &cfg).unwrap();
         assert_eq!(g.dims(), (40, 32));
         let r = cfg.clearance_m;
@@ -791,7 +800,7 @@ mod tests {
     #[test]
     fn bad_configurations_are_refused_naming_the_field() {
         let scene = Builder::room(6.0, 4.0, 3.0, true).scene;
-        let base = AuditConfig::default();
+        let base = coarse();
         for (cfg, field) in [
             (
                 AuditConfig {
@@ -843,7 +852,7 @@ mod tests {
 
     #[test]
     fn a_floor_slab_is_walked_on_its_top() {
-        let cfg = AuditConfig::default();
+        let cfg = coarse();
         let plane = NavGrid::from_scene(&Builder::room(6.0, 4.0, 3.0, true).scene, &cfg).unwrap();
         let mut slab = Builder::room(6.0, 4.0, 3.0, true);
         slab.block("slab", (0.0, 6.0), (0.0, 4.0), (-0.3, 0.0));
@@ -855,7 +864,7 @@ mod tests {
 
     #[test]
     fn the_floor_is_found_whichever_way_it_winds() {
-        let cfg = AuditConfig::default();
+        let cfg = coarse();
         let up = NavGrid::from_scene(&Builder::room(6.0, 4.0, 3.0, true).scene, &cfg).unwrap();
         let down = NavGrid::from_scene(&Builder::room(6.0, 4.0, 3.0, false).scene, &cfg).unwrap();
         assert!(up.free_count() > 0);
@@ -872,7 +881,7 @@ mod tests {
 
     #[test]
     fn shortest_paths_go_round_a_wall_and_are_pulled_straight() {
-        let cfg = AuditConfig::default();
+        let cfg = coarse();
         let mut b = Builder::room(10.0, 8.0, 3.0, true);
         // A partition from y = 0 to 6 at x = 5: the way round passes its end.
         b.wall("partition", [5.0, 0.0], [5.0, 6.0], (0.0, 3.0));
@@ -926,7 +935,7 @@ mod tests {
         // regions on either side touch diagonally, which no robot passes.
         let cfg = AuditConfig {
             clearance_m: 0.1,
-            ..AuditConfig::default()
+            ..coarse()
         };
         let mut b = Builder::room(4.0, 4.0, 3.0, true);
         b.wall("column", [2.125, 0.0], [2.125, 1.875], (0.0, 3.0));

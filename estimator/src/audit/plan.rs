@@ -409,6 +409,15 @@ fn plan_ap(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The grid these tests were written for: 0.25 m cells, 0.35 m clearance.
+    fn coarse() -> AuditConfig {
+        AuditConfig {
+            cell_m: 0.25,
+            clearance_m: 0.35,
+            ..AuditConfig::default()
+        }
+    }
     use crate::audit::grid::scenes::Builder;
 
     fn ap(id: &str, p: [f64; 3]) -> rooms::scenario::Ap {
@@ -419,6 +428,7 @@ mod tests {
             separation: rooms::scenario::Separation::HalfWavelength,
             antenna_type: "dipole_2dbi".into(),
             orientations_deg: vec![[0.0, 0.0], [30.0, 0.0], [45.0, 90.0]],
+            nominal_deg: None,
             condition: rooms::scenario::Condition::Los,
             obstacle: None,
             reflectors: Vec::new(),
@@ -439,7 +449,7 @@ mod tests {
             &tracer,
             aps,
             &HardwareConfig::paper(),
-            &AuditConfig::default(),
+            &coarse(),
             start,
         )
     }
@@ -465,7 +475,7 @@ mod tests {
         b.block("pillar", pillar.0, pillar.1, (0.0, 3.0));
         let a = ap("P1", [4.0, 5.0, 1.2]);
         let hw = HardwareConfig::paper();
-        let cfg = AuditConfig::default();
+        let cfg = coarse();
         let tracer = rt::Tracer::new(&b.scene).unwrap();
         let grid = NavGrid::from_scene(&b.scene, &cfg).unwrap();
         let region = grid.largest_component().unwrap();
@@ -555,7 +565,7 @@ mod tests {
         let (w, len) = (2.5, 30.0);
         let b = Builder::room(len, w, 3.0, true);
         let a = ap("C1", [15.0, 1.25, 1.2]);
-        let cfg = AuditConfig::default();
+        let cfg = coarse();
         let plan = plan(&b, &[a], None).unwrap();
         let p = &plan.aps[0];
         let spacing = p.spacing_deg.expect("planned");
@@ -695,7 +705,7 @@ mod tests {
                 bench.tracer(),
                 &bench.scenario.ap,
                 &HardwareConfig::paper(),
-                &AuditConfig::default(),
+                &coarse(),
                 None,
             )
             .unwrap();
@@ -777,7 +787,7 @@ mod tests {
         let t_tracer = t0.elapsed().as_secs_f64();
         let cfg = AuditConfig {
             cell_m: std::env::var("AUDIT_CELL_M").map_or(0.25, |v| v.parse().unwrap()),
-            ..AuditConfig::default()
+            ..coarse()
         };
         let t1 = std::time::Instant::now();
         let grid = NavGrid::from_scene(&b.scene, &cfg).unwrap();
