@@ -172,14 +172,7 @@ fn bad_buildings_are_refused_in_one_line() {
     let err = fails(&["audit", "--scene", "hall", "--aps", "missing.toml"], &out);
     assert!(err.contains("missing.toml"), "{err}");
     let err = fails(
-        &[
-            "audit",
-            "--scenario",
-            "floor",
-            "--flag-deg",
-            "-3",
-            "--quick",
-        ],
+        &["audit", "--scenario", "floor", "--flag-deg=-3", "--quick"],
         &out,
     );
     assert!(err.contains("flag_deg"), "{err}");

@@ -360,3 +360,27 @@ def test_sionna_folder_loads_like_the_scene_it_was_written_from(cli, tmp_path):
     assert a.delay_s.tobytes() == b.delay_s.tobytes() and a.a.tobytes() == b.a.tobytes()
     room = au.Scene.load(pathlib.Path(__file__).resolve().parents[2] / "tests/data/sionna_room/scene.xml")
     assert len(room) == 12
+
+
+def test_audit_matches_the_cli_and_its_shards_merge(cli, tmp_path):
+    """A small building (the hall, two APs) audited from Python: the same APs and route as
+    `anteumbler audit`, and two shards merged into the same audit."""
+    aps = HERE.parents[1] / "tests" / "data" / "audit" / "hall_aps.toml"
+    opts = dict(scene="hall", aps=aps, quick=True, max_edges=0)
+    report = au.audit(tmp_path / "py", **opts)
+    cli("audit", "--scene", "hall", "--aps", aps, "--quick", "--max-edges", "0",
+        "--out", tmp_path / "cli")
+    from_cli = json.loads((tmp_path / "cli" / "audit.json").read_text())
+    assert report["aps"] == from_cli["aps"] and report["route"] == from_cli["route"]
+    flagged = [(a["id"], x["index"]) for a in report["aps"] for x in a["antennas"] if x["flagged"]]
+    truly = [(a["id"], x["index"]) for a in report["aps"] for x in a["antennas"]
+             if x["true_off_nominal_deg"] > report["flag_deg"]]
+    assert flagged == truly and len(truly) == 2
+    shards = [tmp_path / f"s{k}" for k in (1, 2)]
+    for k, d in enumerate(shards, start=1):
+        assert au.audit(d, shard=(k, 2), **opts) is None
+    au.merge(shards, tmp_path / "merged")
+    merged = json.loads((tmp_path / "merged" / "audit.json").read_text())
+    assert merged["aps"] == report["aps"]
+    with pytest.raises(au.AnteumblerError, match="flag_deg"):
+        au.audit(tmp_path / "bad", flag_deg=-1.0, **opts)
