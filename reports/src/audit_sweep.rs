@@ -226,29 +226,7 @@ impl Audit {
         let (ctx, plan, planning_s) = self.plan(progress)?;
         let bench = &ctx.benches[0];
         let aps = &bench.scenario.ap;
-        let units_dir = out.join(UNITS_DIR);
-        std::fs::create_dir_all(&units_dir)
-            .map_err(|e| ReportsError::io("create directory", &units_dir, e))?;
-        // A run killed in the middle of a write leaves its hidden temporary sibling behind.
-        let entries = std::fs::read_dir(&units_dir)
-            .map_err(|e| ReportsError::io("read directory", &units_dir, e))?;
-        for entry in entries.filter_map(std::result::Result::ok) {
-            if entry.file_name().to_string_lossy().starts_with('.') {
-                let p = entry.path();
-                std::fs::remove_file(&p).map_err(|e| ReportsError::io("remove", &p, e))?;
-            }
-        }
-        // The folder may be replaced by the next run (and resumed by it).
-        write_atomic(
-            &out.join(crate::report::REPORT_MARKER_FILE),
-            b"Written by anteumbler; this folder is replaced by the next run.\n",
-        )?;
-        // The folder is not a finished shard until this run says so.
-        let manifest = out.join(AUDIT_SHARD_MANIFEST);
-        if manifest.exists() {
-            std::fs::remove_file(&manifest)
-                .map_err(|e| ReportsError::io("remove", &manifest, e))?;
-        }
+        crate::sweep::prepare_units_dir(out, AUDIT_SHARD_MANIFEST)?;
         let mine: Vec<usize> = (0..aps.len())
             .filter(|&i| shard.is_none_or(|s| s.owns(i)))
             .collect();

@@ -514,28 +514,8 @@ impl Sweep {
         let mut main_ctx = Some(Context::new(self.config.clone(), progress)?);
         let mut base_ctxs: Vec<Option<Context<'_>>> = self.baselines.iter().map(|_| None).collect();
         let mut box_ctxs: Vec<Option<Context<'_>>> = self.box_runs.iter().map(|_| None).collect();
-        let units_dir = out.join(UNITS_DIR);
-        std::fs::create_dir_all(&units_dir)
-            .map_err(|e| ReportsError::io("create directory", &units_dir, e))?;
-        // A run killed in the middle of a write leaves its hidden temporary sibling behind.
-        let entries = std::fs::read_dir(&units_dir)
-            .map_err(|e| ReportsError::io("read directory", &units_dir, e))?;
-        for entry in entries.filter_map(std::result::Result::ok) {
-            if entry.file_name().to_string_lossy().starts_with('.') {
-                let p = entry.path();
-                std::fs::remove_file(&p).map_err(|e| ReportsError::io("remove", &p, e))?;
-            }
-        }
-        write_atomic(
-            &out.join(crate::report::REPORT_MARKER_FILE),
-            b"Written by anteumbler; this folder is replaced by the next run.\n",
-        )?;
-        // The folder is not a finished shard until this run says so.
+        prepare_units_dir(out, SHARD_MANIFEST)?;
         let manifest = out.join(SHARD_MANIFEST);
-        if manifest.exists() {
-            std::fs::remove_file(&manifest)
-                .map_err(|e| ReportsError::io("remove", &manifest, e))?;
-        }
         let mine: Vec<Unit> = self
             .units
             .iter()
@@ -1033,6 +1013,33 @@ fn describe(m: &ShardManifest) -> String {
         if m.settings.solids { "" } else { ", no solids" },
         m.shard
     )
+}
+
+/// Makes `out/units/` ready for a run that resumes: creates it, removes the hidden
+/// temporaries a killed run left behind, marks `out` as a report folder (so the next run
+/// may replace it) and removes the shard manifest `manifest` (the folder is not a finished
+/// shard until this run says so).
+pub(crate) fn prepare_units_dir(out: &Path, manifest: &str) -> Result<PathBuf> {
+    let units_dir = out.join(UNITS_DIR);
+    std::fs::create_dir_all(&units_dir)
+        .map_err(|e| ReportsError::io("create directory", &units_dir, e))?;
+    let entries = std::fs::read_dir(&units_dir)
+        .map_err(|e| ReportsError::io("read directory", &units_dir, e))?;
+    for entry in entries.filter_map(std::result::Result::ok) {
+        if entry.file_name().to_string_lossy().starts_with('.') {
+            let p = entry.path();
+            std::fs::remove_file(&p).map_err(|e| ReportsError::io("remove", &p, e))?;
+        }
+    }
+    write_atomic(
+        &out.join(crate::report::REPORT_MARKER_FILE),
+        b"Written by anteumbler; this folder is replaced by the next run.\n",
+    )?;
+    let manifest = out.join(manifest);
+    if manifest.exists() {
+        std::fs::remove_file(&manifest).map_err(|e| ReportsError::io("remove", &manifest, e))?;
+    }
+    Ok(units_dir)
 }
 
 /// FNV-1a, 64 bits: a hash whose value is fixed by its definition (std's hasher may change
