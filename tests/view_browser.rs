@@ -358,3 +358,52 @@ fn report_page_renders_offline_with_every_figure() {
     small_evaluate(&out, &["--figure-format", "svg"]);
     check_report_page(&out);
 }
+
+/// The 3-D view of an audit (`audit/view.html`): the route and its stops are drawn, with
+/// the AP axes, from `file://` with the network off.
+#[test]
+fn audit_view_draws_the_route_in_chromium() {
+    let dir = scratch_dir("view-browser-audit");
+    let out = dir.join("audit");
+    let aps = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/audit/hall_aps.toml"
+    );
+    let o = run(&[
+        "audit",
+        "--scene",
+        "hall",
+        "--aps",
+        aps,
+        "--quick",
+        "--max-edges",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let audit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("audit.json")).unwrap()).unwrap();
+    let stops: usize = audit["aps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["stops"].as_array().unwrap().len())
+        .sum();
+    let url = format!("file://{}", out.join("view.html").display());
+    let status = status_of(&browse(&dir.join("profile-dom"), &url, "--dump-dom"));
+    assert_eq!(status["ok"], true, "{status}");
+    assert_eq!(
+        status["errors"].as_array().map(Vec::len),
+        Some(0),
+        "{status}"
+    );
+    assert_eq!(status["resources_fetched"], 0, "{status}");
+    assert_eq!(
+        status["route"]["stops"].as_u64(),
+        Some(stops as u64),
+        "{status}"
+    );
+    assert!(status["route"]["points"].as_u64().unwrap() >= 2, "{status}");
+    assert_eq!(status["aps"].as_u64(), Some(2), "{status}");
+}
