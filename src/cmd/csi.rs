@@ -11,7 +11,7 @@ use estimator::platform::{power_ratio_db, simulate_plane_scan, PlaneScanRequest}
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Built-in scenario (`hall`, `office`) or a scenario TOML file.
+    /// Built-in scenario (`hall`, `office`, `floor`) or a scenario TOML file.
     #[arg(long)]
     pub scenario: String,
     /// AP id in the scenario (e.g. AP2).

@@ -17,7 +17,8 @@ use reports::sweep::{Settings, Shard, Sweep, Unit};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// `all` (hall and office), a built-in scenario (`hall`, `office`) or a scenario TOML file.
+    /// `all` (hall and office), a built-in scenario (`hall`, `office`; `floor` is for
+    /// `audit`) or a scenario TOML file.
     #[arg(long, default_value = "all")]
     pub scenario: String,
     /// Output folder (replaced atomically when the run succeeds).

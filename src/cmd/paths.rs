@@ -10,7 +10,7 @@ use rt::{TraceParams, Tracer};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scene file (.gltf, .glb, .obj, or a Sionna RT .xml: see `anteumbler scene --help`),
-    /// or the name of a built-in scene (hall, office).
+    /// or the name of a built-in scene (hall, office, floor).
     #[arg(long)]
     pub scene: PathBuf,
     /// Transmitter position X,Y,Z in metres.

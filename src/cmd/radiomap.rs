@@ -10,7 +10,7 @@ use estimator::hardware::HardwareConfig;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Built-in scenario (`hall`, `office`) or a scenario TOML file.
+    /// Built-in scenario (`hall`, `office`, `floor`) or a scenario TOML file.
     #[arg(long)]
     pub scenario: String,
     /// AP id in the scenario (e.g. AP3).

@@ -8,7 +8,7 @@ use anyhow::Context as _;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scene file (.gltf, .glb, .obj or a Sionna .xml), or the name of a built-in scene
-    /// (hall, office).
+    /// (hall, office, floor).
     pub file: PathBuf,
     /// Print one JSON document on stdout and nothing else.
     #[arg(long)]

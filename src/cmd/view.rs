@@ -13,14 +13,14 @@ use reports::view::ViewData;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scene file (.gltf, .glb, .obj, or a Sionna RT .xml: see `anteumbler scene --help`),
-    /// or the name of a built-in scene (hall, office).
+    /// or the name of a built-in scene (hall, office, floor).
     #[arg(
         long,
         conflicts_with = "scenario",
         required_unless_present = "scenario"
     )]
     pub scene: Option<PathBuf>,
-    /// Built-in scenario (`hall`, `office`) or a scenario TOML file: its scene, APs with their
+    /// Built-in scenario (`hall`, `office`, `floor`) or a scenario TOML file: its scene, APs with their
     /// antennas' axes, robot positions and vertical planes, obstacles and walkers.
     #[arg(long)]
     pub scenario: Option<String>,
