@@ -19,7 +19,7 @@ use glam::DVec3;
 use crate::figures::{PlanAxis, RouteAp, RouteMapSpec};
 use crate::{
     fmt_value, median, route_map, write_atomic, write_csv, FigureOptions, OutputDir, ReportsError,
-    Segment, SegmentKind, Table,
+    Segment, Table,
 };
 
 /// `audit.json`.
@@ -238,19 +238,7 @@ fn draw_route(
     scene: &rooms::Scene,
 ) -> Result<(), ReportsError> {
     let floor_z = scene.bounds().map_or(0.0, |b| f64::from(b[0].z));
-    let segments: Vec<Segment> =
-        estimator::experiments::floor_plan_segments(scene, floor_z + ROUTE_CUT_HEIGHT_M)
-            .into_iter()
-            .map(|s| Segment {
-                a_m: s.a_m,
-                b_m: s.b_m,
-                kind: if s.wall {
-                    SegmentKind::Wall
-                } else {
-                    SegmentKind::Obstacle
-                },
-            })
-            .collect();
+    let segments: Vec<Segment> = Segment::floor_plan(scene, floor_z + ROUTE_CUT_HEIGHT_M);
     let stops: Vec<Vec<[f64; 2]>> = o
         .aps
         .iter()

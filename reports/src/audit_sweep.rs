@@ -34,8 +34,6 @@ pub const AUDIT_SHARD_MANIFEST: &str = "audit-shard.json";
 /// link takes 11 s with one edge and over 5 minutes with two (2 cores), against 0.4 s
 /// without; the hall and office have a few hundred.
 pub const AUTO_DIFFRACTION_MAX_EDGES: usize = 5_000;
-/// Version of the audit shard layout.
-const FORMAT: u32 = 1;
 
 /// What an audit runs: the command line's `audit` options.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -261,7 +259,7 @@ impl Audit {
         progress.finish();
         if let Some(shard) = shard {
             let manifest = AuditShardManifest {
-                format: FORMAT,
+                format: crate::sweep::FORMAT,
                 code_version: CODE_VERSION.to_string(),
                 fingerprint: self.fingerprint.clone(),
                 settings: self.settings.clone(),
@@ -443,27 +441,8 @@ pub fn is_audit_shard(dir: &Path) -> bool {
 }
 
 fn read_manifest(dir: &Path) -> Result<AuditShardManifest> {
-    let path = dir.join(AUDIT_SHARD_MANIFEST);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            ReportsError::invalid(
-                format!("shard folder {}", dir.display()),
-                format!("no {AUDIT_SHARD_MANIFEST} (not a finished `anteumbler audit --shard K/N` folder)"),
-            )
-        } else {
-            ReportsError::io("read", &path, e)
-        }
-    })?;
-    let m: AuditShardManifest = serde_json::from_str(&text).map_err(|e| ReportsError::Json {
-        path: path.clone(),
-        source: e,
-    })?;
-    if m.format != FORMAT {
-        return Err(ReportsError::invalid(
-            format!("{} format", path.display()),
-            format!("{} (this build reads {FORMAT})", m.format),
-        ));
-    }
+    let m: AuditShardManifest = crate::sweep::read_shard_json(dir, AUDIT_SHARD_MANIFEST, "audit")?;
+    crate::sweep::check_format(dir, AUDIT_SHARD_MANIFEST, m.format)?;
     Ok(m)
 }
 

@@ -154,6 +154,25 @@ pub struct Segment {
     pub kind: SegmentKind,
 }
 
+impl Segment {
+    /// The floor plan where the plane z = `cut_z_m` cuts `scene`, walls told from
+    /// obstacles ([`estimator::experiments::floor_plan_segments`]).
+    pub fn floor_plan(scene: &rooms::Scene, cut_z_m: f64) -> Vec<Segment> {
+        estimator::experiments::floor_plan_segments(scene, cut_z_m)
+            .into_iter()
+            .map(|s| Segment {
+                a_m: s.a_m,
+                b_m: s.b_m,
+                kind: if s.wall {
+                    SegmentKind::Wall
+                } else {
+                    SegmentKind::Obstacle
+                },
+            })
+            .collect()
+    }
+}
+
 /// Extras for [`line_plot`]: the paper's values drawn beside ours and horizontal bounds.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LineOverlay<'a> {

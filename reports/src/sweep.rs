@@ -48,7 +48,7 @@ pub const UNITS_DIR: &str = "units";
 /// The manifest a finished shard writes last.
 pub const SHARD_MANIFEST: &str = "shard.json";
 /// Version of the shard file layout.
-const FORMAT: u32 = 1;
+pub(crate) const FORMAT: u32 = 1;
 /// Environment variable giving the shard count where the scheduler gives only an index
 /// (Kubernetes' indexed jobs set `JOB_COMPLETION_INDEX`).
 pub const SHARD_COUNT_ENV: &str = "ANTEUMBLER_SHARD_COUNT";
@@ -845,30 +845,41 @@ fn unit_path(out: &Path, unit: &Unit) -> PathBuf {
 
 /// Reads the manifest of a finished shard folder.
 pub fn read_manifest(dir: &Path) -> Result<ShardManifest> {
-    let path = dir.join(SHARD_MANIFEST);
+    let m: ShardManifest = read_shard_json(dir, SHARD_MANIFEST, "evaluate")?;
+    check_format(dir, SHARD_MANIFEST, m.format)?;
+    Ok(m)
+}
+
+/// The JSON manifest `name` of a shard folder of `anteumbler COMMAND --shard K/N`; a
+/// missing one says the folder is not a finished shard.
+pub(crate) fn read_shard_json<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    name: &str,
+    command: &str,
+) -> Result<T> {
+    let path = dir.join(name);
     let text = std::fs::read_to_string(&path).map_err(|e| {
         if e.kind() == std::io::ErrorKind::NotFound {
             ReportsError::invalid(
                 format!("shard folder {}", dir.display()),
-                format!(
-                    "no {SHARD_MANIFEST} (not a finished `anteumbler evaluate --shard K/N` folder)"
-                ),
+                format!("no {name} (not a finished `anteumbler {command} --shard K/N` folder)"),
             )
         } else {
             ReportsError::io("read", &path, e)
         }
     })?;
-    let m: ShardManifest = serde_json::from_str(&text).map_err(|e| ReportsError::Json {
-        path: path.clone(),
-        source: e,
-    })?;
-    if m.format != FORMAT {
+    serde_json::from_str(&text).map_err(|e| ReportsError::Json { path, source: e })
+}
+
+/// Refuses a shard layout other than this build's ([`FORMAT`]).
+pub(crate) fn check_format(dir: &Path, name: &str, format: u32) -> Result<()> {
+    if format != FORMAT {
         return Err(ReportsError::invalid(
-            format!("{} format", path.display()),
-            format!("{} (this build reads {FORMAT})", m.format),
+            format!("{} format", dir.join(name).display()),
+            format!("{format} (this build reads {FORMAT})"),
         ));
     }
-    Ok(m)
+    Ok(())
 }
 
 /// Merges finished shard folders into one report in `out` (see the module docs): refuses

@@ -3,12 +3,10 @@
 //! the report's preamble).
 use crate::FigureTarget;
 
-use estimator::experiments::{
-    floor_plan_segments, radio_map_grid, radio_map_grids, Bench, Layer, RadioMapGrid,
-};
+use estimator::experiments::{radio_map_grid, radio_map_grids, Bench, Layer, RadioMapGrid};
 use estimator::hardware::HardwareConfig;
 
-use crate::{Grid, Marker, MarkerKind, RadioMapSpec, ReportsError, Segment, SegmentKind};
+use crate::{Grid, Marker, MarkerKind, RadioMapSpec, ReportsError, Segment};
 
 /// How far below the strongest cell the colour range reaches, dB: the room's structure stays
 /// visible next to the AP.
@@ -164,18 +162,7 @@ fn draw(
     out: &FigureTarget,
 ) -> Result<(), ReportsError> {
     // The floor plan where the map's plane cuts the scene.
-    let segments: Vec<Segment> = floor_plan_segments(&bench.scene, grid.height_m)
-        .into_iter()
-        .map(|s| Segment {
-            a_m: s.a_m,
-            b_m: s.b_m,
-            kind: if s.wall {
-                SegmentKind::Wall
-            } else {
-                SegmentKind::Obstacle
-            },
-        })
-        .collect();
+    let segments: Vec<Segment> = Segment::floor_plan(&bench.scene, grid.height_m);
     let mut markers = Vec::new();
     for ap in &bench.scenario.ap {
         markers.push(Marker {
