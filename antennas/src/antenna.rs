@@ -126,6 +126,15 @@ impl Antenna {
     /// towards world direction `dir_world` (any length > 0); `|C|^2` is the gain.
     pub fn field_world(&self, dir_world: DVec3) -> CVec3 {
         let d_local = (self.world_from_antenna.transpose() * dir_world).normalize();
+        if let Some(v) = self.pattern.field_local_vector(d_local) {
+            let r = self.world_from_antenna;
+            let (x, y, z) = (r.x_axis, r.y_axis, r.z_axis);
+            return [
+                v[0] * x.x + v[1] * y.x + v[2] * z.x,
+                v[0] * x.y + v[1] * y.y + v[2] * z.y,
+                v[0] * x.z + v[1] * y.z + v[2] * z.z,
+            ];
+        }
         let (c_theta, c_phi) = self.pattern.field_local_dir(d_local);
         let (theta_hat, phi_hat) = spherical_basis(d_local);
         let th = self.world_from_antenna * theta_hat;

@@ -26,6 +26,14 @@ pub trait FieldPattern: Send + Sync + std::fmt::Debug {
         self.field_local(theta, phi)
     }
 
+    /// The field as a local-frame Cartesian vector `C_theta theta_hat + C_phi phi_hat`
+    /// towards the unit direction `d_local`, for patterns that hold it that way (a table
+    /// interpolates Cartesian nodes: projecting on the basis and back costs two `sin`/`cos`
+    /// per lookup for nothing). `None`: use [`Self::field_local_dir`].
+    fn field_local_vector(&self, _d_local: DVec3) -> Option<CVec3> {
+        None
+    }
+
     /// A short name for reports (`half_wave_dipole`, a file name, ...).
     fn name(&self) -> &str;
 }

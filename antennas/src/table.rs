@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use glam::DVec3;
 use num_complex::Complex64;
 
 use crate::antenna::CVec3;
@@ -420,6 +421,20 @@ impl FieldPattern for PatternTable {
     fn field_local(&self, theta_rad: f64, phi_rad: f64) -> (Complex64, Complex64) {
         let v = self.interpolate_cartesian(theta_rad, phi_rad);
         project_on_basis(&v, theta_rad, phi_rad)
+    }
+    /// The interpolated vector less its radial part: `v - (v . d) d` is `C_theta theta_hat +
+    /// C_phi phi_hat` of [`Self::field_local`] (the basis is orthonormal), without the angles'
+    /// `sin`/`cos`.
+    fn field_local_vector(&self, d_local: DVec3) -> Option<CVec3> {
+        let theta = d_local.z.clamp(-1.0, 1.0).acos();
+        let phi = d_local.y.atan2(d_local.x);
+        let v = self.interpolate_cartesian(theta, phi);
+        let radial = v[0] * d_local.x + v[1] * d_local.y + v[2] * d_local.z;
+        Some([
+            v[0] - radial * d_local.x,
+            v[1] - radial * d_local.y,
+            v[2] - radial * d_local.z,
+        ])
     }
     fn name(&self) -> &str {
         &self.name

@@ -324,3 +324,33 @@ fn missing_and_unknown_files_are_errors() {
         Err(AntennaError::UnknownFormat { .. })
     ));
 }
+
+/// A table's Cartesian lookup (`field_local_vector`, what `Antenna::field_world` uses) is the
+/// angle lookup's `C_theta theta_hat + C_phi phi_hat`, to rounding, in random directions and
+/// on the poles, also for a tilted antenna in the world.
+#[test]
+fn cartesian_lookup_is_the_angle_lookup() {
+    let source = WithCrossPolar::new(Arc::new(HalfWaveDipole), 12.0).unwrap();
+    let table = PatternTable::sample(&source, 37, 72).unwrap();
+    let mut dirs: Vec<DVec3> = random_dirs(11, 500)
+        .into_iter()
+        .map(|(t, p)| antennas::pattern::dir_from_angles(t, p))
+        .collect();
+    dirs.extend([DVec3::Z, -DVec3::Z, -DVec3::X]);
+    let rot = glam::DMat3::from_euler(glam::EulerRot::ZYX, 0.4, -0.7, 1.1);
+    let tilted = Antenna::new(Arc::new(table.clone())).with_rotation(rot);
+    for d in dirs {
+        let v = table
+            .field_local_vector(d)
+            .expect("tables hold Cartesian nodes");
+        let want = field_vector_local(&table, d);
+        for k in 0..3 {
+            assert!((v[k] - want[k]).norm() < 1e-14, "{d}: {v:?} vs {want:?}");
+        }
+        let got = tilted.field_world(rot * d);
+        for k in 0..3 {
+            let w = want[0] * rot.x_axis[k] + want[1] * rot.y_axis[k] + want[2] * rot.z_axis[k];
+            assert!((got[k] - w).norm() < 1e-13, "{d}");
+        }
+    }
+}

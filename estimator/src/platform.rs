@@ -166,11 +166,14 @@ pub struct LinkPaths {
     pub paths: rt::Paths,
     /// `v_i = (lambda / 4 pi L_i) T_i C_t(k_dep)` times the shielding factor.
     v: Vec<[Complex64; 3]>,
-    /// `exp(-j 2 pi df tau_i)`, the grid step's phase over each path's delay (empty off grid).
-    step_phase: Vec<Complex64>,
+    /// `exp(-j 2 pi f_k tau_i)`, subcarrier-major (`[k * n + i]`), real and imaginary parts
+    /// apart so the sum over paths runs in SIMD lanes (empty off grid).
+    phasor_re: Vec<f64>,
+    phasor_im: Vec<f64>,
     freqs_hz: Vec<f64>,
     /// The subcarriers on a grid `f_k = f_0 + n_k df`: `(df, n_k - n_{k-1})`, so a phase
-    /// ramp over them costs two `sin`/`cos` and a few products per path (`None`: off grid).
+    /// centre's shift costs one `sin`/`cos` and a product per grid step per path (`None`:
+    /// off grid, every term from its own `sin`/`cos`).
     grid: Option<(f64, Vec<u32>)>,
     /// Polyline of each path (tx, vertices, rx) for the people.
     polylines: Vec<Vec<DVec3>>,
@@ -223,6 +226,55 @@ fn subcarrier_grid(freqs_hz: &[f64]) -> Option<(f64, Vec<u32>)> {
     Some((df, steps))
 }
 
+/// SIMD lanes of the sums over paths (four f64: one AVX2 register).
+const LANES: usize = 4;
+
+/// `sum_i (r_i * p_i)` over complex numbers held as real and imaginary slices, in
+/// [`LANES`] partial sums (fixed order: the same bits on every machine and thread count).
+fn dot(r_re: &[f64], r_im: &[f64], p_re: &[f64], p_im: &[f64]) -> Complex64 {
+    let mut acc_re = [0.0; LANES];
+    let mut acc_im = [0.0; LANES];
+    let n = r_re.len() / LANES * LANES;
+    for c in (0..n).step_by(LANES) {
+        for l in 0..LANES {
+            let i = c + l;
+            acc_re[l] += r_re[i] * p_re[i] - r_im[i] * p_im[i];
+            acc_im[l] += r_re[i] * p_im[i] + r_im[i] * p_re[i];
+        }
+    }
+    let mut sum = Complex64::new(
+        (acc_re[0] + acc_re[1]) + (acc_re[2] + acc_re[3]),
+        (acc_im[0] + acc_im[1]) + (acc_im[2] + acc_im[3]),
+    );
+    for i in n..r_re.len() {
+        sum += Complex64::new(r_re[i], r_im[i]) * Complex64::new(p_re[i], p_im[i]);
+    }
+    sum
+}
+
+/// Per path, the receive side of one state: `r_i = a_i exp(-j 2 pi f_0 s_i)` (split in real
+/// and imaginary parts) and the shift's phase over one grid step `z_i = exp(-j 2 pi df s_i)`,
+/// `s_i = k_arr . dr / c` (`z` empty without a shift).
+struct StateFactors {
+    r_re: Vec<f64>,
+    r_im: Vec<f64>,
+    z: Vec<Complex64>,
+}
+
+impl StateFactors {
+    /// `r_i <- r_i z_i^step`: the next subcarrier, `step` grid steps on.
+    fn advance(&mut self, step: u32) {
+        for (i, z) in self.z.iter().enumerate() {
+            let mut r = Complex64::new(self.r_re[i], self.r_im[i]);
+            for _ in 0..step {
+                r *= z;
+            }
+            self.r_re[i] = r.re;
+            self.r_im[i] = r.im;
+        }
+    }
+}
+
 impl LinkPaths {
     /// Prepares `paths` (traced to the local antenna's reference point) for the fixed AP
     /// antenna `tx`, the band's subcarriers and the box. Diffuse paths are merged into
@@ -250,18 +302,24 @@ impl LinkPaths {
             polylines.push(line);
         }
         let grid = subcarrier_grid(freqs_hz);
-        let step_phase = match &grid {
-            Some((df, _)) => paths
-                .paths
-                .iter()
-                .map(|p| Complex64::from_polar(1.0, -std::f64::consts::TAU * df * p.delay_s))
-                .collect(),
-            None => Vec::new(),
-        };
+        let n = paths.len();
+        let (mut phasor_re, mut phasor_im) = (Vec::new(), Vec::new());
+        if grid.is_some() {
+            phasor_re.reserve(n * freqs_hz.len());
+            phasor_im.reserve(n * freqs_hz.len());
+            for &f in freqs_hz {
+                for p in &paths.paths {
+                    let e = Complex64::from_polar(1.0, -std::f64::consts::TAU * f * p.delay_s);
+                    phasor_re.push(e.re);
+                    phasor_im.push(e.im);
+                }
+            }
+        }
         Self {
             paths,
             v,
-            step_phase,
+            phasor_re,
+            phasor_im,
             freqs_hz: freqs_hz.to_vec(),
             grid,
             polylines,
@@ -276,55 +334,109 @@ impl LinkPaths {
         self.v.is_empty()
     }
 
-    /// Per path and subcarrier, `b_i[k] = a_i exp(-j 2 pi f_k (tau_i + k_arr . dr / c))`
-    /// for receive antenna `rx` whose phase centre sits `dr_rx_m` from the traced point.
-    pub fn weighted(&self, rx: &Antenna, dr_rx_m: DVec3) -> Vec<Complex64> {
-        let mut out = Vec::with_capacity(self.len() * self.freqs_hz.len());
-        self.each_term(rx, dr_rx_m, |_, b| out.push(b));
-        out
-    }
-
-    /// `H[k] = sum_i b_i[k]` of [`Self::weighted`] without storing the terms (the same
-    /// products added in the same order as [`Self::sum`] with no weights: the same bits).
-    pub fn channel(&self, rx: &Antenna, dr_rx_m: DVec3, out: &mut [Complex64]) {
-        out.iter_mut().for_each(|h| *h = Complex64::new(0.0, 0.0));
-        self.each_term(rx, dr_rx_m, |k, b| out[k] += b);
-    }
-
-    /// Calls `emit(k, b_i[k])` for every path `i` in order and every subcarrier `k`.
-    fn each_term(&self, rx: &Antenna, dr_rx_m: DVec3, mut emit: impl FnMut(usize, Complex64)) {
-        for (i, p) in self.paths.paths.iter().enumerate() {
+    /// The receive side of every path for antenna `rx` with its phase centre `dr_rx_m` from
+    /// the traced point ([`StateFactors`]; on the grid only).
+    fn factors(&self, rx: &Antenna, dr_rx_m: DVec3, df: f64) -> StateFactors {
+        let n = self.len();
+        let shifted = dr_rx_m != DVec3::ZERO;
+        let mut f = StateFactors {
+            r_re: Vec::with_capacity(n),
+            r_im: Vec::with_capacity(n),
+            z: Vec::with_capacity(if shifted { n } else { 0 }),
+        };
+        for (p, v) in self.paths.paths.iter().zip(&self.v) {
             let c_r = rx.field_world(-p.k_arr);
-            let v = &self.v[i];
-            let a = c_r[0] * v[0] + c_r[1] * v[1] + c_r[2] * v[2];
-            // The path's delay to the phase centre.
-            let shift_s = p.k_arr.dot(dr_rx_m) / C0;
-            let t_s = p.delay_s + shift_s;
-            match &self.grid {
-                Some((df, steps)) => {
-                    // exp(-j 2 pi f_k t) by its ramp over the grid (rounding ~1e-16 per step).
-                    let mut ramp =
-                        Complex64::from_polar(1.0, -std::f64::consts::TAU * self.freqs_hz[0] * t_s);
-                    let unit =
-                        self.step_phase[i] * unit_phase(-std::f64::consts::TAU * df * shift_s);
-                    let mut powers = [Complex64::new(1.0, 0.0); MAX_GRID_STEP as usize + 1];
-                    for n in 1..powers.len() {
-                        powers[n] = powers[n - 1] * unit;
+            let mut a = c_r[0] * v[0] + c_r[1] * v[1] + c_r[2] * v[2];
+            if shifted {
+                // The path's extra delay to the phase centre.
+                let shift_s = p.k_arr.dot(dr_rx_m) / C0;
+                a *=
+                    Complex64::from_polar(1.0, -std::f64::consts::TAU * self.freqs_hz[0] * shift_s);
+                f.z.push(unit_phase(-std::f64::consts::TAU * df * shift_s));
+            }
+            f.r_re.push(a.re);
+            f.r_im.push(a.im);
+        }
+        f
+    }
+
+    /// Calls `emit(k, i, b_i[k])` for every subcarrier `k` and path `i`, `b_i[k] = a_i
+    /// exp(-j 2 pi f_k (tau_i + s_i))` of [`Self::weighted`] (on the grid: `r_i z_i^(n_k)`
+    /// times the path's stored phasor).
+    fn each_term(
+        &self,
+        rx: &Antenna,
+        dr_rx_m: DVec3,
+        mut emit: impl FnMut(usize, usize, Complex64),
+    ) {
+        let n = self.len();
+        match &self.grid {
+            Some((df, steps)) => {
+                let mut f = self.factors(rx, dr_rx_m, *df);
+                for (k, &step) in steps.iter().enumerate() {
+                    if k > 0 {
+                        f.advance(step);
                     }
-                    for (k, &step) in steps.iter().enumerate() {
-                        ramp *= powers[step as usize];
-                        emit(k, a * ramp);
+                    let (p_re, p_im) = (
+                        &self.phasor_re[k * n..(k + 1) * n],
+                        &self.phasor_im[k * n..(k + 1) * n],
+                    );
+                    for i in 0..n {
+                        let r = Complex64::new(f.r_re[i], f.r_im[i]);
+                        emit(k, i, r * Complex64::new(p_re[i], p_im[i]));
                     }
                 }
-                None => {
+            }
+            None => {
+                for (i, p) in self.paths.paths.iter().enumerate() {
+                    let c_r = rx.field_world(-p.k_arr);
+                    let v = &self.v[i];
+                    let a = c_r[0] * v[0] + c_r[1] * v[1] + c_r[2] * v[2];
+                    let t_s = p.delay_s + p.k_arr.dot(dr_rx_m) / C0;
                     for (k, &f) in self.freqs_hz.iter().enumerate() {
                         emit(
                             k,
+                            i,
                             a * Complex64::from_polar(1.0, -std::f64::consts::TAU * f * t_s),
                         );
                     }
                 }
             }
+        }
+    }
+
+    /// Per path and subcarrier, `b_i[k] = a_i exp(-j 2 pi f_k (tau_i + k_arr . dr / c))`
+    /// for receive antenna `rx` whose phase centre sits `dr_rx_m` from the traced point
+    /// (path-major: `[i * 30 + k]`).
+    pub fn weighted(&self, rx: &Antenna, dr_rx_m: DVec3) -> Vec<Complex64> {
+        let nk = self.freqs_hz.len();
+        let mut out = vec![Complex64::new(0.0, 0.0); self.len() * nk];
+        self.each_term(rx, dr_rx_m, |k, i, b| out[i * nk + k] = b);
+        out
+    }
+
+    /// `H[k] = sum_i b_i[k]` of [`Self::weighted`] without storing the terms: on the grid a
+    /// product of the state's factors with the stored phasors, summed in SIMD lanes.
+    pub fn channel(&self, rx: &Antenna, dr_rx_m: DVec3, out: &mut [Complex64]) {
+        out.iter_mut().for_each(|h| *h = Complex64::new(0.0, 0.0));
+        let n = self.len();
+        match &self.grid {
+            Some((df, steps)) => {
+                let mut f = self.factors(rx, dr_rx_m, *df);
+                for (k, &step) in steps.iter().enumerate() {
+                    if k > 0 {
+                        f.advance(step);
+                    }
+                    let rows = k * n..(k + 1) * n;
+                    out[k] = dot(
+                        &f.r_re,
+                        &f.r_im,
+                        &self.phasor_re[rows.clone()],
+                        &self.phasor_im[rows],
+                    );
+                }
+            }
+            None => self.each_term(rx, dr_rx_m, |k, _, b| out[k] += b),
         }
     }
 

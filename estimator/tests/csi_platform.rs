@@ -232,6 +232,14 @@ fn reweighting_a_rotated_displaced_antenna_equals_rts_displaced_cfr() {
         for (x, w) in h.iter().zip(&want) {
             assert!((x - w).norm() < EXACT * w.norm().max(1e-20), "{x} vs {w}");
         }
+        // The summed channel (the scans' fast path: stored phasors, SIMD sums) is the same.
+        link.channel(&rx, dr, &mut h);
+        for (x, w) in h.iter().zip(&want) {
+            assert!(
+                (x - w).norm() < EXACT * w.norm().max(1e-20),
+                "channel: {x} vs {w}"
+            );
+        }
     }
 }
 
