@@ -226,6 +226,14 @@ fn subcarrier_grid(freqs_hz: &[f64]) -> Option<(f64, Vec<u32>)> {
     Some((df, steps))
 }
 
+/// What a link's scan leaves out: its weakest paths, while their AP-side amplitudes `|v_i|`
+/// (transmit pattern, transfer, spreading and box included) add up to at most this fraction
+/// of the strongest's. -60 dB: the channel moves by at most 1e-3 of the strongest path's
+/// amplitude times the receive field, 30 dB under the int8 CSI's quantisation step (1/32
+/// of the RMS entry). Diffraction brings hundreds of paths 40-60 dB down; this drops about
+/// 40 % of a hall link's and every one of them is re-weighted at every motor state.
+pub const PATH_PRUNE_BOUND: f64 = 1e-3;
+
 /// SIMD lanes of the sums over paths (four f64: one AVX2 register).
 const LANES: usize = 4;
 
@@ -280,7 +288,22 @@ impl LinkPaths {
     /// antenna `tx`, the band's subcarriers and the box. Diffuse paths are merged into
     /// clusters first ([`rt::Paths::with_diffuse_clustered`] with the evaluation's cells):
     /// a scan re-weights every path for every motor state and packet.
+    ///
+    /// The weakest paths are left out while their `|v_i|` add up to at most
+    /// [`PATH_PRUNE_BOUND`] of the strongest's ([`rt::paths::kept_by_amplitude`]): with a
+    /// receive field `|C_r| <= g` every state's channel moves by at most `1e-3 g max|v|`.
     pub fn new(paths: rt::Paths, tx: &Antenna, freqs_hz: &[f64], shielding: &ShieldingBox) -> Self {
+        Self::with_prune_bound(paths, tx, freqs_hz, shielding, PATH_PRUNE_BOUND)
+    }
+
+    /// [`Self::new`] with the pruning bound `prune_bound` (0: every path kept).
+    pub fn with_prune_bound(
+        paths: rt::Paths,
+        tx: &Antenna,
+        freqs_hz: &[f64],
+        shielding: &ShieldingBox,
+        prune_bound: f64,
+    ) -> Self {
         let paths = if paths.paths.iter().any(rt::Path::is_diffuse) {
             paths.with_diffuse_clustered(rt::DIFFUSE_CLUSTER_CELL, rt::DIFFUSE_CLUSTER_DELAY_S)
         } else {
@@ -288,13 +311,37 @@ impl LinkPaths {
         };
         let paths = shielding.apply_traced(paths);
         let lambda = paths.wavelength_m();
-        let mut v = Vec::with_capacity(paths.len());
+        let v_all: Vec<[Complex64; 3]> = paths
+            .paths
+            .iter()
+            .map(|p| {
+                let spread = lambda / (4.0 * std::f64::consts::PI * p.length_m)
+                    * shielding.amplitude(p.k_arr);
+                let tv = p.transfer.mul_vec(&tx.field_world(p.k_dep));
+                [tv[0] * spread, tv[1] * spread, tv[2] * spread]
+            })
+            .collect();
+        let norms: Vec<f64> = v_all
+            .iter()
+            .map(|v| v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt())
+            .collect();
+        let keep = rt::paths::kept_by_amplitude(&norms, prune_bound);
+        let mut kept = keep.iter();
+        let paths = rt::Paths {
+            paths: paths
+                .paths
+                .into_iter()
+                .filter(|_| *kept.next().unwrap_or(&true))
+                .collect(),
+            ..paths
+        };
+        let v: Vec<[Complex64; 3]> = v_all
+            .into_iter()
+            .zip(&keep)
+            .filter_map(|(v, &k)| k.then_some(v))
+            .collect();
         let mut polylines = Vec::with_capacity(paths.len());
         for p in &paths.paths {
-            let spread =
-                lambda / (4.0 * std::f64::consts::PI * p.length_m) * shielding.amplitude(p.k_arr);
-            let tv = p.transfer.mul_vec(&tx.field_world(p.k_dep));
-            v.push([tv[0] * spread, tv[1] * spread, tv[2] * spread]);
             let mut line = Vec::with_capacity(p.vertices_m.len() + 2);
             line.push(paths.tx_m);
             line.extend_from_slice(&p.vertices_m);
@@ -332,6 +379,14 @@ impl LinkPaths {
 
     pub fn is_empty(&self) -> bool {
         self.v.is_empty()
+    }
+
+    /// The strongest path's AP-side amplitude `max |v_i|` (what the pruning bound scales).
+    pub fn max_amplitude(&self) -> f64 {
+        self.v
+            .iter()
+            .map(|v| v.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt())
+            .fold(0.0, f64::max)
     }
 
     /// The receive side of every path for antenna `rx` with its phase centre `dr_rx_m` from

@@ -209,7 +209,7 @@ fn reweighting_a_rotated_displaced_antenna_equals_rts_displaced_cfr() {
         )
         .unwrap();
     let tx = Antenna::new(Arc::new(ShortDipole)).with_tilt(0.4, 1.0);
-    let link = LinkPaths::new(
+    let link = LinkPaths::with_prune_bound(
         paths.clone(),
         &tx,
         &freqs,
@@ -221,6 +221,7 @@ fn reweighting_a_rotated_displaced_antenna_equals_rts_displaced_cfr() {
             },
             DVec3::X,
         ),
+        0.0,
     );
     for (a_deg, b_deg) in [(-80.0, 33.7), (10.0, 33.7), (46.0, -12.0)] {
         let frame = local_antenna_frame(f64::to_radians(a_deg), f64::to_radians(b_deg));
@@ -501,4 +502,64 @@ fn a_walking_persons_loss_follows_its_track_packet_by_packet() {
     }
     // The walker both blocks the LoS and clears it during the scan.
     assert!(losses.iter().any(|&l| l > 10.0) && losses.iter().any(|&l| l < 0.5));
+}
+
+/// The scans' pruning of weak paths ([`estimator::platform::PATH_PRUNE_BOUND`]) moves a
+/// diffracting hall link's channel by at most the bound times the strongest path's AP-side
+/// amplitude times the receive field's largest modulus, at every state and subcarrier, and
+/// it does leave paths out.
+#[test]
+fn pruned_paths_move_the_channel_by_at_most_the_bound() {
+    let hw = HardwareConfig::paper();
+    let band = hw.band("5g40").unwrap().clone();
+    let freqs = band.subcarrier_freqs_hz();
+    let scenario = rooms::scenario::Scenario::builtin("hall").unwrap();
+    let tracer = rt::Tracer::new(&scenario.scene().unwrap()).unwrap();
+    let params = rt::TraceParams::builder()
+        .freq_hz(band.center_freq_hz)
+        .max_depth(3)
+        .max_edges(2)
+        .diffraction_depth(2)
+        .build()
+        .unwrap();
+    let paths = tracer
+        .trace(
+            DVec3::new(14.8, 13.0, 1.2),
+            DVec3::new(12.0, 10.0, 1.2),
+            &params,
+        )
+        .unwrap();
+    let tx = Antenna::new(Arc::new(antennas::HalfWaveDipole)).with_tilt(0.5, 0.3);
+    let mut open = hw.shielding.clone();
+    open.enabled = false;
+    let shield = ShieldingBox::new(&open, DVec3::X);
+    let exact = LinkPaths::with_prune_bound(paths.clone(), &tx, &freqs, &shield, 0.0);
+    let pruned = LinkPaths::new(paths, &tx, &freqs, &shield);
+    assert!(
+        pruned.len() < exact.len() && !pruned.is_empty(),
+        "{} of {} kept",
+        pruned.len(),
+        exact.len()
+    );
+    assert_eq!(exact.max_amplitude(), pruned.max_amplitude());
+    // |C_r| of the half-wave dipole is at most sqrt(1.641).
+    let g = antennas::pattern::HALF_WAVE_DIRECTIVITY.sqrt();
+    let bound = estimator::platform::PATH_PRUNE_BOUND * g * exact.max_amplitude();
+    let mut worst: f64 = 0.0;
+    for a_deg in (-90..=90).step_by(10) {
+        let frame = local_antenna_frame(f64::from(a_deg).to_radians(), -0.8);
+        let rx = Antenna::new(Arc::new(antennas::HalfWaveDipole)).with_rotation(frame);
+        let dr = frame * DVec3::new(-0.01, 0.0, 0.02);
+        let (mut h0, mut h1) = (
+            vec![Complex64::new(0.0, 0.0); 30],
+            vec![Complex64::new(0.0, 0.0); 30],
+        );
+        exact.channel(&rx, dr, &mut h0);
+        pruned.channel(&rx, dr, &mut h1);
+        for (a, b) in h0.iter().zip(&h1) {
+            worst = worst.max((a - b).norm());
+        }
+    }
+    assert!(worst <= bound, "moved by {worst:e}, bound {bound:e}");
+    assert!(worst > 0.0);
 }

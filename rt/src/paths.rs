@@ -32,6 +32,27 @@ pub struct Path {
     pub transfer: CMat3,
 }
 
+/// Which of the terms with amplitudes `amp` a pruning keeps: the weakest are dropped (ties
+/// in index order) while their amplitudes add up to at most `bound` times the largest, so
+/// a sum of the terms, each times a factor of modulus at most `g`, moves by at most `bound
+/// g max(amp)` ([`Paths::pruned`]).
+pub fn kept_by_amplitude(amp: &[f64], bound: f64) -> Vec<bool> {
+    let strongest = amp.iter().copied().fold(0.0, f64::max);
+    let mut order: Vec<usize> = (0..amp.len()).collect();
+    order.sort_by(|&i, &j| amp[i].total_cmp(&amp[j]).then(i.cmp(&j)));
+    let budget = bound * strongest;
+    let mut dropped = 0.0;
+    let mut keep = vec![true; amp.len()];
+    for i in order {
+        if dropped + amp[i] > budget {
+            break;
+        }
+        dropped += amp[i];
+        keep[i] = false;
+    }
+    keep
+}
+
 impl Path {
     /// `|T|_F / L`: with antennas of field `|c| <= 1`, `|a| <= lambda / (4 pi) |T|_F / L`.
     pub fn amplitude(&self) -> f64 {
@@ -102,20 +123,7 @@ impl Paths {
     /// of the strongest path, under the int8 CSI's quantisation by tens of dB.
     pub fn pruned(self, bound: f64) -> Paths {
         let amp: Vec<f64> = self.paths.iter().map(Path::amplitude).collect();
-        let strongest = amp.iter().copied().fold(0.0, f64::max);
-        let mut order: Vec<usize> = (0..amp.len()).collect();
-        order.sort_by(|&i, &j| amp[i].total_cmp(&amp[j]).then(i.cmp(&j)));
-        let budget = bound * strongest;
-        let mut dropped = 0.0;
-        let mut keep = vec![true; amp.len()];
-        for i in order {
-            if dropped + amp[i] > budget {
-                break;
-            }
-            dropped += amp[i];
-            keep[i] = false;
-        }
-        let mut keep = keep.into_iter();
+        let mut keep = kept_by_amplitude(&amp, bound).into_iter();
         Paths {
             paths: self
                 .paths
