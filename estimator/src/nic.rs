@@ -253,22 +253,22 @@ impl NicModel {
 
         let noise_sd = (noise_mw / 2.0).sqrt();
         let mut csi = vec![Complex64::new(0.0, 0.0); n_tx * n_rx * SUBCARRIERS];
+        // exp(j(beta + psi_m - 2 pi k df eps)) as the timing ramp over the subcarriers, common
+        // to the chains, times each chain's phase: 33 sin/cos per packet instead of 90.
+        let mut ramp = [Complex64::new(0.0, 0.0); SUBCARRIERS];
+        for (r, &k) in ramp.iter_mut().zip(&self.subcarrier_indices) {
+            let phase = -std::f64::consts::TAU * f64::from(k) * self.subcarrier_spacing_hz * eps_s;
+            *r = Complex64::from_polar(amp, phase);
+        }
         for rx in 0..n_rx {
-            let rot: Vec<Complex64> = self
-                .subcarrier_indices
-                .iter()
-                .map(|&k| {
-                    let phase = beta + self.chain_phase_rad[rx]
-                        - std::f64::consts::TAU * f64::from(k) * self.subcarrier_spacing_hz * eps_s;
-                    Complex64::from_polar(1.0, phase)
-                })
-                .collect();
+            let chain = Complex64::from_polar(1.0, beta + self.chain_phase_rad[rx]);
+            let rot: [Complex64; SUBCARRIERS] = std::array::from_fn(|k| ramp[k] * chain);
             for tx in 0..n_tx {
                 for k in 0..SUBCARRIERS {
                     let i = h.index(tx, rx, k);
                     let zr: f64 = rng.sample(StandardNormal);
                     let zi: f64 = rng.sample(StandardNormal);
-                    let y = amp * h.h[i] * rot[k] + Complex64::new(zr, zi) * noise_sd;
+                    let y = h.h[i] * rot[k] + Complex64::new(zr, zi) * noise_sd;
                     let c = y * gain;
                     csi[i] = if cfg.quantise {
                         Complex64::new(quantise(c.re), quantise(c.im))
