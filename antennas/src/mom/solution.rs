@@ -529,24 +529,66 @@ impl Solution {
         let rules: Vec<Vec<(f64, f64)>> = (0..=4).map(gauss_legendre).collect();
         let w = 2.0 * PI * self.freq_hz;
         let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * scale;
-        let mut points = Vec::new();
+        let mut runs: Vec<RadiationRun> = Vec::new();
         for (ip, piece) in self.mesh.pieces.iter().enumerate() {
             let [i0, i1] = ends[ip];
             if i0.norm_sqr() + i1.norm_sqr() == 0.0 {
                 continue;
             }
-            for &(x, wq) in &rules[radiation_points(k * piece.length)] {
-                let u = 0.5 * (x + 1.0);
-                let r = (piece.start + piece.dir * (u * piece.length) - reference_m) * k;
-                let cur = (i0 * (1.0 - u) + i1 * u) * (0.5 * wq * piece.length) * c;
-                points.push((r, piece.dir, cur));
+            let rule = &rules[radiation_points(k * piece.length)];
+            let cur = rule
+                .iter()
+                .map(|&(x, wq)| {
+                    let u = 0.5 * (x + 1.0);
+                    (i0 * (1.0 - u) + i1 * u) * (0.5 * wq * piece.length) * c
+                })
+                .collect::<Vec<_>>();
+            let origin = (piece.start - reference_m) * k;
+            let step = piece.dir * (piece.length * k);
+            // A piece that continues the last run (same line, length and rule, starting where
+            // the run's last piece ends) joins it: its phases follow by one product.
+            if let Some(run) = runs.last_mut() {
+                let next = run.origin + run.step * run.pieces as f64;
+                if run.step == step
+                    && run.u.len() == rule.len()
+                    && (next - origin).length() <= 1e-9 * step.length()
+                {
+                    run.cur.extend(cur);
+                    run.pieces += 1;
+                    continue;
+                }
             }
+            runs.push(RadiationRun {
+                origin,
+                step,
+                s_hat: piece.dir,
+                u: rule.iter().map(|&(x, _)| 0.5 * (x + 1.0)).collect(),
+                cur,
+                pieces: 1,
+            });
         }
         WirePattern {
-            points,
+            runs,
             name: name.to_string(),
         }
     }
+}
+
+/// Equal collinear pieces end to end with the same quadrature rule: piece `m`'s point `q`
+/// sits at `origin + (m + u_q) step` (times k), so its phase `exp(j r_hat . r)` is the
+/// run's start phase times `exp(j r_hat . step)^m exp(j u_q r_hat . step)`: `2 + q` sin/cos
+/// per run and direction instead of one per point (a pattern table samples thousands of
+/// directions per embedded pattern, ninety patterns per coupled pair).
+#[derive(Debug, Clone)]
+struct RadiationRun {
+    origin: DVec3,
+    step: DVec3,
+    s_hat: DVec3,
+    /// The rule's positions along a piece, in [0, 1].
+    u: Vec<f64>,
+    /// Weighted current times the field constant, `[m * u.len() + q]`.
+    cur: Vec<Complex64>,
+    pieces: usize,
 }
 
 /// A far-field pattern computed from wire currents (an embedded element's, a NEC-2 deck's):
@@ -554,9 +596,8 @@ impl Solution {
 /// with `s` the gain normalisation.
 #[derive(Debug, Clone)]
 pub struct WirePattern {
-    /// Quadrature points: position times k (rad), direction, weighted current times the
-    /// field constant.
-    points: Vec<(DVec3, DVec3, Complex64)>,
+    /// The quadrature points, in runs of equal collinear pieces.
+    runs: Vec<RadiationRun>,
     name: String,
 }
 
@@ -564,11 +605,39 @@ impl WirePattern {
     /// The field as a Cartesian complex vector (transverse to `dir`) towards unit `dir`.
     pub fn field_vector(&self, dir: DVec3) -> CVec3 {
         let mut n = [Complex64::new(0.0, 0.0); 3];
-        for (r, s, c) in &self.points {
-            let v = *c * Complex64::from_polar(1.0, dir.dot(*r));
-            n[0] += v * s.x;
-            n[1] += v * s.y;
-            n[2] += v * s.z;
+        let mut eq = [Complex64::new(0.0, 0.0); 5];
+        for run in &self.runs {
+            let x = dir.dot(run.step);
+            if run.pieces == 1 {
+                // A lone piece (a wire's half-segment ends): one sin/cos per point.
+                let x0 = dir.dot(run.origin);
+                let mut sum = Complex64::new(0.0, 0.0);
+                for (c, &u) in run.cur.iter().zip(&run.u) {
+                    sum += c * Complex64::from_polar(1.0, x0 + u * x);
+                }
+                n[0] += sum * run.s_hat.x;
+                n[1] += sum * run.s_hat.y;
+                n[2] += sum * run.s_hat.z;
+                continue;
+            }
+            let mut phase = Complex64::from_polar(1.0, dir.dot(run.origin));
+            let turn = Complex64::from_polar(1.0, x);
+            let nq = run.u.len();
+            for (e, &u) in eq.iter_mut().zip(&run.u) {
+                *e = Complex64::from_polar(1.0, u * x);
+            }
+            let mut sum = Complex64::new(0.0, 0.0);
+            for piece in run.cur.chunks_exact(nq) {
+                let mut v = Complex64::new(0.0, 0.0);
+                for (c, e) in piece.iter().zip(&eq) {
+                    v += c * e;
+                }
+                sum += v * phase;
+                phase *= turn;
+            }
+            n[0] += sum * run.s_hat.x;
+            n[1] += sum * run.s_hat.y;
+            n[2] += sum * run.s_hat.z;
         }
         let nd = n[0] * dir.x + n[1] * dir.y + n[2] * dir.z;
         [n[0] - nd * dir.x, n[1] - nd * dir.y, n[2] - nd * dir.z]
@@ -587,5 +656,100 @@ impl FieldPattern for WirePattern {
 
     fn name(&self) -> &str {
         &self.name
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mom::{Wire, WireModel};
+
+    /// The field of the runs (phases by products along equal pieces) is the radiation
+    /// integral summed point by point with its own `sin`/`cos`, to rounding: a bent pair of
+    /// wires (three parts, pieces of two rules) in many directions.
+    #[test]
+    fn runs_sum_the_radiation_integral_point_by_point() {
+        let f = 5.19e9;
+        let wire = |tag, segments, a: DVec3, b: DVec3| Wire {
+            tag,
+            segments,
+            start_m: a,
+            end_m: b,
+            radius_m: 2e-4,
+        };
+        let model = WireModel::new(vec![
+            wire(
+                1,
+                21,
+                DVec3::new(0.0, 0.0, -0.03),
+                DVec3::new(0.0, 0.0, 0.03),
+            ),
+            wire(
+                2,
+                9,
+                DVec3::new(0.01, 0.02, 0.0),
+                DVec3::new(0.03, 0.025, 0.04),
+            ),
+            wire(
+                3,
+                3,
+                DVec3::new(0.03, 0.025, 0.04),
+                DVec3::new(0.03, 0.06, 0.05),
+            ),
+        ]);
+        let source = Source {
+            at: SegmentRef {
+                tag: 1,
+                segment: 11,
+            },
+            voltage: Complex64::new(1.0, 0.0),
+        };
+        let sol = model.solve(f, &[source]).unwrap();
+        let reference = DVec3::new(0.004, -0.002, 0.01);
+        let pattern = sol.pattern(reference, "test");
+        assert!(
+            pattern.runs.iter().any(|r| r.pieces > 5),
+            "interior pieces join"
+        );
+        // The points as the runs hold them, each phase on its own.
+        let k = 2.0 * PI * f / SPEED_OF_LIGHT_M_S;
+        let ends = sol.mesh.piece_end_currents(&sol.coef);
+        let rules: Vec<Vec<(f64, f64)>> = (0..=4).map(gauss_legendre).collect();
+        let direct = |dir: DVec3| -> [Complex64; 3] {
+            let mut n = [Complex64::new(0.0, 0.0); 3];
+            for (ip, piece) in sol.mesh.pieces.iter().enumerate() {
+                let [i0, i1] = ends[ip];
+                for &(x, wq) in &rules[radiation_points(k * piece.length)] {
+                    let u = 0.5 * (x + 1.0);
+                    let r = (piece.start + piece.dir * (u * piece.length) - reference) * k;
+                    let cur = (i0 * (1.0 - u) + i1 * u) * (0.5 * wq * piece.length);
+                    let v = cur * Complex64::from_polar(1.0, dir.dot(r));
+                    n[0] += v * piece.dir.x;
+                    n[1] += v * piece.dir.y;
+                    n[2] += v * piece.dir.z;
+                }
+            }
+            n
+        };
+        let w = 2.0 * PI * f;
+        let scale = (4.0 * PI / (2.0 * eta0() * sol.input_power_w())).sqrt();
+        let c = Complex64::new(0.0, -w * MU0 / (4.0 * PI)) * scale;
+        let mut peak: f64 = 0.0;
+        let mut worst: f64 = 0.0;
+        for i in 0..=12 {
+            for j in 0..24 {
+                let (t, p) = (PI * i as f64 / 12.0, 2.0 * PI * j as f64 / 24.0);
+                let dir = DVec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos());
+                let got = pattern.field_vector(dir);
+                let n = direct(dir).map(|x| x * c);
+                let nd = n[0] * dir.x + n[1] * dir.y + n[2] * dir.z;
+                let want = [n[0] - nd * dir.x, n[1] - nd * dir.y, n[2] - nd * dir.z];
+                for q in 0..3 {
+                    peak = peak.max(want[q].norm());
+                    worst = worst.max((got[q] - want[q]).norm());
+                }
+            }
+        }
+        assert!(peak > 0.1 && worst < 1e-13 * peak, "{worst:e} of {peak}");
     }
 }
