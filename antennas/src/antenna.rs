@@ -122,18 +122,28 @@ impl Antenna {
             .sum()
     }
 
+    /// World direction `dir_world` (any length > 0) as a unit vector in the antenna's frame.
+    pub fn local_dir(&self, dir_world: DVec3) -> DVec3 {
+        (self.world_from_antenna.transpose() * dir_world).normalize()
+    }
+
+    /// A local-frame complex vector in the world frame.
+    pub fn vector_to_world(&self, v: CVec3) -> CVec3 {
+        let r = self.world_from_antenna;
+        let (x, y, z) = (r.x_axis, r.y_axis, r.z_axis);
+        [
+            v[0] * x.x + v[1] * y.x + v[2] * z.x,
+            v[0] * x.y + v[1] * y.y + v[2] * z.y,
+            v[0] * x.z + v[1] * y.z + v[2] * z.z,
+        ]
+    }
+
     /// The far-field pattern as a world-frame complex vector `C_theta theta_hat + C_phi phi_hat`
     /// towards world direction `dir_world` (any length > 0); `|C|^2` is the gain.
     pub fn field_world(&self, dir_world: DVec3) -> CVec3 {
-        let d_local = (self.world_from_antenna.transpose() * dir_world).normalize();
+        let d_local = self.local_dir(dir_world);
         if let Some(v) = self.pattern.field_local_vector(d_local) {
-            let r = self.world_from_antenna;
-            let (x, y, z) = (r.x_axis, r.y_axis, r.z_axis);
-            return [
-                v[0] * x.x + v[1] * y.x + v[2] * z.x,
-                v[0] * x.y + v[1] * y.y + v[2] * z.y,
-                v[0] * x.z + v[1] * y.z + v[2] * z.z,
-            ];
+            return self.vector_to_world(v);
         }
         let (c_theta, c_phi) = self.pattern.field_local_dir(d_local);
         let (theta_hat, phi_hat) = spherical_basis(d_local);

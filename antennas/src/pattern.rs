@@ -34,6 +34,11 @@ pub trait FieldPattern: Send + Sync + std::fmt::Debug {
         None
     }
 
+    /// The pattern as a table, when it is one (for lookups by [`crate::table::Stencil`]).
+    fn as_table(&self) -> Option<&crate::PatternTable> {
+        None
+    }
+
     /// A short name for reports (`half_wave_dipole`, a file name, ...).
     fn name(&self) -> &str;
 }

@@ -45,6 +45,15 @@ pub struct PatternTable {
     cartesian: Vec<CVec3>,
 }
 
+/// A table lookup's 4 x 4 nodes and their weights, and its direction (local frame).
+#[derive(Debug, Clone, Copy)]
+pub struct Stencil {
+    grid: (usize, usize),
+    nodes: [usize; 16],
+    weights: [f64; 16],
+    d: DVec3,
+}
+
 impl std::fmt::Debug for PatternTable {
     /// Name and grid only: the node values would fill a screen.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -162,8 +171,9 @@ impl PatternTable {
         self.nodes[i_theta * self.n_phi + j_phi]
     }
 
-    /// Cartesian node value, with the stencil continued over the poles and across the wrap.
-    fn cart_at(&self, i: isize, j: isize) -> &CVec3 {
+    /// Index of a Cartesian node, with the stencil continued over the poles and across the
+    /// wrap.
+    fn cart_index(&self, i: isize, j: isize) -> usize {
         let last = self.n_theta as isize - 1;
         let n_phi = self.n_phi as isize;
         let (i, j) = if i < 0 {
@@ -173,11 +183,17 @@ impl PatternTable {
         } else {
             (i, j)
         };
-        &self.cartesian[i as usize * self.n_phi + j.rem_euclid(n_phi) as usize]
+        i as usize * self.n_phi + j.rem_euclid(n_phi) as usize
     }
 
     /// The interpolated Cartesian field vector (local frame) at `(theta, phi)`.
     pub fn interpolate_cartesian(&self, theta_rad: f64, phi_rad: f64) -> CVec3 {
+        self.interpolate_stencil(&self.stencil_at(theta_rad, phi_rad, DVec3::ZERO))
+    }
+
+    /// The nodes and weights of a lookup at `(theta, phi)` (`d`: the direction, kept for
+    /// [`Self::field_at`]).
+    fn stencil_at(&self, theta_rad: f64, phi_rad: f64, d: DVec3) -> Stencil {
         let u = (theta_rad.clamp(0.0, PI) / self.theta_step_rad()).min((self.n_theta - 1) as f64);
         let i0 = (u.floor() as isize).min(self.n_theta as isize - 2);
         let t = u - i0 as f64;
@@ -186,17 +202,55 @@ impl PatternTable {
         let s = v - j0 as f64;
         let wt = catmull_rom_weights(t);
         let wp = catmull_rom_weights(s);
-        let mut out = [Complex64::new(0.0, 0.0); 3];
+        let mut st = Stencil {
+            grid: (self.n_theta, self.n_phi),
+            nodes: [0; 16],
+            weights: [0.0; 16],
+            d,
+        };
         for (a, wa) in wt.iter().enumerate() {
             for (b, wb) in wp.iter().enumerate() {
-                let w = wa * wb;
-                let c = self.cart_at(i0 - 1 + a as isize, j0 - 1 + b as isize);
-                for k in 0..3 {
-                    out[k] += c[k] * w;
-                }
+                st.nodes[a * 4 + b] = self.cart_index(i0 - 1 + a as isize, j0 - 1 + b as isize);
+                st.weights[a * 4 + b] = wa * wb;
+            }
+        }
+        st
+    }
+
+    fn interpolate_stencil(&self, st: &Stencil) -> CVec3 {
+        let mut out = [Complex64::new(0.0, 0.0); 3];
+        for (&n, &w) in st.nodes.iter().zip(&st.weights) {
+            let c = &self.cartesian[n];
+            for k in 0..3 {
+                out[k] += c[k] * w;
             }
         }
         out
+    }
+
+    /// The lookup towards unit `d_local` as nodes and weights: a fixed antenna whose table
+    /// changes from state to state (a coupled pair's) looks every table up in the same
+    /// direction, so the angles and weights are found once ([`Self::field_at`]).
+    pub fn stencil(&self, d_local: DVec3) -> Stencil {
+        let theta = d_local.z.clamp(-1.0, 1.0).acos();
+        let phi = d_local.y.atan2(d_local.x);
+        self.stencil_at(theta, phi, d_local)
+    }
+
+    /// [`FieldPattern::field_local_vector`] through a [`Self::stencil`] of a table on the
+    /// same grid (the same bits; another grid takes a fresh stencil).
+    pub fn field_at(&self, st: &Stencil) -> CVec3 {
+        if st.grid != (self.n_theta, self.n_phi) {
+            return self.field_at(&self.stencil(st.d));
+        }
+        let v = self.interpolate_stencil(st);
+        let d = st.d;
+        let radial = v[0] * d.x + v[1] * d.y + v[2] * d.z;
+        [
+            v[0] - radial * d.x,
+            v[1] - radial * d.y,
+            v[2] - radial * d.z,
+        ]
     }
 
     /// The table as CSV text in the complex format ([`CSV_COMPLEX_HEADER`]), nodes in theta
@@ -426,15 +480,10 @@ impl FieldPattern for PatternTable {
     /// C_phi phi_hat` of [`Self::field_local`] (the basis is orthonormal), without the angles'
     /// `sin`/`cos`.
     fn field_local_vector(&self, d_local: DVec3) -> Option<CVec3> {
-        let theta = d_local.z.clamp(-1.0, 1.0).acos();
-        let phi = d_local.y.atan2(d_local.x);
-        let v = self.interpolate_cartesian(theta, phi);
-        let radial = v[0] * d_local.x + v[1] * d_local.y + v[2] * d_local.z;
-        Some([
-            v[0] - radial * d_local.x,
-            v[1] - radial * d_local.y,
-            v[2] - radial * d_local.z,
-        ])
+        Some(self.field_at(&self.stencil(d_local)))
+    }
+    fn as_table(&self) -> Option<&PatternTable> {
+        Some(self)
     }
     fn name(&self) -> &str {
         &self.name

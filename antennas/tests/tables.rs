@@ -354,3 +354,24 @@ fn cartesian_lookup_is_the_angle_lookup() {
         }
     }
 }
+
+/// A stencil found on one table looks up another table on the same grid exactly as the
+/// other table's own lookup does (bit for bit), and a table on another grid takes a fresh
+/// stencil.
+#[test]
+fn a_stencil_serves_every_table_on_its_grid() {
+    let a = PatternTable::sample(&HalfWaveDipole, 37, 72).unwrap();
+    let b = PatternTable::sample(
+        &WithCrossPolar::new(Arc::new(ShortDipole), 9.0).unwrap(),
+        37,
+        72,
+    )
+    .unwrap();
+    let c = PatternTable::sample(&ShortDipole, 19, 36).unwrap();
+    for (t, p) in random_dirs(5, 200) {
+        let d = antennas::pattern::dir_from_angles(t, p);
+        let st = a.stencil(d);
+        assert_eq!(b.field_at(&st), b.field_local_vector(d).unwrap());
+        assert_eq!(c.field_at(&st), c.field_local_vector(d).unwrap());
+    }
+}

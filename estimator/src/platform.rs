@@ -22,6 +22,7 @@
 
 use std::sync::Arc;
 
+use antennas::table::Stencil;
 use antennas::Antenna;
 use glam::{DMat3, DVec3};
 use num_complex::Complex64;
@@ -392,6 +393,16 @@ impl LinkPaths {
     /// The receive side of every path for antenna `rx` with its phase centre `dr_rx_m` from
     /// the traced point ([`StateFactors`]; on the grid only).
     fn factors(&self, rx: &Antenna, dr_rx_m: DVec3, df: f64) -> StateFactors {
+        self.factors_by(dr_rx_m, df, |_, p| rx.field_world(-p.k_arr))
+    }
+
+    /// [`Self::factors`] with the receive field of path `i` from `field(i, path)`.
+    fn factors_by(
+        &self,
+        dr_rx_m: DVec3,
+        df: f64,
+        field: impl Fn(usize, &rt::Path) -> antennas::CVec3,
+    ) -> StateFactors {
         let n = self.len();
         let shifted = dr_rx_m != DVec3::ZERO;
         let mut f = StateFactors {
@@ -399,8 +410,8 @@ impl LinkPaths {
             r_im: Vec::with_capacity(n),
             z: Vec::with_capacity(if shifted { n } else { 0 }),
         };
-        for (p, v) in self.paths.paths.iter().zip(&self.v) {
-            let c_r = rx.field_world(-p.k_arr);
+        for (i, (p, v)) in self.paths.paths.iter().zip(&self.v).enumerate() {
+            let c_r = field(i, p);
             let mut a = c_r[0] * v[0] + c_r[1] * v[1] + c_r[2] * v[2];
             if shifted {
                 // The path's extra delay to the phase centre.
@@ -492,6 +503,41 @@ impl LinkPaths {
                 }
             }
             None => self.each_term(rx, dr_rx_m, |k, _, b| out[k] += b),
+        }
+    }
+
+    /// The table lookups of a fixed antenna `rx` (a table pattern), one per path: a coupled
+    /// pair's fixed antenna has its own table at every motor state but sees every path from
+    /// the same direction ([`Self::channel_by_stencils`]). `None` for other patterns.
+    pub fn stencils(&self, rx: &Antenna) -> Option<Vec<Stencil>> {
+        let table = rx.pattern.as_table()?;
+        Some(
+            self.paths
+                .paths
+                .iter()
+                .map(|p| table.stencil(rx.local_dir(-p.k_arr)))
+                .collect(),
+        )
+    }
+
+    /// [`Self::channel`] with the phase centre at the traced point, through `stencils` of
+    /// [`Self::stencils`] (the same bits: only the angles and weights are not found again).
+    pub fn channel_by_stencils(&self, rx: &Antenna, stencils: &[Stencil], out: &mut [Complex64]) {
+        let (Some(table), Some((df, _))) = (rx.pattern.as_table(), &self.grid) else {
+            return self.channel(rx, DVec3::ZERO, out);
+        };
+        let f = self.factors_by(DVec3::ZERO, *df, |i, _| {
+            rx.vector_to_world(table.field_at(&stencils[i]))
+        });
+        let n = self.len();
+        for (k, h) in out.iter_mut().enumerate() {
+            let rows = k * n..(k + 1) * n;
+            *h = dot(
+                &f.r_re,
+                &f.r_im,
+                &self.phasor_re[rows.clone()],
+                &self.phasor_im[rows],
+            );
         }
     }
 
@@ -648,14 +694,24 @@ pub fn synthesize_scan(
             Vec::new()
         }
     };
+    // Coupled, antenna 2's table changes per state but not its direction to each path.
+    let stencils: Vec<Option<Vec<Stencil>>> = if coupled && !dynamic {
+        let ant2 = ant2_at(0);
+        links.links.iter().map(|l| l[1].stencils(&ant2)).collect()
+    } else {
+        vec![None; n_tx]
+    };
     let fixed_channels = |ant2: &Antenna| -> Vec<[Complex64; SUBCARRIERS]> {
         links
             .links
             .iter()
-            .map(|l| {
+            .zip(&stencils)
+            .map(|(l, st)| {
                 let mut buf = [Complex64::new(0.0, 0.0); SUBCARRIERS];
-                if !dynamic {
-                    l[1].channel(ant2, DVec3::ZERO, &mut buf);
+                match (dynamic, st) {
+                    (true, _) => {}
+                    (false, Some(st)) => l[1].channel_by_stencils(ant2, st, &mut buf),
+                    (false, None) => l[1].channel(ant2, DVec3::ZERO, &mut buf),
                 }
                 buf
             })
