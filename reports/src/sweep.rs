@@ -301,7 +301,9 @@ pub struct Sweep {
     /// The runs without a mechanism, when the side-by-side experiments need them.
     baselines: Vec<(Contrast, RunConfig)>,
     /// The shielding box study's runs that are not the run itself.
-    box_runs: Vec<(BoxVariant, RunConfig)>,
+    /// Each box run's configuration, and whether it is the main run's (its units then share
+    /// the main units' outputs).
+    box_runs: Vec<(BoxVariant, RunConfig, bool)>,
     units: Vec<Unit>,
     fingerprint: String,
     /// Formats and size of the report's figures: how results are shown, not what is
@@ -447,10 +449,9 @@ impl Sweep {
                 if specs.is_empty() {
                     continue;
                 }
-                box_runs.push((
-                    variant,
-                    box_study::variant_config(&config, variant.model, variant.band),
-                ));
+                let cfg = box_study::variant_config(&config, variant.model, variant.band);
+                let same = format!("{:?}", cfg.effective()) == format!("{:?}", config.effective());
+                box_runs.push((variant, cfg, same));
                 units.extend(specs.into_iter().map(|spec| Unit {
                     spec,
                     without: None,
@@ -536,7 +537,23 @@ impl Sweep {
                 .and_then(|c| self.baselines.iter().position(|(b, _)| *b == c));
             let boxed = unit
                 .shielding
-                .and_then(|v| self.box_runs.iter().position(|(b, _)| *b == v));
+                .and_then(|v| self.box_runs.iter().position(|(b, _, _)| *b == v));
+            // A box run whose configuration is the main run's (the cone of the hardware file
+            // at its repeats, as in a quick run) is the main unit's output: shared, not rerun.
+            let shared = boxed.filter(|&i| self.box_runs[i].2).and_then(|_| {
+                let main = Unit::main(unit.spec).key();
+                outputs
+                    .iter()
+                    .find(|(u, _): &&UnitOutput| u.key() == main)
+                    .map(|(_, o)| o.clone())
+            });
+            if let Some(mut o) = shared {
+                (o.trace_s, o.synth_s, o.pipeline_s, o.wall_s) = (0.0, 0.0, 0.0, 0.0);
+                self.store_unit(&path, &unit, &o)?;
+                log(&unit, &o, false);
+                outputs.push((unit, o));
+                continue;
+            }
             let (slot, config) = match (base, boxed) {
                 (Some(i), _) => (&mut base_ctxs[i], &self.baselines[i].1),
                 (None, Some(i)) => (&mut box_ctxs[i], &self.box_runs[i].1),
@@ -552,18 +569,9 @@ impl Sweep {
                 ReportsError::invalid(format!("experiment {}", unit.key()), e.to_string())
             })?;
             o.id = unit.spec.id;
-            let record = UnitRecord {
-                fingerprint: self.fingerprint.clone(),
-                key: unit.key(),
-                output: o,
-            };
-            let mut bytes = Vec::new();
-            ciborium::into_writer(&record, &mut bytes).map_err(|e| {
-                ReportsError::invalid(format!("unit {}", unit.key()), e.to_string())
-            })?;
-            write_atomic(&path, &bytes)?;
-            log(&unit, &record.output, false);
-            outputs.push((unit, record.output));
+            self.store_unit(&path, &unit, &o)?;
+            log(&unit, &o, false);
+            outputs.push((unit, o));
         }
         if let Some(shard) = shard {
             let m = ShardManifest {
@@ -582,6 +590,19 @@ impl Sweep {
             write_atomic(&manifest, format!("{text}\n").as_bytes())?;
         }
         Ok(outputs)
+    }
+
+    /// Writes a finished unit's record to `path`.
+    fn store_unit(&self, path: &Path, unit: &Unit, output: &ExperimentOutput) -> Result<()> {
+        let record = UnitRecord {
+            fingerprint: self.fingerprint.clone(),
+            key: unit.key(),
+            output: output.clone(),
+        };
+        let mut bytes = Vec::new();
+        ciborium::into_writer(&record, &mut bytes)
+            .map_err(|e| ReportsError::invalid(format!("unit {}", unit.key()), e.to_string()))?;
+        write_atomic(path, &bytes)
     }
 
     /// The whole of `anteumbler evaluate`: [`Sweep::run_units`], then, without a shard,
@@ -1114,6 +1135,37 @@ mod tests {
         );
         assert!(Shard::from_env(env(&[("JOB_COMPLETION_INDEX", "3")]), Some(3)).is_err());
         assert_eq!(Shard::from_env(env(&[]), None).ok().flatten(), None);
+    }
+
+    #[test]
+    fn box_runs_of_the_main_configuration_share_its_units() {
+        let quick = Sweep::new(Settings {
+            quick: true,
+            ..Settings::default()
+        })
+        .unwrap();
+        // A quick run's cone at the orientation band is the main run (3 repeats <= 10);
+        // the traced box and the other band are not.
+        let shared: Vec<(ShieldingModel, &str)> = quick
+            .box_runs
+            .iter()
+            .filter(|r| r.2)
+            .map(|r| (r.0.model, r.0.band))
+            .collect();
+        assert_eq!(
+            shared,
+            vec![(ShieldingModel::Cone, experiments::ORIENTATION_BAND)]
+        );
+        // A full run's study has 10 repeats of the main run's 100: nothing is shared.
+        let full = Sweep::new(Settings::default()).unwrap();
+        assert!(full.box_runs.iter().all(|r| !r.2));
+        // Any repeats up to the study's 10 share it, given or by default.
+        let few = Sweep::new(Settings {
+            repeats: Some(7),
+            ..Settings::default()
+        })
+        .unwrap();
+        assert_eq!(few.box_runs.iter().filter(|r| r.2).count(), 1);
     }
 
     #[test]

@@ -485,6 +485,25 @@ pub struct RunConfig {
     pub orientation_band: Option<String>,
 }
 
+impl RunConfig {
+    /// The configuration with its defaults filled in (repeats, orientation band): two runs
+    /// whose effective configurations are equal give the same outputs.
+    pub fn effective(&self) -> RunConfig {
+        let mut c = self.clone();
+        c.repeats = Some(self.repeats.unwrap_or(if self.quick {
+            QUICK_REPEATS
+        } else {
+            FULL_REPEATS
+        }));
+        c.orientation_band = Some(
+            self.orientation_band
+                .clone()
+                .unwrap_or_else(|| ORIENTATION_BAND.to_string()),
+        );
+        c
+    }
+}
+
 /// Rays per AP antenna for diffuse scattering in an evaluation with `--diffuse` (the
 /// received diffuse power of a hall link within 0.1 dB of its converged value).
 pub const EVAL_DIFFUSE_RAYS: usize = 5_000;

@@ -100,7 +100,9 @@ pub fn variant_config(config: &RunConfig, model: ShieldingModel, band: &str) -> 
     cfg.repeats = Some(repeats.min(STUDY_REPEATS));
     cfg.hw.shielding.enabled = true;
     cfg.hw.shielding.model = model;
-    if config.quick {
+    // The grid is the traced box's alone (the cone has none): the cone's run stays the main
+    // run's configuration where nothing else differs.
+    if config.quick && model == ShieldingModel::Traced {
         let g = &mut cfg.hw.shielding.grid_step_deg;
         *g = g.max(QUICK_GRID_STEP_DEG);
     }
