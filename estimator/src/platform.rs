@@ -20,7 +20,7 @@
 //! `exp(-j 2 pi f k_arr . dr / c)` of the phase centre's displacement `dr` from the traced
 //! point (the motor axis). People attenuate paths per packet ([`crate::people`]).
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use antennas::table::Stencil;
 use antennas::Antenna;
@@ -176,8 +176,8 @@ pub struct LinkPaths {
     /// centre's shift costs one `sin`/`cos` and a product per grid step per path (`None`:
     /// off grid, every term from its own `sin`/`cos`).
     grid: Option<(f64, Vec<u32>)>,
-    /// Polyline of each path (tx, vertices, rx) for the people.
-    polylines: Vec<Vec<DVec3>>,
+    /// Polyline of each path (tx, vertices, rx) for the people, built when they first walk.
+    polylines: OnceLock<Vec<Vec<DVec3>>>,
 }
 
 /// `exp(j x)`; for the tiny phases of a phase-centre shift over one grid step (|x| below
@@ -341,26 +341,33 @@ impl LinkPaths {
             .zip(&keep)
             .filter_map(|(v, &k)| k.then_some(v))
             .collect();
-        let mut polylines = Vec::with_capacity(paths.len());
-        for p in &paths.paths {
-            let mut line = Vec::with_capacity(p.vertices_m.len() + 2);
-            line.push(paths.tx_m);
-            line.extend_from_slice(&p.vertices_m);
-            line.push(paths.rx_m);
-            polylines.push(line);
-        }
         let grid = subcarrier_grid(freqs_hz);
         let n = paths.len();
         let (mut phasor_re, mut phasor_im) = (Vec::new(), Vec::new());
-        if grid.is_some() {
+        if let Some((df, steps)) = &grid {
+            // exp(-j 2 pi f_k tau) by its ramp over the grid: two sin/cos per path, not 30.
             phasor_re.reserve(n * freqs_hz.len());
             phasor_im.reserve(n * freqs_hz.len());
-            for &f in freqs_hz {
-                for p in &paths.paths {
-                    let e = Complex64::from_polar(1.0, -std::f64::consts::TAU * f * p.delay_s);
-                    phasor_re.push(e.re);
-                    phasor_im.push(e.im);
+            let mut run: Vec<Complex64> = paths
+                .paths
+                .iter()
+                .map(|p| Complex64::from_polar(1.0, -std::f64::consts::TAU * freqs_hz[0] * p.delay_s))
+                .collect();
+            let unit: Vec<Complex64> = paths
+                .paths
+                .iter()
+                .map(|p| Complex64::from_polar(1.0, -std::f64::consts::TAU * df * p.delay_s))
+                .collect();
+            for (k, &step) in steps.iter().enumerate() {
+                if k > 0 {
+                    for (e, u) in run.iter_mut().zip(&unit) {
+                        for _ in 0..step {
+                            *e *= u;
+                        }
+                    }
                 }
+                phasor_re.extend(run.iter().map(|e| e.re));
+                phasor_im.extend(run.iter().map(|e| e.im));
             }
         }
         Self {
@@ -370,7 +377,7 @@ impl LinkPaths {
             phasor_im,
             freqs_hz: freqs_hz.to_vec(),
             grid,
-            polylines,
+            polylines: OnceLock::new(),
         }
     }
 
@@ -544,7 +551,20 @@ impl LinkPaths {
     /// Amplitude factor of each path behind the `people` at this instant.
     pub fn people_weights(&self, people: &[Cylinder]) -> Vec<f64> {
         let lambda = self.paths.wavelength_m();
-        self.polylines
+        let lines = self.polylines.get_or_init(|| {
+            self.paths
+                .paths
+                .iter()
+                .map(|p| {
+                    let mut line = Vec::with_capacity(p.vertices_m.len() + 2);
+                    line.push(self.paths.tx_m);
+                    line.extend_from_slice(&p.vertices_m);
+                    line.push(self.paths.rx_m);
+                    line
+                })
+                .collect()
+        });
+        lines
             .iter()
             .map(|l| 10f64.powf(-polyline_loss_db(l, people, lambda) / 20.0))
             .collect()
