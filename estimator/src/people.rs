@@ -72,6 +72,55 @@ pub fn polyline_loss_db(points: &[DVec3], people: &[Cylinder], lambda_m: f64) ->
     loss
 }
 
+/// A polyline's segments with their plan bounds grown by the distance beyond which no
+/// person can attenuate them ([`SegmentBounds::clear_of`]).
+#[derive(Debug, Clone)]
+pub struct PolylineBounds {
+    points: Vec<DVec3>,
+    /// Per segment: `[min x, min y, max x, max y]` grown by `0.78 sqrt(lambda L / 8)`.
+    boxes: Vec<[f64; 4]>,
+}
+
+/// Safety factor on the zero-loss margin (rounding of `nu` near -0.78).
+const MARGIN_SLACK: f64 = 1.01;
+
+impl PolylineBounds {
+    pub fn new(points: Vec<DVec3>, lambda_m: f64) -> Self {
+        let boxes = points
+            .windows(2)
+            .map(|w| {
+                let m = MARGIN_SLACK * 0.78 * (lambda_m * (w[1] - w[0]).length() / 8.0).sqrt();
+                [
+                    w[0].x.min(w[1].x) - m,
+                    w[0].y.min(w[1].y) - m,
+                    w[0].x.max(w[1].x) + m,
+                    w[0].y.max(w[1].y) + m,
+                ]
+            })
+            .collect();
+        Self { points, boxes }
+    }
+
+    /// [`polyline_loss_db`] of the polyline, skipping the segments a person is clear of:
+    /// a person whose axis lies outside a segment's grown box by more than its radius has
+    /// `rho > r + m`, so `h < -m` and, as `1/d1 + 1/d2 >= 4/L`, `nu < -0.78`: no loss (the
+    /// same sum, term for term).
+    pub fn loss_db(&self, people: &[Cylinder], lambda_m: f64) -> f64 {
+        let mut loss = 0.0;
+        for (w, b) in self.points.windows(2).zip(&self.boxes) {
+            for person in people {
+                let [x, y] = person.centre_xy_m;
+                let r = person.radius_m;
+                if x < b[0] - r || y < b[1] - r || x > b[2] + r || y > b[3] + r {
+                    continue;
+                }
+                loss += segment_loss_db(w[0], w[1], person, lambda_m);
+            }
+        }
+        loss
+    }
+}
+
 /// The scenario's people at time `t_s`.
 pub fn people_at(people: &[rooms::scenario::Person], t_s: f64) -> Vec<Cylinder> {
     people

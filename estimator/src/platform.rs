@@ -36,7 +36,7 @@ use crate::csi::{CsiPacket, SUBCARRIERS};
 use crate::error::EstimatorError;
 use crate::hardware::{BandConfig, CouplingConfig, HardwareConfig};
 use crate::nic::{stream_rng, ChannelSnapshot, NicModel, PacketMeta};
-use crate::people::{people_at, polyline_loss_db, Cylinder};
+use crate::people::{people_at, Cylinder, PolylineBounds};
 use crate::shielding::ShieldingBox;
 
 /// Stream index (within a scan's item) of the pose draws (SLAM, heading).
@@ -177,7 +177,7 @@ pub struct LinkPaths {
     /// off grid, every term from its own `sin`/`cos`).
     grid: Option<(f64, Vec<u32>)>,
     /// Polyline of each path (tx, vertices, rx) for the people, built when they first walk.
-    polylines: OnceLock<Vec<Vec<DVec3>>>,
+    polylines: OnceLock<Vec<PolylineBounds>>,
 }
 
 /// `exp(j x)`; for the tiny phases of a phase-centre shift over one grid step (|x| below
@@ -351,7 +351,9 @@ impl LinkPaths {
             let mut run: Vec<Complex64> = paths
                 .paths
                 .iter()
-                .map(|p| Complex64::from_polar(1.0, -std::f64::consts::TAU * freqs_hz[0] * p.delay_s))
+                .map(|p| {
+                    Complex64::from_polar(1.0, -std::f64::consts::TAU * freqs_hz[0] * p.delay_s)
+                })
                 .collect();
             let unit: Vec<Complex64> = paths
                 .paths
@@ -548,7 +550,8 @@ impl LinkPaths {
         }
     }
 
-    /// Amplitude factor of each path behind the `people` at this instant.
+    /// Amplitude factor of each path behind the `people` at this instant (exactly 1 for a
+    /// path no one attenuates).
     pub fn people_weights(&self, people: &[Cylinder]) -> Vec<f64> {
         let lambda = self.paths.wavelength_m();
         let lines = self.polylines.get_or_init(|| {
@@ -560,13 +563,20 @@ impl LinkPaths {
                     line.push(self.paths.tx_m);
                     line.extend_from_slice(&p.vertices_m);
                     line.push(self.paths.rx_m);
-                    line
+                    PolylineBounds::new(line, lambda)
                 })
                 .collect()
         });
         lines
             .iter()
-            .map(|l| 10f64.powf(-polyline_loss_db(l, people, lambda) / 20.0))
+            .map(|l| {
+                let loss = l.loss_db(people, lambda);
+                if loss == 0.0 {
+                    1.0
+                } else {
+                    10f64.powf(-loss / 20.0)
+                }
+            })
             .collect()
     }
 
@@ -780,13 +790,26 @@ pub fn synthesize_scan(
                 }
                 Vec::new()
             };
+            // A link no one attenuates at a packet has the plain sum (the same bits as
+            // weights of exactly 1): summed once per state, when first needed.
+            let plain: Vec<[OnceLock<[Complex64; SUBCARRIERS]>; 2]> =
+                (0..n_tx).map(|_| Default::default()).collect();
             let fill = |h: &mut ChannelSnapshot, people: &[Cylinder]| {
                 let mut buf = [Complex64::new(0.0, 0.0); SUBCARRIERS];
                 for tx in 0..n_tx {
                     for (which, weighted) in [(0, &moving[tx]), (1, &fixed[tx])] {
                         let w = links.links[tx][which].people_weights(people);
-                        LinkPaths::sum(weighted, Some(&w), &mut buf);
-                        put(h, tx, which, &buf);
+                        if w.iter().all(|&x| x == 1.0) {
+                            let sum = plain[tx][which].get_or_init(|| {
+                                let mut b = [Complex64::new(0.0, 0.0); SUBCARRIERS];
+                                LinkPaths::sum(weighted, None, &mut b);
+                                b
+                            });
+                            put(h, tx, which, sum);
+                        } else {
+                            LinkPaths::sum(weighted, Some(&w), &mut buf);
+                            put(h, tx, which, &buf);
+                        }
                     }
                 }
             };

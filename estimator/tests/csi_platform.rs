@@ -563,3 +563,39 @@ fn pruned_paths_move_the_channel_by_at_most_the_bound() {
     assert!(worst <= bound, "moved by {worst:e}, bound {bound:e}");
     assert!(worst > 0.0);
 }
+
+/// The people's loss by segment bounds (segments a person is clear of skipped) is the full
+/// sum over segments and people, bit for bit, for random polylines and people at 2.4 and
+/// 5.2 GHz, close calls included.
+#[test]
+fn bounded_people_losses_are_the_full_sums() {
+    use estimator::people::{polyline_loss_db, PolylineBounds};
+    use rand::Rng;
+    let mut rng = stream_rng(3, 0, 0, 0);
+    let mut nonzero = 0;
+    for lambda in [0.123, 0.0578] {
+        for _ in 0..2000 {
+            let points: Vec<DVec3> = (0..rng.gen_range(2..5))
+                .map(|_| {
+                    DVec3::new(
+                        rng.gen_range(0.0..12.0),
+                        rng.gen_range(0.0..8.0),
+                        rng.gen_range(0.0..3.0),
+                    )
+                })
+                .collect();
+            let people: Vec<Cylinder> = (0..rng.gen_range(1..4))
+                .map(|_| Cylinder {
+                    centre_xy_m: [rng.gen_range(0.0..12.0), rng.gen_range(0.0..8.0)],
+                    radius_m: rng.gen_range(0.1..0.3),
+                    height_m: rng.gen_range(1.5..1.9),
+                })
+                .collect();
+            let want = polyline_loss_db(&points, &people, lambda);
+            let got = PolylineBounds::new(points, lambda).loss_db(&people, lambda);
+            assert_eq!(got.to_bits(), want.to_bits());
+            nonzero += usize::from(want > 0.0);
+        }
+    }
+    assert!(nonzero > 100, "{nonzero}");
+}
