@@ -79,6 +79,13 @@ pub struct PolylineBounds {
     points: Vec<DVec3>,
     /// Per segment: `[min x, min y, max x, max y]` grown by `0.78 sqrt(lambda L / 8)`.
     boxes: Vec<[f64; 4]>,
+    /// The union of the segments' boxes (one test for a person clear of the whole path).
+    outer: [f64; 4],
+}
+
+/// Whether the plan point `(x, y)` lies outside box `b` by more than `r`.
+fn clear_of(b: &[f64; 4], x: f64, y: f64, r: f64) -> bool {
+    x < b[0] - r || y < b[1] - r || x > b[2] + r || y > b[3] + r
 }
 
 /// Safety factor on the zero-loss margin (rounding of `nu` near -0.78).
@@ -97,8 +104,16 @@ impl PolylineBounds {
                     w[0].y.max(w[1].y) + m,
                 ]
             })
-            .collect();
-        Self { points, boxes }
+            .collect::<Vec<_>>();
+        let outer = boxes.iter().fold(
+            [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+            |o, b| [o[0].min(b[0]), o[1].min(b[1]), o[2].max(b[2]), o[3].max(b[3])],
+        );
+        Self {
+            points,
+            boxes,
+            outer,
+        }
     }
 
     /// [`polyline_loss_db`] of the polyline, skipping the segments a person is clear of:
@@ -106,15 +121,31 @@ impl PolylineBounds {
     /// `rho > r + m`, so `h < -m` and, as `1/d1 + 1/d2 >= 4/L`, `nu < -0.78`: no loss (the
     /// same sum, term for term).
     pub fn loss_db(&self, people: &[Cylinder], lambda_m: f64) -> f64 {
-        let mut loss = 0.0;
-        for (w, b) in self.points.windows(2).zip(&self.boxes) {
-            for person in people {
-                let [x, y] = person.centre_xy_m;
-                let r = person.radius_m;
-                if x < b[0] - r || y < b[1] - r || x > b[2] + r || y > b[3] + r {
-                    continue;
+        // The people near the path at all (at most a few), then the segments in order and
+        // the people in order, as the full sum adds them (the skipped terms are zeros).
+        let mut near = [0usize; 8];
+        let mut n = 0;
+        for (i, person) in people.iter().enumerate() {
+            let [x, y] = person.centre_xy_m;
+            if !clear_of(&self.outer, x, y, person.radius_m) {
+                if n == near.len() {
+                    return polyline_loss_db(&self.points, people, lambda_m);
                 }
-                loss += segment_loss_db(w[0], w[1], person, lambda_m);
+                near[n] = i;
+                n += 1;
+            }
+        }
+        let mut loss = 0.0;
+        if n == 0 {
+            return loss;
+        }
+        for (w, b) in self.points.windows(2).zip(&self.boxes) {
+            for &i in &near[..n] {
+                let person = &people[i];
+                let [x, y] = person.centre_xy_m;
+                if !clear_of(b, x, y, person.radius_m) {
+                    loss += segment_loss_db(w[0], w[1], person, lambda_m);
+                }
             }
         }
         loss
