@@ -291,8 +291,8 @@ impl PairCalibration {
 
     /// The ratio the calibrated pair predicts at state `s` for a linearly polarised wave at
     /// angle `theta` in the plane (`cos theta z + sin theta t`).
-    fn model(&self, s: usize, theta: f64) -> f64 {
-        let (st, ct) = theta.sin_cos();
+    /// `(sin theta, cos theta)` given: one `sin_cos` serves every state.
+    fn model_sc(&self, s: usize, (st, ct): (f64, f64)) -> f64 {
         let h1 = self.c1[s][0] * ct + self.c1[s][1] * st;
         let h2 = self.c2[s][0] * ct + self.c2[s][1] * st;
         h1.norm_sqr() / h2.norm_sqr().max(f64::MIN_POSITIVE)
@@ -300,7 +300,8 @@ impl PairCalibration {
 
     /// Misfit of a measured ratio curve against the model at `theta`, the scale free.
     fn misfit(&self, ratios: &[f64], theta: f64) -> f64 {
-        let m: Vec<f64> = (0..ratios.len()).map(|s| self.model(s, theta)).collect();
+        let sc = theta.sin_cos();
+        let m: Vec<f64> = (0..ratios.len()).map(|s| self.model_sc(s, sc)).collect();
         let num: f64 = ratios.iter().zip(&m).map(|(r, m)| r * m).sum();
         let den: f64 = m.iter().map(|m| m * m).sum();
         let k = if den > 0.0 { num / den } else { 0.0 };
