@@ -431,22 +431,46 @@ pub fn apply(transfer: &BoxTransfer, frame: DMat3, paths: rt::Paths) -> rt::Path
         .transpose();
         b.mul(m).mul(&b.transpose())
     };
-    let mut out = Vec::with_capacity(paths.paths.len() * 4);
-    for p in &paths.paths {
+    // Every sub-ray's transfer first, the pruning on their amplitudes, and only the kept
+    // ones become paths (a path's vertices and interactions cloned once per kept sub-ray):
+    // the same paths as pruning the whole set.
+    let mut subrays: Vec<(usize, CMat3, f64, DVec3)> = Vec::with_capacity(paths.paths.len() * 4);
+    for (i, p) in paths.paths.iter().enumerate() {
         let u_local = frame.transpose() * -p.k_arr;
         for s in transfer.subrays(u_local) {
-            let mut q = p.clone();
-            q.transfer = to_world(&s.transfer).mul(&p.transfer);
-            q.delay_s += s.extra_delay_s;
-            q.k_arr = (frame * s.k_arr).normalize();
-            out.push(q);
+            let t = to_world(&s.transfer).mul(&p.transfer);
+            subrays.push((i, t, s.extra_delay_s, (frame * s.k_arr).normalize()));
         }
     }
+    let amp: Vec<f64> = subrays
+        .iter()
+        .map(|(i, t, _, _)| {
+            let frob =
+                t.0.iter()
+                    .flatten()
+                    .map(|e| e.norm_sqr())
+                    .sum::<f64>()
+                    .sqrt();
+            frob / paths.paths[*i].length_m
+        })
+        .collect();
+    let keep = rt::paths::kept_by_amplitude(&amp, LINK_PRUNE_BOUND);
+    let out = subrays
+        .into_iter()
+        .zip(keep)
+        .filter(|(_, k)| *k)
+        .map(|((i, t, dt, k), _)| {
+            let mut q = paths.paths[i].clone();
+            q.transfer = t;
+            q.delay_s += dt;
+            q.k_arr = k;
+            q
+        })
+        .collect();
     rt::Paths {
         paths: out,
         ..paths
     }
-    .pruned(LINK_PRUNE_BOUND)
 }
 
 /// The box's response in its horizontal cut: for each angle off the axis (degrees, towards
