@@ -167,7 +167,7 @@ fn seen_from(edge: &Edge, sides: &[Side], tol_m: f64) -> Vec<Seen> {
             let u = w.dot(edge.dir);
             let radial = w - u * edge.dir;
             let r = radial.length();
-            (r > tol_m && edge.in_free_space(edge.angle_of(radial), ANGLE_TOL)).then_some(Seen {
+            (r > tol_m && edge.sees(radial, ANGLE_TOL)).then_some(Seen {
                 side: i as u32,
                 len: s.chain.len() as u8,
                 u,
@@ -286,9 +286,7 @@ pub fn diffracted_paths(
                         };
                         let (q1, q2) = (e1.start_m + e1.dir * u1, e2.start_m + e2.dir * u2);
                         let d12 = q2 - q1;
-                        if !e1.in_free_space(e1.angle_of(d12), ANGLE_TOL)
-                            || !e2.in_free_space(e2.angle_of(-d12), ANGLE_TOL)
-                        {
+                        if !e1.sees(d12, ANGLE_TOL) || !e2.sees(-d12, ANGLE_TOL) {
                             continue;
                         }
                         out.push(Candidate {
@@ -318,7 +316,7 @@ fn mutually_visible(a: &Edge, b: &Edge, tol_m: f64) -> bool {
     let inside = |e: &Edge, p: DVec3| {
         let w = p - e.start_m;
         let radial = w - w.dot(e.dir) * e.dir;
-        radial.length() <= tol_m || !e.in_free_space(e.angle_of(radial), ANGLE_TOL)
+        radial.length() <= tol_m || !e.sees(radial, ANGLE_TOL)
     };
     let hidden =
         |from: &Edge, other: &Edge| inside(from, other.start_m) && inside(from, other.end_m());
@@ -464,38 +462,95 @@ impl DiffractionPoint<'_> {
     /// one of its parts ([`Part`]; derivatives by central differences, faces' coefficients
     /// held).
     pub fn matrix(&self, part: Part) -> CMat3 {
+        let prepared = self.prepare(self.angles());
+        prepared.finish(prepared.coefficients(self, part, None))
+    }
+
+    /// What every part of the matrix shares, for the angles `(phi', phi)` of
+    /// [`DiffractionPoint::angles`] (computed once for all the parts of a point).
+    fn prepare(&self, (phi_p, phi): (f64, f64)) -> Prepared {
         let e = self.edge.dir;
         let cos_b = self.k_in.dot(e).clamp(-1.0, 1.0);
-        let (phi_p, phi) = self.angles();
         let n_pi = self.edge.n * std::f64::consts::PI;
-        let w = WedgeGeometry {
-            n: self.edge.n,
-            phi,
-            phi_p,
-            beta0: cos_b.acos(),
+        // Grazing incidence: the field arriving along a face is already the incident wave
+        // plus its reflection, (1 + R) times the incident wave the coefficient is written
+        // for (KP's 1/2 for a perfectly conducting face, nothing for an absorbing one).
+        // Where 1 + R is small (a lossy face at grazing, R -> -1) the coefficient itself
+        // carries the face's cancellation and is left as it is.
+        let grazed = if phi_p <= ANGLE_TOL {
+            Some(self.r0)
+        } else if phi_p >= n_pi - ANGLE_TOL {
+            Some(self.rn)
+        } else {
+            None
         };
-        let sin2 = 1.0 - cos_b * cos_b;
+        let phi_hat_p = -(e.cross(self.k_in)).normalize();
+        let phi_hat = e.cross(self.k_out).normalize();
+        Prepared {
+            w: WedgeGeometry {
+                n: self.edge.n,
+                phi,
+                phi_p,
+                beta0: cos_b.acos(),
+            },
+            sin2: 1.0 - cos_b * cos_b,
+            grazed,
+            phi_hat_p,
+            beta_hat_p: phi_hat_p.cross(self.k_in),
+            phi_hat,
+            beta_hat: phi_hat.cross(self.k_out),
+            spread: ((self.from_tx_m + self.to_next_m) / (self.from_tx_m * self.to_next_m)).sqrt(),
+        }
+    }
+}
+
+/// The parts of one diffraction point's matrix that do not depend on the [`Part`].
+struct Prepared {
+    w: WedgeGeometry,
+    /// `sin^2 beta0`.
+    sin2: f64,
+    /// The face the incident ray grazes.
+    grazed: Option<FaceReflection>,
+    phi_hat_p: DVec3,
+    beta_hat_p: DVec3,
+    phi_hat: DVec3,
+    beta_hat: DVec3,
+    /// `sqrt((a + b) / (a b))`.
+    spread: f64,
+}
+
+impl Prepared {
+    /// `(D_s, D_h)` of `part` before the grazing factor and the spreading. `coefficient`, when
+    /// known, is the point's [`Part::Coefficient`] (the near half of [`Part::FarExcess`]).
+    fn coefficients(
+        &self,
+        point: &DiffractionPoint<'_>,
+        part: Part,
+        coefficient: Option<(Complex64, Complex64)>,
+    ) -> (Complex64, Complex64) {
+        let w = self.w;
+        let sin2 = self.sin2;
         let (a, b) = match part {
-            Part::PhiP { far: true } => (self.from_tx_m, self.to_next_m),
-            Part::Phi { far: true } => (self.from_source_m, self.to_rx_m),
-            _ => (self.from_source_m, self.to_next_m),
+            Part::PhiP { far: true } => (point.from_tx_m, point.to_next_m),
+            Part::Phi { far: true } => (point.from_source_m, point.to_rx_m),
+            _ => (point.from_source_m, point.to_next_m),
         };
         let l_m = a * b * sin2 / (a + b);
-        let at = |w: &WedgeGeometry| coefficients(w, self.k, l_m, self.r0, self.rn);
-        let (mut ds, mut dh) = match part {
-            Part::Coefficient => at(&w),
+        let at = |w: &WedgeGeometry| coefficients(w, point.k, l_m, point.r0, point.rn);
+        match part {
+            Part::Coefficient => coefficient.unwrap_or_else(|| at(&w)),
             Part::FarExcess { to_rx } => {
                 let (a, b) = if to_rx {
-                    (self.from_source_m, self.to_rx_m)
+                    (point.from_source_m, point.to_rx_m)
                 } else {
-                    (self.from_tx_m, self.to_next_m)
+                    (point.from_tx_m, point.to_next_m)
                 };
-                let far = coefficients(&w, self.k, a * b * sin2 / (a + b), self.r0, self.rn);
-                let near = at(&w);
+                let far = coefficients(&w, point.k, a * b * sin2 / (a + b), point.r0, point.rn);
+                let near = coefficient.unwrap_or_else(|| at(&w));
                 (far.0 - near.0, far.1 - near.1)
             }
             Part::ShadowTerm => {
-                let t = 2.0 * crate::utd::shadow_boundary_term(&w, self.k, l_m);
+                let t = 2.0 * crate::utd::shadow_boundary_term(&w, point.k, l_m);
                 (t, t)
             }
             Part::Phi { .. } | Part::PhiP { .. } => {
@@ -540,20 +595,12 @@ impl DiffractionPoint<'_> {
                     _ => diff(f(H), f(-H), 1.0 / (2.0 * H)),
                 }
             }
-        };
-        // Grazing incidence: the field arriving along a face is already the incident wave
-        // plus its reflection, (1 + R) times the incident wave the coefficient is written
-        // for (KP's 1/2 for a perfectly conducting face, nothing for an absorbing one).
-        // Where 1 + R is small (a lossy face at grazing, R -> -1) the coefficient itself
-        // carries the face's cancellation and is left as it is.
-        let grazed = if phi_p <= ANGLE_TOL {
-            Some(self.r0)
-        } else if phi_p >= n_pi - ANGLE_TOL {
-            Some(self.rn)
-        } else {
-            None
-        };
-        if let Some(r) = grazed {
+        }
+    }
+
+    /// The world-frame matrix of the coefficients `(ds, dh)` of [`Prepared::coefficients`].
+    fn finish(&self, (mut ds, mut dh): (Complex64, Complex64)) -> CMat3 {
+        if let Some(r) = self.grazed {
             let factor = |r: Complex64| {
                 let sum = 1.0 + r;
                 if sum.norm() > 1.0 {
@@ -565,15 +612,10 @@ impl DiffractionPoint<'_> {
             ds *= factor(r.soft);
             dh *= factor(r.hard);
         }
-        let phi_hat_p = -(e.cross(self.k_in)).normalize();
-        let beta_hat_p = phi_hat_p.cross(self.k_in);
-        let phi_hat = e.cross(self.k_out).normalize();
-        let beta_hat = phi_hat.cross(self.k_out);
-        let spread = ((self.from_tx_m + self.to_next_m) / (self.from_tx_m * self.to_next_m)).sqrt();
-        CMat3::outer(-ds * spread, beta_hat, beta_hat_p).add(&CMat3::outer(
-            -dh * spread,
-            phi_hat,
-            phi_hat_p,
+        CMat3::outer(-ds * self.spread, self.beta_hat, self.beta_hat_p).add(&CMat3::outer(
+            -dh * self.spread,
+            self.phi_hat,
+            self.phi_hat_p,
         ))
     }
 }
@@ -664,6 +706,11 @@ fn through_wedge(ctx: &Context<'_>, edge: &Edge, s_m: DVec3, r_m: DVec3) -> Opti
 /// `(phi', phi)` of the rays `k_in` into and `k_out` out of `edge`, from face 0 in `[0, n pi]`
 /// (a hair outside snaps to the nearer face).
 fn wedge_angles(edge: &Edge, k_in: DVec3, k_out: DVec3) -> (f64, f64) {
+    snapped(edge, (edge.angle_of(-k_in), edge.angle_of(k_out)))
+}
+
+/// [`wedge_angles`] from the rays' angles [`Edge::angle_of`] (`-k_in`, `k_out`).
+fn snapped(edge: &Edge, (a_in, a_out): (f64, f64)) -> (f64, f64) {
     let n_pi = edge.n * std::f64::consts::PI;
     let snap = |a: f64| {
         if a <= n_pi {
@@ -674,12 +721,12 @@ fn wedge_angles(edge: &Edge, k_in: DVec3, k_out: DVec3) -> (f64, f64) {
             0.0
         }
     };
-    (snap(edge.angle_of(-k_in)), snap(edge.angle_of(k_out)))
+    (snap(a_in), snap(a_out))
 }
 
-/// Whether `k_out` leaves `edge` on the lit side of `k_in`'s shadow boundary.
-fn lit_side(edge: &Edge, k_in: DVec3, k_out: DVec3) -> bool {
-    let (phi_p, phi) = wedge_angles(edge, k_in, k_out);
+/// Whether the ray out of an edge at the [`wedge_angles`] `(phi', phi)` leaves on the lit side
+/// of the incident ray's shadow boundary.
+fn lit_side((phi_p, phi): (f64, f64)) -> bool {
     (phi - phi_p).abs() < std::f64::consts::PI
 }
 
@@ -704,9 +751,9 @@ pub fn slope_factor(e1: &Edge, e2: &Edge, k_mid: DVec3, s2_m: f64, k: f64) -> Co
 fn face_reflections(
     ctx: &Context<'_>,
     point: &DiffractionPoint<'_>,
+    (phi_p, phi): (f64, f64),
 ) -> Option<(FaceReflection, FaceReflection)> {
     let edge = point.edge;
-    let (phi_p, phi) = point.angles();
     let n_pi = edge.n * std::f64::consts::PI;
     let sin_b = point.sin_beta0();
     let at = |m: u32, grazing: f64| -> Option<FaceReflection> {
@@ -803,7 +850,8 @@ fn exact(
         .map(|(w, l)| (w[1] - w[0]) / *l)
         .collect();
     let first_d = pre_chain.len();
-    // Both rays in each edge's free space, and off the edge's line.
+    // Both rays in each edge's free space, and off the edge's line; their wedge angles.
+    let mut angles = [(0.0, 0.0); 2];
     for j in 0..count {
         let (k_in, k_out) = (dirs[first_d + j], dirs[first_d + j + 1]);
         let e = edges[j];
@@ -811,11 +859,11 @@ fn exact(
         if !across(k_in) || !across(k_out) {
             return None;
         }
-        if !e.in_free_space(e.angle_of(-k_in), ANGLE_TOL)
-            || !e.in_free_space(e.angle_of(k_out), ANGLE_TOL)
-        {
+        let raw = (e.angle_of(-k_in), e.angle_of(k_out));
+        if !e.in_free_space(raw.0, ANGLE_TOL) || !e.in_free_space(raw.1, ANGLE_TOL) {
             return None;
         }
+        angles[j] = snapped(e, raw);
     }
     // The segment between two edges.
     if count == 2 {
@@ -846,13 +894,14 @@ fn exact(
     // Which of them the path needs is known from the rays: the others are not computed.
     let mut parts = [CMat3::IDENTITY; 4];
     let lit = if count == 2 {
-        [0, 1].map(|j| lit_side(edges[j], dirs[first_d + j], dirs[first_d + j + 1]))
+        angles.map(lit_side)
     } else {
         [false; 2]
     };
-    let part_if = |on: bool, point: &DiffractionPoint<'_>, part: Part| {
+    // Each point's parts share its angles, bases and plain coefficient (computed once).
+    let part_if = |on: bool, point: &DiffractionPoint<'_>, prepared: &Prepared, part: Part| {
         if on {
-            point.matrix(part)
+            prepared.finish(prepared.coefficients(point, part, None))
         } else {
             CMat3::IDENTITY
         }
@@ -886,27 +935,39 @@ fn exact(
                 r0: FaceReflection::NONE,
                 rn: FaceReflection::NONE,
             };
-            (point.r0, point.rn) = face_reflections(ctx, &point)?;
+            let point_angles = angles[edges_seen];
+            (point.r0, point.rn) = face_reflections(ctx, &point, point_angles)?;
+            let prepared = point.prepare(point_angles);
+            let coefficient = prepared.coefficients(&point, Part::Coefficient, None);
+            let part = |p: Part| prepared.finish(prepared.coefficients(&point, p, None));
+            let far_excess = |on: bool, to_rx: bool| {
+                if on {
+                    let p = Part::FarExcess { to_rx };
+                    prepared.finish(prepared.coefficients(&point, p, Some(coefficient)))
+                } else {
+                    CMat3::IDENTITY
+                }
+            };
             since_source = 0.0;
             edges_seen += 1;
             let m_parts = if count < 2 {
                 [CMat3::IDENTITY; 4]
             } else if edges_seen == 1 {
                 [
-                    point.matrix(Part::Phi { far: false }),
-                    point.matrix(Part::Phi { far: true }),
-                    part_if(lit[0], &point, Part::ShadowTerm),
-                    part_if(lit[1], &point, Part::FarExcess { to_rx: true }),
+                    part(Part::Phi { far: false }),
+                    part(Part::Phi { far: true }),
+                    part_if(lit[0], &point, &prepared, Part::ShadowTerm),
+                    far_excess(lit[1], true),
                 ]
             } else {
                 [
-                    point.matrix(Part::PhiP { far: true }),
-                    point.matrix(Part::PhiP { far: false }),
-                    part_if(lit[0], &point, Part::FarExcess { to_rx: false }),
-                    part_if(lit[1], &point, Part::ShadowTerm),
+                    part(Part::PhiP { far: true }),
+                    part(Part::PhiP { far: false }),
+                    far_excess(lit[0], false),
+                    part_if(lit[1], &point, &prepared, Part::ShadowTerm),
                 ]
             };
-            let mut m = point.matrix(Part::Coefficient);
+            let mut m = prepared.finish(coefficient);
             if count == 1 {
                 let s_m = tx_sides[c.pre as usize].image_m;
                 let r_m = rx_sides[c.post as usize].image_m;
@@ -914,7 +975,7 @@ fn exact(
                     // Penetrable wedge (module doc): the incident shadow boundary's term
                     // jumps by the incident wave less what the wedge lets through. The
                     // product in both orders keeps the path reciprocal.
-                    let isb = point.matrix(Part::ShadowTerm);
+                    let isb = part(Part::ShadowTerm);
                     let both = go.mul(&isb).add(&isb.mul(&go));
                     m = m.add(&both.scale(Complex64::new(-0.25, 0.0)));
                 }

@@ -56,19 +56,49 @@ impl Edge {
     /// Angle of `v` (any vector, the part along the edge ignored) from face 0 about the edge,
     /// in `[0, 2 pi)`.
     pub fn angle_of(&self, v: DVec3) -> f64 {
-        let x = v.dot(self.face0.dir);
-        let y = v.dot(self.dir.cross(self.face0.dir));
-        let a = y.atan2(x);
-        if a < 0.0 {
-            a + std::f64::consts::TAU
-        } else {
-            a
+        let (x, y) = self.coordinates(v);
+        angle_from(x, y)
+    }
+
+    /// `v`'s components along face 0 and along `dir x face0.dir`.
+    fn coordinates(&self, v: DVec3) -> (f64, f64) {
+        (v.dot(self.face0.dir), v.dot(self.dir.cross(self.face0.dir)))
+    }
+
+    /// `self.in_free_space(self.angle_of(v), tol_rad)`, the same answer, without the arc
+    /// tangent where the quadrant settles it (most calls of the diffraction search): every
+    /// angle of a half-plane, `[0, pi]` (any wedge, `n > 1`) and the third quadrant
+    /// (`n >= 3/2`) lie in free space. Only NaN components need the full test.
+    pub fn sees(&self, v: DVec3, tol_rad: f64) -> bool {
+        use std::f64::consts::{PI, TAU};
+        let (x, y) = self.coordinates(v);
+        if !x.is_nan() && !y.is_nan() {
+            let limit = self.n * PI + tol_rad;
+            // The computed angle is within a few ulps of the true one (1e-15 rad): the
+            // margins below are far wider and far narrower than the 1e-7 rad slack.
+            if limit >= TAU
+                || (y >= 0.0 && limit >= PI + 1e-12)
+                || (x < 0.0 && y < 0.0 && limit >= 1.5 * PI + 1e-12)
+            {
+                return true;
+            }
         }
+        self.in_free_space(angle_from(x, y), tol_rad)
     }
 
     /// Whether a point at angle `phi` lies in the wedge's free space (`tol_rad` of slack).
     pub fn in_free_space(&self, phi: f64, tol_rad: f64) -> bool {
         phi <= self.n * std::f64::consts::PI + tol_rad || phi >= std::f64::consts::TAU - tol_rad
+    }
+}
+
+/// The angle of `(x, y)` in `[0, 2 pi)` (`[0, 2 pi]` after rounding).
+fn angle_from(x: f64, y: f64) -> f64 {
+    let a = y.atan2(x);
+    if a < 0.0 {
+        a + std::f64::consts::TAU
+    } else {
+        a
     }
 }
 
@@ -281,4 +311,62 @@ fn sector_wedges(d: DVec3, sheets: &[Sheet]) -> Vec<(f64, WedgeFace, WedgeFace)>
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sees_answers_as_the_angle_test() {
+        let face = |dir: DVec3| WedgeFace {
+            dir,
+            plane: 0,
+            material: 0,
+        };
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in [1.0, 1.25, 1.5, 1.5 - 1e-12, 1.75, 2.0 - 1e-9, 2.0] {
+            let e = Edge {
+                start_m: DVec3::ZERO,
+                dir: DVec3::Z,
+                length_m: 1.0,
+                n,
+                face0: face(DVec3::X),
+                facen: face(DVec3::X),
+            };
+            // Random vectors, the axes and faces (signed zeros), and hairs off the faces.
+            let mut vs: Vec<DVec3> = (0..20_000)
+                .map(|_| DVec3::new(next(), next(), next()))
+                .collect();
+            for x in [-1.0, -0.0, 0.0, 1.0, f64::NAN, f64::INFINITY] {
+                for y in [-1.0, -1e-8, -1e-300, -0.0, 0.0, 1e-8, 1.0, f64::NAN] {
+                    vs.push(DVec3::new(x, y, 0.3));
+                }
+            }
+            for a in [
+                n * std::f64::consts::PI,
+                std::f64::consts::TAU,
+                1.5 * std::f64::consts::PI,
+            ] {
+                for d in [-2e-7, -1e-7, -1e-9, 0.0, 1e-9, 1e-7, 2e-7] {
+                    vs.push(DVec3::new((a + d).cos(), (a + d).sin(), 0.0));
+                }
+            }
+            for v in vs {
+                for tol in [1e-7, 0.0] {
+                    assert_eq!(
+                        e.sees(v, tol),
+                        e.in_free_space(e.angle_of(v), tol),
+                        "n {n}, v {v:?}, tol {tol}"
+                    );
+                }
+            }
+        }
+    }
 }
