@@ -276,10 +276,21 @@ pub fn diffracted_paths(
                 let (pre, _) = &seen[i as usize];
                 let (_, post) = &seen[j as usize];
                 let mut out = Vec::new();
+                // Keller's law at each edge first (cheap, per side), the solve only for the
+                // sides that pass it at both.
+                let cones = PairCones::new(e1, e2);
+                let post: Vec<&Seen> = post
+                    .iter()
+                    .take_while(|r| r.len as usize + 2 <= max_depth)
+                    .filter(|r| cones.receiver_fits(e2, rx_sides[r.side as usize].image_m))
+                    .collect();
                 for s in pre.iter().take_while(|s| s.len as usize + 2 <= max_depth) {
+                    let sm = tx_sides[s.side as usize].image_m;
+                    if post.is_empty() || !cones.source_fits(e1, sm) {
+                        continue;
+                    }
                     let budget = max_depth - 2 - s.len as usize;
                     for r in post.iter().take_while(|r| r.len as usize <= budget) {
-                        let sm = tx_sides[s.side as usize].image_m;
                         let rm = rx_sides[r.side as usize].image_m;
                         let Some((u1, u2)) = two_edge_points(sm, e1, e2, rm, tol) else {
                             continue;
@@ -404,6 +415,89 @@ pub fn two_edge_points(s: DVec3, e1: &Edge, e2: &Edge, r: DVec3, tol_m: f64) -> 
         }
     }
     (inside(u1, e1) && inside(u2, e2)).then_some((u1, u2))
+}
+
+/// Bounds of `d . v / |v|` over `v = w + x e + y d`, `x` in `[0, x_len]`, `y` in `y_range`
+/// (`d` a unit vector): the along-`d` part `t` and the across part `p` bounded separately.
+fn cos_bounds(d: DVec3, w: DVec3, e: DVec3, x_len: f64, (y0, y1): (f64, f64)) -> (f64, f64) {
+    let (tw, te) = (w.dot(d), e.dot(d));
+    let t_min = tw + (x_len * te).min(0.0) + y0;
+    let t_max = tw + (x_len * te).max(0.0) + y1;
+    let (pw, pe) = (w - tw * d, e - te * d);
+    let p_end = (pw + x_len * pe).length();
+    let p_max = pw.length().max(p_end);
+    let pe2 = pe.length_squared();
+    let x_near = if pe2 > 0.0 {
+        (-pw.dot(pe) / pe2).clamp(0.0, x_len)
+    } else {
+        0.0
+    };
+    let p_min = (pw + x_near * pe).length();
+    let c = |t: f64, p: f64| t / (t * t + p * p).sqrt();
+    let hi = c(t_max, if t_max >= 0.0 { p_min } else { p_max });
+    let lo = c(t_min, if t_min >= 0.0 { p_max } else { p_min });
+    (
+        if lo.is_nan() { -1.0 } else { lo },
+        if hi.is_nan() { 1.0 } else { hi },
+    )
+}
+
+/// For an edge pair, what Keller's law at each edge allows of the rays from the transmit and
+/// to the receive side (a cheap necessary test before [`two_edge_points`]).
+#[derive(Debug, Clone, Copy)]
+pub struct PairCones {
+    /// Bounds of `d1 . (Q2 - Q1) / |Q2 - Q1|` and `d2 . (Q2 - Q1) / |Q2 - Q1|` over both
+    /// edges, widened by [`KELLER_MARGIN`].
+    at1: (f64, f64),
+    at2: (f64, f64),
+}
+
+/// Slack (in cosines) of [`PairCones`]: far wider than what Newton's last step leaves of the
+/// gradient in [`two_edge_points`], so that no pair it accepts is left out.
+const KELLER_MARGIN: f64 = 1e-4;
+
+impl PairCones {
+    pub fn new(e1: &Edge, e2: &Edge) -> Self {
+        let w = e2.start_m - e1.start_m;
+        let widen = |(lo, hi): (f64, f64)| (lo - KELLER_MARGIN, hi + KELLER_MARGIN);
+        PairCones {
+            at1: widen(cos_bounds(
+                e1.dir,
+                w,
+                e2.dir,
+                e2.length_m,
+                (-e1.length_m, 0.0),
+            )),
+            at2: widen(cos_bounds(
+                e2.dir,
+                w,
+                -e1.dir,
+                e1.length_m,
+                (0.0, e2.length_m),
+            )),
+        }
+    }
+
+    /// Whether the ray from `s` to some point of `e1` makes an angle with it the segment to
+    /// `e2` can make (Keller's law at the first edge).
+    pub fn source_fits(&self, e1: &Edge, s: DVec3) -> bool {
+        let c = |u: f64| {
+            let v = e1.start_m + e1.dir * u - s;
+            e1.dir.dot(v) / v.length()
+        };
+        let (c0, c1) = (c(0.0), c(e1.length_m));
+        !(c0.max(c1) < self.at1.0 || c0.min(c1) > self.at1.1)
+    }
+
+    /// The same at the second edge for the ray from it to `r`.
+    pub fn receiver_fits(&self, e2: &Edge, r: DVec3) -> bool {
+        let c = |u: f64| {
+            let v = r - e2.start_m - e2.dir * u;
+            e2.dir.dot(v) / v.length()
+        };
+        let (c0, c1) = (c(0.0), c(e2.length_m));
+        !(c0.max(c1) < self.at2.0 || c0.min(c1) > self.at2.1)
+    }
 }
 
 /// Which part of a diffraction matrix [`DiffractionPoint::matrix`] gives: the coefficient, a
@@ -1037,4 +1131,61 @@ fn exact(
             transfer,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::edges::WedgeFace;
+
+    #[test]
+    fn keller_cones_keep_every_pair_the_solve_accepts() {
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let face = WedgeFace {
+            dir: DVec3::X,
+            plane: 0,
+            material: 0,
+        };
+        let (mut accepted, mut pruned) = (0, 0);
+        for _ in 0..200_000 {
+            let mut p = || DVec3::new(10.0 * next(), 8.0 * next(), 3.0 * next());
+            let (a1, a2, s, r) = (p(), p(), p(), p());
+            let mut edge = |a: DVec3| {
+                // Some edges vertical or along x (parallel pairs), the others anywhere.
+                let k = next();
+                let d = if k < 0.3 {
+                    DVec3::Z
+                } else if k < 0.4 {
+                    DVec3::X
+                } else {
+                    (DVec3::new(next(), next(), next()) - 0.5).normalize()
+                };
+                Edge {
+                    start_m: a,
+                    dir: d,
+                    length_m: 0.05 + 3.0 * next(),
+                    n: 1.5,
+                    face0: face,
+                    facen: face,
+                }
+            };
+            let (e1, e2) = (edge(a1), edge(a2));
+            let cones = PairCones::new(&e1, &e2);
+            let fits = cones.source_fits(&e1, s) && cones.receiver_fits(&e2, r);
+            if two_edge_points(s, &e1, &e2, r, 1e-6).is_some() {
+                accepted += 1;
+                assert!(fits, "{e1:?} {e2:?} {s} {r}");
+            } else if !fits {
+                pruned += 1;
+            }
+        }
+        // The test is worth its cost: it leaves out most of the pairs the solve rejects.
+        assert!(accepted > 1000 && pruned > 100_000, "{accepted} {pruned}");
+    }
 }
