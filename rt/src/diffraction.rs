@@ -206,6 +206,29 @@ struct Candidate {
     count: u8,
 }
 
+/// One end of a link seen from the edges: its sides and, per edge, those in its free space
+/// ([`seen_from`]). It depends on that end alone: a transmitter's serves all its receivers.
+#[derive(Debug, Clone)]
+pub struct EndView {
+    pub sides: Vec<Side>,
+    seen: Vec<Vec<Seen>>,
+}
+
+impl EndView {
+    pub fn new(edges: &[Edge], sides: Vec<Side>, tol_m: f64) -> Self {
+        let seen = edges
+            .par_iter()
+            .map(|e| seen_from(e, &sides, tol_m))
+            .collect();
+        EndView { sides, seen }
+    }
+
+    /// How many (edge, side) pairs it holds (its size).
+    pub fn seen_count(&self) -> usize {
+        self.seen.iter().map(Vec::len).sum()
+    }
+}
+
 /// All exact diffracted paths from `tx_m` to `rx_m` with 1..=`max_edges` edges and at most
 /// `max_depth` interactions, each with its full chain (for sorting).
 pub fn diffracted_paths(
@@ -220,17 +243,39 @@ pub fn diffracted_paths(
     if max_edges == 0 || max_depth == 0 || ctx.edges.is_empty() {
         return Vec::new();
     }
+    let view = |sides: &[Side]| EndView::new(ctx.edges, sides.to_vec(), ctx.tol_m);
+    diffracted_paths_between(
+        ctx,
+        &view(tx_sides),
+        &view(rx_sides),
+        tx_m,
+        rx_m,
+        max_depth,
+        max_edges,
+    )
+}
+
+/// [`diffracted_paths`] between ends already seen from the edges ([`EndView::new`] with
+/// `ctx.edges` and `ctx.tol_m`).
+pub fn diffracted_paths_between(
+    ctx: &Context<'_>,
+    tx: &EndView,
+    rx: &EndView,
+    tx_m: DVec3,
+    rx_m: DVec3,
+    max_depth: usize,
+    max_edges: usize,
+) -> Vec<(Chain, Path)> {
+    if max_edges == 0 || max_depth == 0 || ctx.edges.is_empty() {
+        return Vec::new();
+    }
     let tol = ctx.tol_m;
-    let seen: Vec<(Vec<Seen>, Vec<Seen>)> = ctx
-        .edges
-        .par_iter()
-        .map(|e| (seen_from(e, tx_sides, tol), seen_from(e, rx_sides, tol)))
-        .collect();
+    let (tx_sides, rx_sides) = (&tx.sides[..], &rx.sides[..]);
     let mut candidates: Vec<Candidate> = (0..ctx.edges.len())
         .into_par_iter()
         .flat_map_iter(|i| {
             let edge = &ctx.edges[i];
-            let (pre, post) = &seen[i];
+            let (pre, post) = (&tx.seen[i], &rx.seen[i]);
             let mut out = Vec::new();
             for s in pre.iter().take_while(|s| (s.len as usize) < max_depth) {
                 let budget = max_depth - 1 - s.len as usize;
@@ -257,10 +302,10 @@ pub fn diffracted_paths(
         // memory (4e9 pairs for a furnished floor) and found no pair these leave out.
         let first = |v: &[Seen]| v.first().is_some_and(|s| s.len as usize + 2 <= max_depth);
         let firsts: Vec<u32> = (0..ctx.edges.len() as u32)
-            .filter(|&i| first(&seen[i as usize].0))
+            .filter(|&i| first(&tx.seen[i as usize]))
             .collect();
         let lasts: Vec<u32> = (0..ctx.edges.len() as u32)
-            .filter(|&j| first(&seen[j as usize].1))
+            .filter(|&j| first(&rx.seen[j as usize]))
             .collect();
         let doubles: Vec<Candidate> = firsts
             .par_iter()
@@ -273,8 +318,7 @@ pub fn diffracted_paths(
             })
             .flat_map_iter(|(i, j)| {
                 let (e1, e2) = (&ctx.edges[i as usize], &ctx.edges[j as usize]);
-                let (pre, _) = &seen[i as usize];
-                let (_, post) = &seen[j as usize];
+                let (pre, post) = (&tx.seen[i as usize], &rx.seen[j as usize]);
                 let mut out = Vec::new();
                 // Keller's law at each edge first (cheap, per side), the solve only for the
                 // sides that pass it at both.

@@ -51,7 +51,32 @@ pub struct Tracer<C: RayCaster = Bvh8Caster> {
     /// The lit surface elements per transmitter and parameters traced with diffuse
     /// scattering (every receiver of a radio map or a scan shares them).
     diffuse_cache: std::sync::Arc<std::sync::Mutex<DiffuseCache>>,
+    /// The image tree's side chains and a transmitter's view of the edges per transmitter and
+    /// parameters traced with diffraction (every receiver of a radio map or a scan shares them).
+    diffraction_cache: std::sync::Arc<std::sync::Mutex<DiffractionCache>>,
 }
+
+/// What a transmitter's diffraction view was computed for: its position and the frequency
+/// (bits), the side chains' most interactions and whether walls transmit.
+type DiffractionKey = ([u64; 4], usize, bool);
+
+/// The side chains of the image tree and a transmitter's [`diffraction::EndView`].
+#[derive(Debug)]
+struct TxDiffraction {
+    chains: Vec<Chain>,
+    view: diffraction::EndView,
+}
+
+/// Views by [`DiffractionKey`], with the (edge, side) pairs they hold in all; emptied when
+/// that passes [`DIFFRACTION_CACHE_SEEN`].
+type DiffractionCache = (
+    usize,
+    std::collections::HashMap<DiffractionKey, std::sync::Arc<TxDiffraction>>,
+);
+
+/// (Edge, side) pairs the diffraction cache keeps, some 24 bytes each: a few hundred
+/// transmitters of the office, dozens of a larger scene.
+const DIFFRACTION_CACHE_SEEN: usize = 1 << 23;
 
 /// What a transmitter's lit elements were computed for: its position, the frequency (bits),
 /// the rays, the depth and whether walls transmit.
@@ -114,6 +139,7 @@ impl<C: RayCaster> Tracer<C> {
             plane_materials,
             edges: std::sync::OnceLock::new(),
             diffuse_cache: Default::default(),
+            diffraction_cache: Default::default(),
         })
     }
 
@@ -444,23 +470,28 @@ impl<C: RayCaster> Tracer<C> {
         params: &TraceParams,
     ) -> Result<Vec<(Chain, Path)>, RtError> {
         let planes = &self.geometry.planes;
-        let (tx_sides, rx_sides) = match self.resolved_search(params)? {
+        let (edges, tol) = (self.edges(), self.tol_m());
+        let view = |sides| diffraction::EndView::new(edges, sides, tol);
+        let (tx_view, rx_view) = match self.resolved_search(params)? {
             CandidateSearch::ImageTree => {
-                let options = interaction_options(&self.plane_options(params)?);
-                let max_len = params.diffracted_depth().max(1) as usize - 1;
-                let chains = diffraction::all_chains(&options, max_len);
-                (
-                    diffraction::sides(planes, tx_m, &chains),
-                    diffraction::sides(planes, rx_m, &chains),
-                )
+                let tx = self.tx_diffraction(tx_m, params)?;
+                let rx = view(diffraction::sides(planes, rx_m, &tx.chains));
+                (tx, rx)
             }
             _ => (
-                diffraction::sides(
+                std::sync::Arc::new(TxDiffraction {
+                    chains: Vec::new(),
+                    view: view(diffraction::sides(
+                        planes,
+                        tx_m,
+                        &self.side_chains(tx_m, Some(tx_chains), params)?,
+                    )),
+                }),
+                view(diffraction::sides(
                     planes,
-                    tx_m,
-                    &self.side_chains(tx_m, Some(tx_chains), params)?,
-                ),
-                diffraction::sides(planes, rx_m, &self.side_chains(rx_m, None, params)?),
+                    rx_m,
+                    &self.side_chains(rx_m, None, params)?,
+                )),
             ),
         };
         let ctx = diffraction::Context {
@@ -474,15 +505,56 @@ impl<C: RayCaster> Tracer<C> {
             transmission: params.transmission,
             diffuse: params.diffuse_rays > 0,
         };
-        Ok(diffraction::diffracted_paths(
+        Ok(diffraction::diffracted_paths_between(
             &ctx,
-            &tx_sides,
-            &rx_sides,
+            &tx_view.view,
+            &rx_view,
             tx_m,
             rx_m,
             params.diffracted_depth() as usize,
             params.max_edges as usize,
         ))
+    }
+
+    /// The image tree's side chains and `tx_m`'s view of the edges for `params`, computed once
+    /// per transmitter and parameters (see [`DIFFRACTION_CACHE_SEEN`]).
+    fn tx_diffraction(
+        &self,
+        tx_m: DVec3,
+        params: &TraceParams,
+    ) -> Result<std::sync::Arc<TxDiffraction>, RtError> {
+        let max_len = params.diffracted_depth().max(1) as usize - 1;
+        let [x, y, z] = tx_m.to_array().map(|v| (v + 0.0).to_bits());
+        let key = (
+            [x, y, z, params.freq_hz.to_bits()],
+            max_len,
+            params.transmission,
+        );
+        // A poisoned lock only means another thread panicked while holding it: recompute.
+        if let Some(t) = self
+            .diffraction_cache
+            .lock()
+            .ok()
+            .and_then(|c| c.1.get(&key).cloned())
+        {
+            return Ok(t);
+        }
+        let options = interaction_options(&self.plane_options(params)?);
+        let chains = diffraction::all_chains(&options, max_len);
+        let sides = diffraction::sides(&self.geometry.planes, tx_m, &chains);
+        let view = diffraction::EndView::new(self.edges(), sides, self.tol_m());
+        let t = std::sync::Arc::new(TxDiffraction { chains, view });
+        if let Ok(mut cache) = self.diffraction_cache.lock() {
+            let size = t.view.seen_count();
+            if cache.0 + size > DIFFRACTION_CACHE_SEEN {
+                *cache = Default::default();
+            }
+            if size <= DIFFRACTION_CACHE_SEEN && !cache.1.contains_key(&key) {
+                cache.0 += size;
+                cache.1.insert(key, t.clone());
+            }
+        }
+        Ok(t)
     }
 
     fn exact_path(
