@@ -94,7 +94,7 @@ use crate::field::{cos_incidence, interaction_matrix, Interaction, Medium};
 use crate::geometry::Plane;
 use crate::paths::Path;
 use crate::refine::refine_chain;
-use crate::utd::{coefficients, FaceReflection, WedgeGeometry};
+use crate::utd::{FaceReflection, WedgeGeometry, WedgeTerms};
 
 /// Angular slack (radians) of the free-space and grazing tests.
 const ANGLE_TOL: f64 = 1e-7;
@@ -624,13 +624,15 @@ impl DiffractionPoint<'_> {
         };
         let phi_hat_p = -(e.cross(self.k_in)).normalize();
         let phi_hat = e.cross(self.k_out).normalize();
+        let w = WedgeGeometry {
+            n: self.edge.n,
+            phi,
+            phi_p,
+            beta0: cos_b.acos(),
+        };
         Prepared {
-            w: WedgeGeometry {
-                n: self.edge.n,
-                phi,
-                phi_p,
-                beta0: cos_b.acos(),
-            },
+            w,
+            terms: WedgeTerms::new(&w, self.k),
             sin2: 1.0 - cos_b * cos_b,
             grazed,
             phi_hat_p,
@@ -645,6 +647,8 @@ impl DiffractionPoint<'_> {
 /// The parts of one diffraction point's matrix that do not depend on the [`Part`].
 struct Prepared {
     w: WedgeGeometry,
+    /// `w`'s terms at the point's wavenumber.
+    terms: WedgeTerms,
     /// `sin^2 beta0`.
     sin2: f64,
     /// The face the incident ray grazes.
@@ -666,74 +670,106 @@ impl Prepared {
         part: Part,
         coefficient: Option<(Complex64, Complex64)>,
     ) -> (Complex64, Complex64) {
-        let w = self.w;
-        let sin2 = self.sin2;
-        let (a, b) = match part {
-            Part::PhiP { far: true } => (point.from_tx_m, point.to_next_m),
-            Part::Phi { far: true } => (point.from_source_m, point.to_rx_m),
-            _ => (point.from_source_m, point.to_next_m),
-        };
-        let l_m = a * b * sin2 / (a + b);
-        let at = |w: &WedgeGeometry| coefficients(w, point.k, l_m, point.r0, point.rn);
+        let l_m = self.distance_parameter(point, part);
+        let at = |l_m: f64| self.terms.coefficients(l_m, point.r0, point.rn);
         match part {
-            Part::Coefficient => coefficient.unwrap_or_else(|| at(&w)),
+            Part::Coefficient => coefficient.unwrap_or_else(|| at(l_m)),
             Part::FarExcess { to_rx } => {
                 let (a, b) = if to_rx {
                     (point.from_source_m, point.to_rx_m)
                 } else {
                     (point.from_tx_m, point.to_next_m)
                 };
-                let far = coefficients(&w, point.k, a * b * sin2 / (a + b), point.r0, point.rn);
-                let near = coefficient.unwrap_or_else(|| at(&w));
+                let far = at(a * b * self.sin2 / (a + b));
+                let near = coefficient.unwrap_or_else(|| at(l_m));
                 (far.0 - near.0, far.1 - near.1)
             }
             Part::ShadowTerm => {
-                let t = 2.0 * crate::utd::shadow_boundary_term(&w, point.k, l_m);
+                let t = 2.0 * crate::utd::shadow_boundary_term(&self.w, point.k, l_m);
                 (t, t)
             }
-            Part::Phi { .. } | Part::PhiP { .. } => {
-                const H: f64 = 1e-5;
-                let along_phi = matches!(part, Part::Phi { .. });
-                let shifted = |d: f64| {
-                    let mut v = w;
-                    if along_phi {
-                        v.phi += d;
-                    } else {
-                        v.phi_p += d;
-                    }
-                    v
-                };
-                let crosses = |d: f64| {
-                    let (dp, dpp) = if along_phi { (d, 0.0) } else { (0.0, d) };
-                    crate::utd::crosses_boundary(&w, dp, dpp)
-                };
-                let f = |d: f64| at(&shifted(d));
-                let diff = |a: (Complex64, Complex64), b: (Complex64, Complex64), c: f64| {
-                    ((a.0 - b.0) * c, (a.1 - b.1) * c)
-                };
-                // The coefficient jumps on a shadow or reflection boundary (its smooth part
-                // is what the slope term needs): difference on the side away from it.
-                match (crosses(2.0 * H), crosses(-2.0 * H)) {
-                    (true, false) => {
-                        let (f0, f1, f2) = (f(0.0), f(-H), f(-2.0 * H));
-                        let s = 1.0 / (2.0 * H);
-                        (
-                            (3.0 * f0.0 - 4.0 * f1.0 + f2.0) * s,
-                            (3.0 * f0.1 - 4.0 * f1.1 + f2.1) * s,
-                        )
-                    }
-                    (false, true) => {
-                        let (f0, f1, f2) = (f(0.0), f(H), f(2.0 * H));
-                        let s = 1.0 / (2.0 * H);
-                        (
-                            (-3.0 * f0.0 + 4.0 * f1.0 - f2.0) * s,
-                            (-3.0 * f0.1 + 4.0 * f1.1 - f2.1) * s,
-                        )
-                    }
-                    _ => diff(f(H), f(-H), 1.0 / (2.0 * H)),
+            Part::Phi { .. } | Part::PhiP { .. } => self.slopes(point, [part])[0],
+        }
+    }
+
+    /// `L` of `part`: `a b sin^2 beta0 / (a + b)`.
+    fn distance_parameter(&self, point: &DiffractionPoint<'_>, part: Part) -> f64 {
+        let (a, b) = match part {
+            Part::PhiP { far: true } => (point.from_tx_m, point.to_next_m),
+            Part::Phi { far: true } => (point.from_source_m, point.to_rx_m),
+            _ => (point.from_source_m, point.to_next_m),
+        };
+        a * b * self.sin2 / (a + b)
+    }
+
+    /// [`Prepared::coefficients`] of derivative parts along one angle (all [`Part::Phi`] or
+    /// all [`Part::PhiP`]), the shifted geometries' trigonometry shared.
+    fn slopes<const N: usize>(
+        &self,
+        point: &DiffractionPoint<'_>,
+        parts: [Part; N],
+    ) -> [(Complex64, Complex64); N] {
+        const H: f64 = 1e-5;
+        let w = self.w;
+        let along_phi = matches!(parts[0], Part::Phi { .. });
+        debug_assert!(parts.iter().all(|&p| match p {
+            Part::Phi { .. } => along_phi,
+            Part::PhiP { .. } => !along_phi,
+            _ => false,
+        }));
+        let l_m = parts.map(|p| self.distance_parameter(point, p));
+        let shifted = |d: f64| {
+            let mut v = w;
+            if along_phi {
+                v.phi += d;
+            } else {
+                v.phi_p += d;
+            }
+            v
+        };
+        let crosses = |d: f64| {
+            let (dp, dpp) = if along_phi { (d, 0.0) } else { (0.0, d) };
+            crate::utd::crosses_boundary(&w, dp, dpp)
+        };
+        let f = |d: f64| {
+            let terms = WedgeTerms::new(&shifted(d), point.k);
+            l_m.map(|l| terms.coefficients(l, point.r0, point.rn))
+        };
+        let diff = |a: (Complex64, Complex64), b: (Complex64, Complex64), c: f64| {
+            ((a.0 - b.0) * c, (a.1 - b.1) * c)
+        };
+        let mut out = [(Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0)); N];
+        // The coefficient jumps on a shadow or reflection boundary (its smooth part is what
+        // the slope term needs): difference on the side away from it.
+        match (crosses(2.0 * H), crosses(-2.0 * H)) {
+            (true, false) => {
+                let (f0, f1, f2) = (f(0.0), f(-H), f(-2.0 * H));
+                let s = 1.0 / (2.0 * H);
+                for i in 0..N {
+                    out[i] = (
+                        (3.0 * f0[i].0 - 4.0 * f1[i].0 + f2[i].0) * s,
+                        (3.0 * f0[i].1 - 4.0 * f1[i].1 + f2[i].1) * s,
+                    );
+                }
+            }
+            (false, true) => {
+                let (f0, f1, f2) = (f(0.0), f(H), f(2.0 * H));
+                let s = 1.0 / (2.0 * H);
+                for i in 0..N {
+                    out[i] = (
+                        (-3.0 * f0[i].0 + 4.0 * f1[i].0 - f2[i].0) * s,
+                        (-3.0 * f0[i].1 + 4.0 * f1[i].1 - f2[i].1) * s,
+                    );
+                }
+            }
+            _ => {
+                let (fp, fm) = (f(H), f(-H));
+                for i in 0..N {
+                    out[i] = diff(fp[i], fm[i], 1.0 / (2.0 * H));
                 }
             }
         }
+        out
     }
 
     /// The world-frame matrix of the coefficients `(ds, dh)` of [`Prepared::coefficients`].
@@ -1091,16 +1127,25 @@ fn exact(
             let m_parts = if count < 2 {
                 [CMat3::IDENTITY; 4]
             } else if edges_seen == 1 {
+                let [near, far] = prepared
+                    .slopes(&point, [Part::Phi { far: false }, Part::Phi { far: true }])
+                    .map(|d| prepared.finish(d));
                 [
-                    part(Part::Phi { far: false }),
-                    part(Part::Phi { far: true }),
+                    near,
+                    far,
                     part_if(lit[0], &point, &prepared, Part::ShadowTerm),
                     far_excess(lit[1], true),
                 ]
             } else {
+                let [far, near] = prepared
+                    .slopes(
+                        &point,
+                        [Part::PhiP { far: true }, Part::PhiP { far: false }],
+                    )
+                    .map(|d| prepared.finish(d));
                 [
-                    part(Part::PhiP { far: true }),
-                    part(Part::PhiP { far: false }),
+                    far,
+                    near,
                     far_excess(lit[0], false),
                     part_if(lit[1], &point, &prepared, Part::ShadowTerm),
                 ]

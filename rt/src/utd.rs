@@ -154,16 +154,85 @@ fn envelope_table() -> &'static [EnvelopePiece] {
 /// One of the four terms, `cot(x / 2n) F(k L a(x))`, with its finite limit on a shadow or
 /// reflection boundary (`eps -> 0`: `n [sqrt(2 pi kL) sgn(eps) - 2 kL eps e^{j pi/4}] e^{j pi/4}`).
 fn term(n: f64, kl: f64, x: f64) -> Complex64 {
-    let m = (x / (2.0 * PI * n)).round();
-    let eps = x - 2.0 * PI * n * m;
-    if eps.abs() < 1e-9 {
-        let q = Complex64::from_polar(1.0, PI / 4.0);
-        let sgn = if eps >= 0.0 { 1.0 } else { -1.0 };
-        return n * ((2.0 * PI * kl).sqrt() * sgn - 2.0 * kl * eps * q) * q;
+    TermAngle::new(n, x).at(n, kl)
+}
+
+/// What a term depends on of its angle `x` alone (the trigonometry, shared by every distance
+/// parameter).
+#[derive(Debug, Clone, Copy)]
+enum TermAngle {
+    /// On a shadow or reflection boundary, `eps` off it.
+    Boundary { eps: f64 },
+    /// `a(x)` and `cot(x / 2n)`.
+    Regular { a: f64, cot: f64 },
+}
+
+impl TermAngle {
+    fn new(n: f64, x: f64) -> Self {
+        let m = (x / (2.0 * PI * n)).round();
+        let eps = x - 2.0 * PI * n * m;
+        if eps.abs() < 1e-9 {
+            return TermAngle::Boundary { eps };
+        }
+        TermAngle::Regular {
+            a: 2.0 * (0.5 * eps).sin().powi(2),
+            cot: 1.0 / (eps / (2.0 * n)).tan(),
+        }
     }
-    let a = 2.0 * (0.5 * eps).sin().powi(2);
-    let cot = 1.0 / (eps / (2.0 * n)).tan();
-    cot * transition_function(kl * a)
+
+    /// The term for `kl = k L`.
+    fn at(self, n: f64, kl: f64) -> Complex64 {
+        match self {
+            TermAngle::Boundary { eps } => {
+                let q = Complex64::from_polar(1.0, PI / 4.0);
+                let sgn = if eps >= 0.0 { 1.0 } else { -1.0 };
+                n * ((2.0 * PI * kl).sqrt() * sgn - 2.0 * kl * eps * q) * q
+            }
+            TermAngle::Regular { a, cot } => cot * transition_function(kl * a),
+        }
+    }
+}
+
+/// [`coefficients`] for one wedge geometry and wavenumber, ready for any distance parameter
+/// and faces (the prefactor and the four terms' trigonometry computed once).
+#[derive(Debug, Clone, Copy)]
+pub struct WedgeTerms {
+    n: f64,
+    k: f64,
+    pre: Complex64,
+    /// The terms at `pi + b-`, `pi - b-`, `pi - b+` and `pi + b+`.
+    terms: [TermAngle; 4],
+}
+
+impl WedgeTerms {
+    pub fn new(w: &WedgeGeometry, k: f64) -> Self {
+        let n = w.n;
+        let bm = w.phi - w.phi_p;
+        let bp = w.phi + w.phi_p;
+        WedgeTerms {
+            n,
+            k,
+            pre: prefactor(w, k),
+            terms: [PI + bm, PI - bm, PI - bp, PI + bp].map(|x| TermAngle::new(n, x)),
+        }
+    }
+
+    /// The same as `coefficients(w, k, l_m, r0, rn)`, bit for bit.
+    pub fn coefficients(
+        &self,
+        l_m: f64,
+        r0: FaceReflection,
+        rn: FaceReflection,
+    ) -> (Complex64, Complex64) {
+        let (n, kl) = (self.n, self.k * l_m);
+        let [t0, t1, t2, t3] = self.terms;
+        let pre = self.pre;
+        let direct = t0.at(n, kl) + t1.at(n, kl);
+        let face0 = t2.at(n, kl);
+        let facen = t3.at(n, kl);
+        let d = |r0: Complex64, rn: Complex64| pre * (direct + r0 * face0 + rn * facen);
+        (d(r0.soft, rn.soft), d(r0.hard, rn.hard))
+    }
 }
 
 /// Reflection coefficients of a wedge's two faces for the soft (`E` along the edge-fixed
@@ -212,16 +281,7 @@ pub fn coefficients(
     r0: FaceReflection,
     rn: FaceReflection,
 ) -> (Complex64, Complex64) {
-    let n = w.n;
-    let kl = k * l_m;
-    let bm = w.phi - w.phi_p;
-    let bp = w.phi + w.phi_p;
-    let pre = prefactor(w, k);
-    let direct = term(n, kl, PI + bm) + term(n, kl, PI - bm);
-    let face0 = term(n, kl, PI - bp);
-    let facen = term(n, kl, PI + bp);
-    let d = |r0: Complex64, rn: Complex64| pre * (direct + r0 * face0 + rn * facen);
-    (d(r0.soft, rn.soft), d(r0.hard, rn.hard))
+    WedgeTerms::new(w, k).coefficients(l_m, r0, rn)
 }
 
 /// The incidence term singular on the nearer incident shadow boundary (`phi - phi' = +-pi`),
