@@ -211,16 +211,35 @@ struct Candidate {
 #[derive(Debug, Clone)]
 pub struct EndView {
     pub sides: Vec<Side>,
+    /// Each side's images of the end ([`crate::refine::chain_images`]).
+    images: Vec<Images>,
     seen: Vec<Vec<Seen>>,
 }
 
+type Images = [DVec3; crate::params::MAX_DEPTH_LIMIT as usize];
+
 impl EndView {
-    pub fn new(edges: &[Edge], sides: Vec<Side>, tol_m: f64) -> Self {
+    /// The view of `origin`, whose `sides` they are.
+    pub fn new(
+        edges: &[Edge],
+        planes: &[Plane],
+        origin: DVec3,
+        sides: Vec<Side>,
+        tol_m: f64,
+    ) -> Self {
         let seen = edges
             .par_iter()
             .map(|e| seen_from(e, &sides, tol_m))
             .collect();
-        EndView { sides, seen }
+        let images = sides
+            .iter()
+            .map(|s| crate::refine::chain_images(&s.chain, planes, origin))
+            .collect();
+        EndView {
+            sides,
+            images,
+            seen,
+        }
     }
 
     /// How many (edge, side) pairs it holds (its size).
@@ -243,11 +262,13 @@ pub fn diffracted_paths(
     if max_edges == 0 || max_depth == 0 || ctx.edges.is_empty() {
         return Vec::new();
     }
-    let view = |sides: &[Side]| EndView::new(ctx.edges, sides.to_vec(), ctx.tol_m);
+    let view = |o: DVec3, sides: &[Side]| {
+        EndView::new(ctx.edges, ctx.planes, o, sides.to_vec(), ctx.tol_m)
+    };
     diffracted_paths_between(
         ctx,
-        &view(tx_sides),
-        &view(rx_sides),
+        &view(tx_m, tx_sides),
+        &view(rx_m, rx_sides),
         tx_m,
         rx_m,
         max_depth,
@@ -255,8 +276,8 @@ pub fn diffracted_paths(
     )
 }
 
-/// [`diffracted_paths`] between ends already seen from the edges ([`EndView::new`] with
-/// `ctx.edges` and `ctx.tol_m`).
+/// [`diffracted_paths`] between ends already seen from the edges ([`EndView::new`] of `tx_m`
+/// and `rx_m` with `ctx`'s edges, planes and tolerance).
 pub fn diffracted_paths_between(
     ctx: &Context<'_>,
     tx: &EndView,
@@ -271,6 +292,15 @@ pub fn diffracted_paths_between(
     }
     let tol = ctx.tol_m;
     let (tx_sides, rx_sides) = (&tx.sides[..], &rx.sides[..]);
+    // The side chains' image-method vertices inside their planes' bounds, from the
+    // transmitter to the first point and from the last to the receiver: most candidates
+    // fail it, and are left out before they are collected.
+    let sides_fit = |pre: u32, first: DVec3, post: u32, last: DVec3| {
+        let pre = pre as usize;
+        let post_chain = rx_sides[post as usize].chain.reversed();
+        within_images(ctx, &tx_sides[pre].chain, &tx.images[pre], tx_m, first)
+            && within_bounds(ctx, &post_chain, last, rx_m)
+    };
     let mut candidates: Vec<Candidate> = (0..ctx.edges.len())
         .into_par_iter()
         .flat_map_iter(|i| {
@@ -281,7 +311,8 @@ pub fn diffracted_paths_between(
                 let budget = max_depth - 1 - s.len as usize;
                 for r in post.iter().take_while(|r| r.len as usize <= budget) {
                     let u = (s.u * r.r + r.u * s.r) / (s.r + r.r);
-                    if u > tol && u < edge.length_m - tol {
+                    let q = edge.start_m + edge.dir * u;
+                    if u > tol && u < edge.length_m - tol && sides_fit(s.side, q, r.side, q) {
                         out.push(Candidate {
                             pre: s.side,
                             post: r.side,
@@ -341,7 +372,10 @@ pub fn diffracted_paths_between(
                         };
                         let (q1, q2) = (e1.start_m + e1.dir * u1, e2.start_m + e2.dir * u2);
                         let d12 = q2 - q1;
-                        if !e1.sees(d12, ANGLE_TOL) || !e2.sees(-d12, ANGLE_TOL) {
+                        if !e1.sees(d12, ANGLE_TOL)
+                            || !e2.sees(-d12, ANGLE_TOL)
+                            || !sides_fit(s.side, q1, r.side, q2)
+                        {
                             continue;
                         }
                         out.push(Candidate {
@@ -948,15 +982,26 @@ fn face_reflections(
 /// planes' bounds ([`crate::refine::plausible_in_bounds`]; necessary for [`refine_chain`],
 /// without its ray queries).
 fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
+    chain.is_empty()
+        || within_images(
+            ctx,
+            chain,
+            &crate::refine::chain_images(chain, ctx.planes, a),
+            a,
+            b,
+        )
+}
+
+/// [`within_bounds`] with `a`'s images through `chain`.
+fn within_images(ctx: &Context<'_>, chain: &Chain, images: &Images, a: DVec3, b: DVec3) -> bool {
     if chain.is_empty() {
         return true;
     }
-    let images = crate::refine::chain_images(chain, ctx.planes, a);
     crate::refine::plausible_in_bounds(
         chain,
         ctx.planes,
         |p| ctx.plane_bounds_m[p],
-        &images,
+        images,
         a,
         b,
         ctx.tol_m,
@@ -991,11 +1036,7 @@ fn exact(
     let (edges, q) = (&edges_2[..count], &q_2[..count]);
     let pre_chain = tx_sides[c.pre as usize].chain;
     let post_chain = rx_sides[c.post as usize].chain.reversed();
-    if !within_bounds(ctx, &pre_chain, tx_m, q[0])
-        || !within_bounds(ctx, &post_chain, q[count - 1], rx_m)
-    {
-        return None;
-    }
+    // (The side chains were checked against their planes' bounds when collected.)
     let pre = refine_chain(&pre_chain, ctx.planes, ctx.caster, tx_m, q[0], tol)?;
     let post = refine_chain(&post_chain, ctx.planes, ctx.caster, q[count - 1], rx_m, tol)?;
     // Vertices and interactions in path order.

@@ -471,27 +471,21 @@ impl<C: RayCaster> Tracer<C> {
     ) -> Result<Vec<(Chain, Path)>, RtError> {
         let planes = &self.geometry.planes;
         let (edges, tol) = (self.edges(), self.tol_m());
-        let view = |sides| diffraction::EndView::new(edges, sides, tol);
+        let view = |o, chains: &[Chain]| {
+            diffraction::EndView::new(edges, planes, o, diffraction::sides(planes, o, chains), tol)
+        };
         let (tx_view, rx_view) = match self.resolved_search(params)? {
             CandidateSearch::ImageTree => {
                 let tx = self.tx_diffraction(tx_m, params)?;
-                let rx = view(diffraction::sides(planes, rx_m, &tx.chains));
+                let rx = view(rx_m, &tx.chains);
                 (tx, rx)
             }
             _ => (
                 std::sync::Arc::new(TxDiffraction {
                     chains: Vec::new(),
-                    view: view(diffraction::sides(
-                        planes,
-                        tx_m,
-                        &self.side_chains(tx_m, Some(tx_chains), params)?,
-                    )),
+                    view: view(tx_m, &self.side_chains(tx_m, Some(tx_chains), params)?),
                 }),
-                view(diffraction::sides(
-                    planes,
-                    rx_m,
-                    &self.side_chains(rx_m, None, params)?,
-                )),
+                view(rx_m, &self.side_chains(rx_m, None, params)?),
             ),
         };
         let ctx = diffraction::Context {
@@ -542,7 +536,8 @@ impl<C: RayCaster> Tracer<C> {
         let options = interaction_options(&self.plane_options(params)?);
         let chains = diffraction::all_chains(&options, max_len);
         let sides = diffraction::sides(&self.geometry.planes, tx_m, &chains);
-        let view = diffraction::EndView::new(self.edges(), sides, self.tol_m());
+        let planes = &self.geometry.planes;
+        let view = diffraction::EndView::new(self.edges(), planes, tx_m, sides, self.tol_m());
         let t = std::sync::Arc::new(TxDiffraction { chains, view });
         if let Ok(mut cache) = self.diffraction_cache.lock() {
             let size = t.view.seen_count();
