@@ -103,7 +103,37 @@ pub fn tail_envelope(a: f64) -> Complex64 {
 }
 
 /// `sum_m (2m-1)!! / (-2 j a^2)^m`, stopped at its smallest term (below 1e-15 for a >= 6).
+///
+/// The terms are alternately real and imaginary: only the nonzero part of each is computed,
+/// with the very operations of the complex product and quotient
+/// `term * (-(2m - 1)) / (j 2 a^2)` (the other part's are exact zeros that leave every
+/// nonzero value as it is), so the sum is the same to the bit at half the work.
 fn asymptotic_sum(a: f64) -> Complex64 {
+    let z = 2.0 * a * a;
+    let norm = 0.0 * 0.0 + z * z;
+    let (mut re, mut im) = (1.0, 0.0);
+    let mut term: f64 = 1.0;
+    for m in 1..80 {
+        let p = (term * (-((2 * m - 1) as f64))) * z;
+        // From a real term the quotient is imaginary, `-p / |z|^2`; from an imaginary one
+        // real, `p / |z|^2`.
+        let next = if m % 2 == 1 { -p / norm } else { p / norm };
+        let next_sq = next * next;
+        if next_sq > term * term || next_sq < 1e-34 {
+            break;
+        }
+        term = next;
+        if m % 2 == 1 {
+            im += term;
+        } else {
+            re += term;
+        }
+    }
+    Complex64::new(re, im)
+}
+
+#[cfg(test)]
+fn asymptotic_sum_complex(a: f64) -> Complex64 {
     let z = Complex64::new(0.0, 2.0 * a * a);
     let mut term = Complex64::new(1.0, 0.0);
     let mut sum = term;
@@ -373,6 +403,27 @@ mod tests {
             let d = (tail_envelope(a + h) - tail_envelope(a - h)) / (2.0 * h);
             let want = 2.0 * J * a * tail_envelope(a) - 1.0;
             assert!((d - want).norm() < 1e-8, "a = {a}: {d} vs {want}");
+        }
+    }
+
+    #[test]
+    fn asymptotic_sum_is_the_complex_recurrence_bit_for_bit() {
+        let mut a: f64 = 6.0;
+        while a < 1e9 {
+            for x in [
+                a,
+                f64::from_bits(a.to_bits() + 1),
+                a * (1.0 + 1e-7),
+                a * 1.37,
+            ] {
+                let (got, want) = (asymptotic_sum(x), asymptotic_sum_complex(x));
+                assert_eq!(
+                    (got.re.to_bits(), got.im.to_bits()),
+                    (want.re.to_bits(), want.im.to_bits()),
+                    "a = {x}"
+                );
+            }
+            a *= 1.0013;
         }
     }
 
