@@ -766,7 +766,8 @@ impl Prepared {
             crate::utd::crosses_boundary(&w, dp, dpp)
         };
         let f = |d: f64| {
-            let terms = WedgeTerms::new(&shifted(d), point.k);
+            // The shifts leave beta0 and with it the prefactor as they are.
+            let terms = self.terms.at_angles(&shifted(d));
             l_m.map(|l| terms.coefficients(l, point.r0, point.rn))
         };
         let diff = |a: (Complex64, Complex64), b: (Complex64, Complex64), c: f64| {
@@ -1037,6 +1038,25 @@ fn exact(
     let pre_chain = tx_sides[c.pre as usize].chain;
     let post_chain = rx_sides[c.post as usize].chain.reversed();
     // (The side chains were checked against their planes' bounds when collected.)
+    // The segment between two edges first: one ray query, where the side chains take several.
+    if count == 2 {
+        let d12 = q[1] - q[0];
+        let len = d12.length();
+        if len <= tol {
+            return None;
+        }
+        let d = d12 / len;
+        let skip = HitFilter::skip(grazed_plane(edges[0], d), grazed_plane(edges[1], -d));
+        let qy = Query {
+            origin: q[0].as_vec3a(),
+            dir: d.as_vec3a(),
+            t_min: tol as f32,
+            t_max: (len - tol) as f32,
+        };
+        if ctx.caster.occluded(&qy, skip) {
+            return None;
+        }
+    }
     let pre = refine_chain(&pre_chain, ctx.planes, ctx.caster, tx_m, q[0], tol)?;
     let post = refine_chain(&post_chain, ctx.planes, ctx.caster, q[count - 1], rx_m, tol)?;
     // Vertices and interactions in path order.
@@ -1079,21 +1099,6 @@ fn exact(
             return None;
         }
         angles[j] = snapped(e, raw);
-    }
-    // The segment between two edges.
-    if count == 2 {
-        let len = seg[first_d + 1];
-        let d = dirs[first_d + 1];
-        let skip = HitFilter::skip(grazed_plane(edges[0], d), grazed_plane(edges[1], -d));
-        let qy = Query {
-            origin: q[0].as_vec3a(),
-            dir: d.as_vec3a(),
-            t_min: tol as f32,
-            t_max: (len - tol) as f32,
-        };
-        if ctx.caster.occluded(&qy, skip) {
-            return None;
-        }
     }
     // Field: specular matrices as in the solver, UTD at the edges. With two edges the slope
     // term rides along: the same chain with dD1/dphi and dD2/dphi' at the edges.

@@ -247,6 +247,18 @@ impl WedgeTerms {
         }
     }
 
+    /// [`WedgeTerms::new`] of `w`, which differs from these terms' geometry in its angles
+    /// `phi`, `phi'` alone (the prefactor is kept).
+    pub fn at_angles(&self, w: &WedgeGeometry) -> Self {
+        debug_assert_eq!(w.n, self.n);
+        let bm = w.phi - w.phi_p;
+        let bp = w.phi + w.phi_p;
+        WedgeTerms {
+            terms: [PI + bm, PI - bm, PI - bp, PI + bp].map(|x| TermAngle::new(self.n, x)),
+            ..*self
+        }
+    }
+
     /// The same as `coefficients(w, k, l_m, r0, rn)`, bit for bit.
     pub fn coefficients(
         &self,
