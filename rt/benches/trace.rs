@@ -13,7 +13,9 @@
 //!   both threads through rayon.
 //! - `paths/*`: one link solved at depth 3 with the default search (the image tree in these
 //!   rooms) and with 10^5 rays (`TraceParams::fast()` forced to rays), and stage 2 alone;
-//!   with edge diffraction (one or two edges, diffracted paths up to depth 3 or 2).
+//!   with edge diffraction (one or two edges, diffracted paths up to depth 3 or 2; the
+//!   transmitter's view of the edges cached as for a radio map's receivers, or, `new_tx`,
+//!   recomputed for a new transmitter each time).
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::DVec3;
 use obvhs::ray::Ray;
@@ -144,6 +146,21 @@ fn paths(c: &mut Criterion) {
             g.bench_function(BenchmarkId::new(name, format!("{label}_2threads")), |b| {
                 b.iter(|| tracer.trace(tx, rx, &p).unwrap().len())
             });
+            if edges == 2 && depth == 3 {
+                // What the tracer keeps per transmitter (its view of the edges) recomputed:
+                // a new transmitter each time, 1 um apart.
+                let mut k = 0u32;
+                g.bench_function(
+                    BenchmarkId::new(name, format!("{label}_new_tx_2threads")),
+                    |b| {
+                        b.iter(|| {
+                            k += 1;
+                            let t = tx + DVec3::new(1e-6 * k as f64, 0.0, 0.0);
+                            tracer.trace(t, rx, &p).unwrap().len()
+                        })
+                    },
+                );
+            }
         }
         let chains = tracer.candidates(tx, &params).unwrap();
         g.bench_function(

@@ -242,9 +242,11 @@ impl EndView {
         }
     }
 
-    /// How many (edge, side) pairs it holds (its size).
-    pub fn seen_count(&self) -> usize {
-        self.seen.iter().map(Vec::len).sum()
+    /// The bytes it holds, roughly.
+    pub fn size_bytes(&self) -> usize {
+        let seen: usize = self.seen.iter().map(Vec::len).sum();
+        seen * std::mem::size_of::<Seen>()
+            + self.sides.len() * (std::mem::size_of::<Side>() + std::mem::size_of::<Images>())
     }
 }
 

@@ -67,16 +67,16 @@ struct TxDiffraction {
     view: diffraction::EndView,
 }
 
-/// Views by [`DiffractionKey`], with the (edge, side) pairs they hold in all; emptied when
-/// that passes [`DIFFRACTION_CACHE_SEEN`].
+/// Views by [`DiffractionKey`], with the bytes they hold in all; emptied when that would pass
+/// [`DIFFRACTION_CACHE_BYTES`].
 type DiffractionCache = (
     usize,
     std::collections::HashMap<DiffractionKey, std::sync::Arc<TxDiffraction>>,
 );
 
-/// (Edge, side) pairs the diffraction cache keeps, some 24 bytes each: a few hundred
-/// transmitters of the office, dozens of a larger scene.
-const DIFFRACTION_CACHE_SEEN: usize = 1 << 23;
+/// What the diffraction cache may hold: about a hundred transmitters of the hall (1 MB each),
+/// two dozen of the office.
+const DIFFRACTION_CACHE_BYTES: usize = 128 << 20;
 
 /// What a transmitter's lit elements were computed for: its position, the frequency (bits),
 /// the rays, the depth and whether walls transmit.
@@ -511,7 +511,7 @@ impl<C: RayCaster> Tracer<C> {
     }
 
     /// The image tree's side chains and `tx_m`'s view of the edges for `params`, computed once
-    /// per transmitter and parameters (see [`DIFFRACTION_CACHE_SEEN`]).
+    /// per transmitter and parameters (see [`DIFFRACTION_CACHE_BYTES`]).
     fn tx_diffraction(
         &self,
         tx_m: DVec3,
@@ -540,11 +540,11 @@ impl<C: RayCaster> Tracer<C> {
         let view = diffraction::EndView::new(self.edges(), planes, tx_m, sides, self.tol_m());
         let t = std::sync::Arc::new(TxDiffraction { chains, view });
         if let Ok(mut cache) = self.diffraction_cache.lock() {
-            let size = t.view.seen_count();
-            if cache.0 + size > DIFFRACTION_CACHE_SEEN {
+            let size = t.view.size_bytes() + t.chains.len() * std::mem::size_of::<Chain>();
+            if cache.0 + size > DIFFRACTION_CACHE_BYTES {
                 *cache = Default::default();
             }
-            if size <= DIFFRACTION_CACHE_SEEN && !cache.1.contains_key(&key) {
+            if size <= DIFFRACTION_CACHE_BYTES && !cache.1.contains_key(&key) {
                 cache.0 += size;
                 cache.1.insert(key, t.clone());
             }
