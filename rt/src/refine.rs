@@ -54,12 +54,11 @@ pub fn image_vertices(
     rx_m: DVec3,
     tol_m: f64,
 ) -> Option<Vec<DVec3>> {
-    let items: Vec<(u32, Interaction)> = chain.iter().collect();
     let images = chain_images(chain, planes, tx_m);
-    let mut vertices = vec![DVec3::ZERO; items.len()];
+    let mut vertices = vec![DVec3::ZERO; chain.len()];
     let mut x = rx_m;
-    for j in (0..items.len()).rev() {
-        let plane = &planes[items[j].0 as usize];
+    for j in (0..chain.len()).rev() {
+        let plane = &planes[chain.get(j).0 as usize];
         let dx = plane.signed_distance_m(x);
         let ds = plane.signed_distance_m(images[j]);
         if !(dx.abs() > tol_m && ds.abs() > tol_m && (dx > 0.0) != (ds > 0.0)) {
@@ -71,8 +70,8 @@ pub fn image_vertices(
         x = v;
     }
     // The first vertex must also be reached from the transmitter itself.
-    if let Some((&(p, _), v0)) = items.first().zip(vertices.first()) {
-        let plane = &planes[p as usize];
+    if let Some(v0) = vertices.first() {
+        let plane = &planes[chain.get(0).0 as usize];
         if plane.signed_distance_m(tx_m).abs() <= tol_m || (*v0 - tx_m).length() <= tol_m {
             return None;
         }
@@ -126,8 +125,7 @@ pub fn refine_chain(
     let vertices = image_vertices(chain, planes, tx_m, rx_m, tol_m)?;
     let tris = caster.triangles();
     let mut materials = Vec::with_capacity(vertices.len());
-    let plane_ids: Vec<u32> = chain.iter().map(|(p, _)| p).collect();
-    for (v, &p) in vertices.iter().zip(&plane_ids) {
+    for (v, (p, _)) in vertices.iter().zip(chain.iter()) {
         let n = planes[p as usize].normal;
         let q = Query {
             origin: (*v - n * INSIDE_PROBE_M).as_vec3a(),
@@ -143,7 +141,7 @@ pub fn refine_chain(
     let mut plane_a = NO_PLANE;
     for k in 0..=vertices.len() {
         let (b, plane_b) = if k < vertices.len() {
-            (vertices[k], plane_ids[k])
+            (vertices[k], chain.get(k).0)
         } else {
             (rx_m, NO_PLANE)
         };
