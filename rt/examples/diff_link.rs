@@ -1,7 +1,8 @@
 //! Solves one link with edge diffraction (two edges, depth 3) many times and prints the path
 //! count and the time per solve (for profiling).
 //!
-//! `cargo run --release -p rt --example diff_link -- hall 2,3,2 10,8,1.2 [repeats] [edges]`
+//! `cargo run --release -p rt --example diff_link -- hall 2,3,2 10,8,1.2 [repeats] [edges]
+//! [diffraction depth]`
 use std::time::Instant;
 
 use glam::DVec3;
@@ -19,10 +20,11 @@ fn main() {
     let rx = point(args.get(3).map_or("10,8,1.2", |s| s));
     let repeats: usize = args.get(4).map_or(20, |s| s.parse().expect("repeats"));
     let edges: u32 = args.get(5).map_or(2, |s| s.parse().expect("edges"));
+    let depth: u32 = args.get(6).map_or(3, |s| s.parse().expect("depth"));
     let tracer = Tracer::new(&scene).expect("tracer");
     let params = TraceParams::builder()
         .max_edges(edges)
-        .diffraction_depth(3)
+        .diffraction_depth(depth)
         .build()
         .expect("params");
     let start = Instant::now();
