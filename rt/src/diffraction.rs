@@ -94,7 +94,7 @@ use crate::field::{cos_incidence, interaction_matrix, Interaction, Medium};
 use crate::geometry::Plane;
 use crate::paths::Path;
 use crate::refine::refine_chain;
-use crate::utd::{coefficients, FaceReflection, WedgeGeometry};
+use crate::utd::{FaceReflection, WedgeGeometry, WedgeTerms};
 
 /// Angular slack (radians) of the free-space and grazing tests.
 const ANGLE_TOL: f64 = 1e-7;
@@ -167,7 +167,7 @@ fn seen_from(edge: &Edge, sides: &[Side], tol_m: f64) -> Vec<Seen> {
             let u = w.dot(edge.dir);
             let radial = w - u * edge.dir;
             let r = radial.length();
-            (r > tol_m && edge.in_free_space(edge.angle_of(radial), ANGLE_TOL)).then_some(Seen {
+            (r > tol_m && edge.sees(radial, ANGLE_TOL)).then_some(Seen {
                 side: i as u32,
                 len: s.chain.len() as u8,
                 u,
@@ -206,6 +206,50 @@ struct Candidate {
     count: u8,
 }
 
+/// One end of a link seen from the edges: its sides and, per edge, those in its free space
+/// ([`seen_from`]). It depends on that end alone: a transmitter's serves all its receivers.
+#[derive(Debug, Clone)]
+pub struct EndView {
+    pub sides: Vec<Side>,
+    /// Each side's images of the end ([`crate::refine::chain_images`]).
+    images: Vec<Images>,
+    seen: Vec<Vec<Seen>>,
+}
+
+type Images = [DVec3; crate::params::MAX_DEPTH_LIMIT as usize];
+
+impl EndView {
+    /// The view of `origin`, whose `sides` they are.
+    pub fn new(
+        edges: &[Edge],
+        planes: &[Plane],
+        origin: DVec3,
+        sides: Vec<Side>,
+        tol_m: f64,
+    ) -> Self {
+        let seen = edges
+            .par_iter()
+            .map(|e| seen_from(e, &sides, tol_m))
+            .collect();
+        let images = sides
+            .iter()
+            .map(|s| crate::refine::chain_images(&s.chain, planes, origin))
+            .collect();
+        EndView {
+            sides,
+            images,
+            seen,
+        }
+    }
+
+    /// The bytes it holds, roughly.
+    pub fn size_bytes(&self) -> usize {
+        let seen: usize = self.seen.iter().map(Vec::len).sum();
+        seen * std::mem::size_of::<Seen>()
+            + self.sides.len() * (std::mem::size_of::<Side>() + std::mem::size_of::<Images>())
+    }
+}
+
 /// All exact diffracted paths from `tx_m` to `rx_m` with 1..=`max_edges` edges and at most
 /// `max_depth` interactions, each with its full chain (for sorting).
 pub fn diffracted_paths(
@@ -220,23 +264,57 @@ pub fn diffracted_paths(
     if max_edges == 0 || max_depth == 0 || ctx.edges.is_empty() {
         return Vec::new();
     }
+    let view = |o: DVec3, sides: &[Side]| {
+        EndView::new(ctx.edges, ctx.planes, o, sides.to_vec(), ctx.tol_m)
+    };
+    diffracted_paths_between(
+        ctx,
+        &view(tx_m, tx_sides),
+        &view(rx_m, rx_sides),
+        tx_m,
+        rx_m,
+        max_depth,
+        max_edges,
+    )
+}
+
+/// [`diffracted_paths`] between ends already seen from the edges ([`EndView::new`] of `tx_m`
+/// and `rx_m` with `ctx`'s edges, planes and tolerance).
+pub fn diffracted_paths_between(
+    ctx: &Context<'_>,
+    tx: &EndView,
+    rx: &EndView,
+    tx_m: DVec3,
+    rx_m: DVec3,
+    max_depth: usize,
+    max_edges: usize,
+) -> Vec<(Chain, Path)> {
+    if max_edges == 0 || max_depth == 0 || ctx.edges.is_empty() {
+        return Vec::new();
+    }
     let tol = ctx.tol_m;
-    let seen: Vec<(Vec<Seen>, Vec<Seen>)> = ctx
-        .edges
-        .par_iter()
-        .map(|e| (seen_from(e, tx_sides, tol), seen_from(e, rx_sides, tol)))
-        .collect();
+    let (tx_sides, rx_sides) = (&tx.sides[..], &rx.sides[..]);
+    // The side chains' image-method vertices inside their planes' bounds, from the
+    // transmitter to the first point and from the last to the receiver: most candidates
+    // fail it, and are left out before they are collected.
+    let sides_fit = |pre: u32, first: DVec3, post: u32, last: DVec3| {
+        let pre = pre as usize;
+        let post_chain = rx_sides[post as usize].chain.reversed();
+        within_images(ctx, &tx_sides[pre].chain, &tx.images[pre], tx_m, first)
+            && within_bounds(ctx, &post_chain, last, rx_m)
+    };
     let mut candidates: Vec<Candidate> = (0..ctx.edges.len())
         .into_par_iter()
         .flat_map_iter(|i| {
             let edge = &ctx.edges[i];
-            let (pre, post) = &seen[i];
+            let (pre, post) = (&tx.seen[i], &rx.seen[i]);
             let mut out = Vec::new();
             for s in pre.iter().take_while(|s| (s.len as usize) < max_depth) {
                 let budget = max_depth - 1 - s.len as usize;
                 for r in post.iter().take_while(|r| r.len as usize <= budget) {
                     let u = (s.u * r.r + r.u * s.r) / (s.r + r.r);
-                    if u > tol && u < edge.length_m - tol {
+                    let q = edge.start_m + edge.dir * u;
+                    if u > tol && u < edge.length_m - tol && sides_fit(s.side, q, r.side, q) {
                         out.push(Candidate {
                             pre: s.side,
                             post: r.side,
@@ -257,10 +335,10 @@ pub fn diffracted_paths(
         // memory (4e9 pairs for a furnished floor) and found no pair these leave out.
         let first = |v: &[Seen]| v.first().is_some_and(|s| s.len as usize + 2 <= max_depth);
         let firsts: Vec<u32> = (0..ctx.edges.len() as u32)
-            .filter(|&i| first(&seen[i as usize].0))
+            .filter(|&i| first(&tx.seen[i as usize]))
             .collect();
         let lasts: Vec<u32> = (0..ctx.edges.len() as u32)
-            .filter(|&j| first(&seen[j as usize].1))
+            .filter(|&j| first(&rx.seen[j as usize]))
             .collect();
         let doubles: Vec<Candidate> = firsts
             .par_iter()
@@ -273,21 +351,32 @@ pub fn diffracted_paths(
             })
             .flat_map_iter(|(i, j)| {
                 let (e1, e2) = (&ctx.edges[i as usize], &ctx.edges[j as usize]);
-                let (pre, _) = &seen[i as usize];
-                let (_, post) = &seen[j as usize];
+                let (pre, post) = (&tx.seen[i as usize], &rx.seen[j as usize]);
                 let mut out = Vec::new();
+                // Keller's law at each edge first (cheap, per side), the solve only for the
+                // sides that pass it at both.
+                let cones = PairCones::new(e1, e2);
+                let post: Vec<&Seen> = post
+                    .iter()
+                    .take_while(|r| r.len as usize + 2 <= max_depth)
+                    .filter(|r| cones.receiver_fits(e2, rx_sides[r.side as usize].image_m))
+                    .collect();
                 for s in pre.iter().take_while(|s| s.len as usize + 2 <= max_depth) {
+                    let sm = tx_sides[s.side as usize].image_m;
+                    if post.is_empty() || !cones.source_fits(e1, sm) {
+                        continue;
+                    }
                     let budget = max_depth - 2 - s.len as usize;
                     for r in post.iter().take_while(|r| r.len as usize <= budget) {
-                        let sm = tx_sides[s.side as usize].image_m;
                         let rm = rx_sides[r.side as usize].image_m;
                         let Some((u1, u2)) = two_edge_points(sm, e1, e2, rm, tol) else {
                             continue;
                         };
                         let (q1, q2) = (e1.start_m + e1.dir * u1, e2.start_m + e2.dir * u2);
                         let d12 = q2 - q1;
-                        if !e1.in_free_space(e1.angle_of(d12), ANGLE_TOL)
-                            || !e2.in_free_space(e2.angle_of(-d12), ANGLE_TOL)
+                        if !e1.sees(d12, ANGLE_TOL)
+                            || !e2.sees(-d12, ANGLE_TOL)
+                            || !sides_fit(s.side, q1, r.side, q2)
                         {
                             continue;
                         }
@@ -318,7 +407,7 @@ fn mutually_visible(a: &Edge, b: &Edge, tol_m: f64) -> bool {
     let inside = |e: &Edge, p: DVec3| {
         let w = p - e.start_m;
         let radial = w - w.dot(e.dir) * e.dir;
-        radial.length() <= tol_m || !e.in_free_space(e.angle_of(radial), ANGLE_TOL)
+        radial.length() <= tol_m || !e.sees(radial, ANGLE_TOL)
     };
     let hidden =
         |from: &Edge, other: &Edge| inside(from, other.start_m) && inside(from, other.end_m());
@@ -408,6 +497,89 @@ pub fn two_edge_points(s: DVec3, e1: &Edge, e2: &Edge, r: DVec3, tol_m: f64) -> 
     (inside(u1, e1) && inside(u2, e2)).then_some((u1, u2))
 }
 
+/// Bounds of `d . v / |v|` over `v = w + x e + y d`, `x` in `[0, x_len]`, `y` in `y_range`
+/// (`d` a unit vector): the along-`d` part `t` and the across part `p` bounded separately.
+fn cos_bounds(d: DVec3, w: DVec3, e: DVec3, x_len: f64, (y0, y1): (f64, f64)) -> (f64, f64) {
+    let (tw, te) = (w.dot(d), e.dot(d));
+    let t_min = tw + (x_len * te).min(0.0) + y0;
+    let t_max = tw + (x_len * te).max(0.0) + y1;
+    let (pw, pe) = (w - tw * d, e - te * d);
+    let p_end = (pw + x_len * pe).length();
+    let p_max = pw.length().max(p_end);
+    let pe2 = pe.length_squared();
+    let x_near = if pe2 > 0.0 {
+        (-pw.dot(pe) / pe2).clamp(0.0, x_len)
+    } else {
+        0.0
+    };
+    let p_min = (pw + x_near * pe).length();
+    let c = |t: f64, p: f64| t / (t * t + p * p).sqrt();
+    let hi = c(t_max, if t_max >= 0.0 { p_min } else { p_max });
+    let lo = c(t_min, if t_min >= 0.0 { p_max } else { p_min });
+    (
+        if lo.is_nan() { -1.0 } else { lo },
+        if hi.is_nan() { 1.0 } else { hi },
+    )
+}
+
+/// For an edge pair, what Keller's law at each edge allows of the rays from the transmit and
+/// to the receive side (a cheap necessary test before [`two_edge_points`]).
+#[derive(Debug, Clone, Copy)]
+pub struct PairCones {
+    /// Bounds of `d1 . (Q2 - Q1) / |Q2 - Q1|` and `d2 . (Q2 - Q1) / |Q2 - Q1|` over both
+    /// edges, widened by [`KELLER_MARGIN`].
+    at1: (f64, f64),
+    at2: (f64, f64),
+}
+
+/// Slack (in cosines) of [`PairCones`]: far wider than what Newton's last step leaves of the
+/// gradient in [`two_edge_points`], so that no pair it accepts is left out.
+const KELLER_MARGIN: f64 = 1e-4;
+
+impl PairCones {
+    pub fn new(e1: &Edge, e2: &Edge) -> Self {
+        let w = e2.start_m - e1.start_m;
+        let widen = |(lo, hi): (f64, f64)| (lo - KELLER_MARGIN, hi + KELLER_MARGIN);
+        PairCones {
+            at1: widen(cos_bounds(
+                e1.dir,
+                w,
+                e2.dir,
+                e2.length_m,
+                (-e1.length_m, 0.0),
+            )),
+            at2: widen(cos_bounds(
+                e2.dir,
+                w,
+                -e1.dir,
+                e1.length_m,
+                (0.0, e2.length_m),
+            )),
+        }
+    }
+
+    /// Whether the ray from `s` to some point of `e1` makes an angle with it the segment to
+    /// `e2` can make (Keller's law at the first edge).
+    pub fn source_fits(&self, e1: &Edge, s: DVec3) -> bool {
+        let c = |u: f64| {
+            let v = e1.start_m + e1.dir * u - s;
+            e1.dir.dot(v) / v.length()
+        };
+        let (c0, c1) = (c(0.0), c(e1.length_m));
+        !(c0.max(c1) < self.at1.0 || c0.min(c1) > self.at1.1)
+    }
+
+    /// The same at the second edge for the ray from it to `r`.
+    pub fn receiver_fits(&self, e2: &Edge, r: DVec3) -> bool {
+        let c = |u: f64| {
+            let v = r - e2.start_m - e2.dir * u;
+            e2.dir.dot(v) / v.length()
+        };
+        let (c0, c1) = (c(0.0), c(e2.length_m));
+        !(c0.max(c1) < self.at2.0 || c0.min(c1) > self.at2.1)
+    }
+}
+
 /// Which part of a diffraction matrix [`DiffractionPoint::matrix`] gives: the coefficient, a
 /// derivative (slope diffraction) or a piece of the lit-side term (module doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -464,83 +636,16 @@ impl DiffractionPoint<'_> {
     /// one of its parts ([`Part`]; derivatives by central differences, faces' coefficients
     /// held).
     pub fn matrix(&self, part: Part) -> CMat3 {
+        let prepared = self.prepare(self.angles());
+        prepared.finish(prepared.coefficients(self, part, None))
+    }
+
+    /// What every part of the matrix shares, for the angles `(phi', phi)` of
+    /// [`DiffractionPoint::angles`] (computed once for all the parts of a point).
+    fn prepare(&self, (phi_p, phi): (f64, f64)) -> Prepared {
         let e = self.edge.dir;
         let cos_b = self.k_in.dot(e).clamp(-1.0, 1.0);
-        let (phi_p, phi) = self.angles();
         let n_pi = self.edge.n * std::f64::consts::PI;
-        let w = WedgeGeometry {
-            n: self.edge.n,
-            phi,
-            phi_p,
-            beta0: cos_b.acos(),
-        };
-        let sin2 = 1.0 - cos_b * cos_b;
-        let (a, b) = match part {
-            Part::PhiP { far: true } => (self.from_tx_m, self.to_next_m),
-            Part::Phi { far: true } => (self.from_source_m, self.to_rx_m),
-            _ => (self.from_source_m, self.to_next_m),
-        };
-        let l_m = a * b * sin2 / (a + b);
-        let at = |w: &WedgeGeometry| coefficients(w, self.k, l_m, self.r0, self.rn);
-        let (mut ds, mut dh) = match part {
-            Part::Coefficient => at(&w),
-            Part::FarExcess { to_rx } => {
-                let (a, b) = if to_rx {
-                    (self.from_source_m, self.to_rx_m)
-                } else {
-                    (self.from_tx_m, self.to_next_m)
-                };
-                let far = coefficients(&w, self.k, a * b * sin2 / (a + b), self.r0, self.rn);
-                let near = at(&w);
-                (far.0 - near.0, far.1 - near.1)
-            }
-            Part::ShadowTerm => {
-                let t = 2.0 * crate::utd::shadow_boundary_term(&w, self.k, l_m);
-                (t, t)
-            }
-            Part::Phi { .. } | Part::PhiP { .. } => {
-                const H: f64 = 1e-5;
-                let along_phi = matches!(part, Part::Phi { .. });
-                let shifted = |d: f64| {
-                    let mut v = w;
-                    if along_phi {
-                        v.phi += d;
-                    } else {
-                        v.phi_p += d;
-                    }
-                    v
-                };
-                let crosses = |d: f64| {
-                    let (dp, dpp) = if along_phi { (d, 0.0) } else { (0.0, d) };
-                    crate::utd::crosses_boundary(&w, dp, dpp)
-                };
-                let f = |d: f64| at(&shifted(d));
-                let diff = |a: (Complex64, Complex64), b: (Complex64, Complex64), c: f64| {
-                    ((a.0 - b.0) * c, (a.1 - b.1) * c)
-                };
-                // The coefficient jumps on a shadow or reflection boundary (its smooth part
-                // is what the slope term needs): difference on the side away from it.
-                match (crosses(2.0 * H), crosses(-2.0 * H)) {
-                    (true, false) => {
-                        let (f0, f1, f2) = (f(0.0), f(-H), f(-2.0 * H));
-                        let s = 1.0 / (2.0 * H);
-                        (
-                            (3.0 * f0.0 - 4.0 * f1.0 + f2.0) * s,
-                            (3.0 * f0.1 - 4.0 * f1.1 + f2.1) * s,
-                        )
-                    }
-                    (false, true) => {
-                        let (f0, f1, f2) = (f(0.0), f(H), f(2.0 * H));
-                        let s = 1.0 / (2.0 * H);
-                        (
-                            (-3.0 * f0.0 + 4.0 * f1.0 - f2.0) * s,
-                            (-3.0 * f0.1 + 4.0 * f1.1 - f2.1) * s,
-                        )
-                    }
-                    _ => diff(f(H), f(-H), 1.0 / (2.0 * H)),
-                }
-            }
-        };
         // Grazing incidence: the field arriving along a face is already the incident wave
         // plus its reflection, (1 + R) times the incident wave the coefficient is written
         // for (KP's 1/2 for a perfectly conducting face, nothing for an absorbing one).
@@ -553,7 +658,160 @@ impl DiffractionPoint<'_> {
         } else {
             None
         };
-        if let Some(r) = grazed {
+        let phi_hat_p = -(e.cross(self.k_in)).normalize();
+        let phi_hat = e.cross(self.k_out).normalize();
+        let w = WedgeGeometry {
+            n: self.edge.n,
+            phi,
+            phi_p,
+            beta0: cos_b.acos(),
+        };
+        Prepared {
+            w,
+            terms: WedgeTerms::new(&w, self.k),
+            sin2: 1.0 - cos_b * cos_b,
+            grazed,
+            phi_hat_p,
+            beta_hat_p: phi_hat_p.cross(self.k_in),
+            phi_hat,
+            beta_hat: phi_hat.cross(self.k_out),
+            spread: ((self.from_tx_m + self.to_next_m) / (self.from_tx_m * self.to_next_m)).sqrt(),
+        }
+    }
+}
+
+/// The parts of one diffraction point's matrix that do not depend on the [`Part`].
+struct Prepared {
+    w: WedgeGeometry,
+    /// `w`'s terms at the point's wavenumber.
+    terms: WedgeTerms,
+    /// `sin^2 beta0`.
+    sin2: f64,
+    /// The face the incident ray grazes.
+    grazed: Option<FaceReflection>,
+    phi_hat_p: DVec3,
+    beta_hat_p: DVec3,
+    phi_hat: DVec3,
+    beta_hat: DVec3,
+    /// `sqrt((a + b) / (a b))`.
+    spread: f64,
+}
+
+impl Prepared {
+    /// `(D_s, D_h)` of `part` before the grazing factor and the spreading. `coefficient`, when
+    /// known, is the point's [`Part::Coefficient`] (the near half of [`Part::FarExcess`]).
+    fn coefficients(
+        &self,
+        point: &DiffractionPoint<'_>,
+        part: Part,
+        coefficient: Option<(Complex64, Complex64)>,
+    ) -> (Complex64, Complex64) {
+        let l_m = self.distance_parameter(point, part);
+        let at = |l_m: f64| self.terms.coefficients(l_m, point.r0, point.rn);
+        match part {
+            Part::Coefficient => coefficient.unwrap_or_else(|| at(l_m)),
+            Part::FarExcess { to_rx } => {
+                let (a, b) = if to_rx {
+                    (point.from_source_m, point.to_rx_m)
+                } else {
+                    (point.from_tx_m, point.to_next_m)
+                };
+                let far = at(a * b * self.sin2 / (a + b));
+                let near = coefficient.unwrap_or_else(|| at(l_m));
+                (far.0 - near.0, far.1 - near.1)
+            }
+            Part::ShadowTerm => {
+                let t = 2.0 * crate::utd::shadow_boundary_term(&self.w, point.k, l_m);
+                (t, t)
+            }
+            Part::Phi { .. } | Part::PhiP { .. } => self.slopes(point, [part])[0],
+        }
+    }
+
+    /// `L` of `part`: `a b sin^2 beta0 / (a + b)`.
+    fn distance_parameter(&self, point: &DiffractionPoint<'_>, part: Part) -> f64 {
+        let (a, b) = match part {
+            Part::PhiP { far: true } => (point.from_tx_m, point.to_next_m),
+            Part::Phi { far: true } => (point.from_source_m, point.to_rx_m),
+            _ => (point.from_source_m, point.to_next_m),
+        };
+        a * b * self.sin2 / (a + b)
+    }
+
+    /// [`Prepared::coefficients`] of derivative parts along one angle (all [`Part::Phi`] or
+    /// all [`Part::PhiP`]), the shifted geometries' trigonometry shared.
+    fn slopes<const N: usize>(
+        &self,
+        point: &DiffractionPoint<'_>,
+        parts: [Part; N],
+    ) -> [(Complex64, Complex64); N] {
+        const H: f64 = 1e-5;
+        let w = self.w;
+        let along_phi = matches!(parts[0], Part::Phi { .. });
+        debug_assert!(parts.iter().all(|&p| match p {
+            Part::Phi { .. } => along_phi,
+            Part::PhiP { .. } => !along_phi,
+            _ => false,
+        }));
+        let l_m = parts.map(|p| self.distance_parameter(point, p));
+        let shifted = |d: f64| {
+            let mut v = w;
+            if along_phi {
+                v.phi += d;
+            } else {
+                v.phi_p += d;
+            }
+            v
+        };
+        let crosses = |d: f64| {
+            let (dp, dpp) = if along_phi { (d, 0.0) } else { (0.0, d) };
+            crate::utd::crosses_boundary(&w, dp, dpp)
+        };
+        let f = |d: f64| {
+            // The shifts leave beta0 and with it the prefactor as they are.
+            let terms = self.terms.at_angles(&shifted(d));
+            l_m.map(|l| terms.coefficients(l, point.r0, point.rn))
+        };
+        let diff = |a: (Complex64, Complex64), b: (Complex64, Complex64), c: f64| {
+            ((a.0 - b.0) * c, (a.1 - b.1) * c)
+        };
+        let mut out = [(Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0)); N];
+        // The coefficient jumps on a shadow or reflection boundary (its smooth part is what
+        // the slope term needs): difference on the side away from it.
+        match (crosses(2.0 * H), crosses(-2.0 * H)) {
+            (true, false) => {
+                let (f0, f1, f2) = (f(0.0), f(-H), f(-2.0 * H));
+                let s = 1.0 / (2.0 * H);
+                for i in 0..N {
+                    out[i] = (
+                        (3.0 * f0[i].0 - 4.0 * f1[i].0 + f2[i].0) * s,
+                        (3.0 * f0[i].1 - 4.0 * f1[i].1 + f2[i].1) * s,
+                    );
+                }
+            }
+            (false, true) => {
+                let (f0, f1, f2) = (f(0.0), f(H), f(2.0 * H));
+                let s = 1.0 / (2.0 * H);
+                for i in 0..N {
+                    out[i] = (
+                        (-3.0 * f0[i].0 + 4.0 * f1[i].0 - f2[i].0) * s,
+                        (-3.0 * f0[i].1 + 4.0 * f1[i].1 - f2[i].1) * s,
+                    );
+                }
+            }
+            _ => {
+                let (fp, fm) = (f(H), f(-H));
+                for i in 0..N {
+                    out[i] = diff(fp[i], fm[i], 1.0 / (2.0 * H));
+                }
+            }
+        }
+        out
+    }
+
+    /// The world-frame matrix of the coefficients `(ds, dh)` of [`Prepared::coefficients`].
+    fn finish(&self, (mut ds, mut dh): (Complex64, Complex64)) -> CMat3 {
+        if let Some(r) = self.grazed {
             let factor = |r: Complex64| {
                 let sum = 1.0 + r;
                 if sum.norm() > 1.0 {
@@ -565,15 +823,10 @@ impl DiffractionPoint<'_> {
             ds *= factor(r.soft);
             dh *= factor(r.hard);
         }
-        let phi_hat_p = -(e.cross(self.k_in)).normalize();
-        let beta_hat_p = phi_hat_p.cross(self.k_in);
-        let phi_hat = e.cross(self.k_out).normalize();
-        let beta_hat = phi_hat.cross(self.k_out);
-        let spread = ((self.from_tx_m + self.to_next_m) / (self.from_tx_m * self.to_next_m)).sqrt();
-        CMat3::outer(-ds * spread, beta_hat, beta_hat_p).add(&CMat3::outer(
-            -dh * spread,
-            phi_hat,
-            phi_hat_p,
+        CMat3::outer(-ds * self.spread, self.beta_hat, self.beta_hat_p).add(&CMat3::outer(
+            -dh * self.spread,
+            self.phi_hat,
+            self.phi_hat_p,
         ))
     }
 }
@@ -664,6 +917,11 @@ fn through_wedge(ctx: &Context<'_>, edge: &Edge, s_m: DVec3, r_m: DVec3) -> Opti
 /// `(phi', phi)` of the rays `k_in` into and `k_out` out of `edge`, from face 0 in `[0, n pi]`
 /// (a hair outside snaps to the nearer face).
 fn wedge_angles(edge: &Edge, k_in: DVec3, k_out: DVec3) -> (f64, f64) {
+    snapped(edge, (edge.angle_of(-k_in), edge.angle_of(k_out)))
+}
+
+/// [`wedge_angles`] from the rays' angles [`Edge::angle_of`] (`-k_in`, `k_out`).
+fn snapped(edge: &Edge, (a_in, a_out): (f64, f64)) -> (f64, f64) {
     let n_pi = edge.n * std::f64::consts::PI;
     let snap = |a: f64| {
         if a <= n_pi {
@@ -674,12 +932,12 @@ fn wedge_angles(edge: &Edge, k_in: DVec3, k_out: DVec3) -> (f64, f64) {
             0.0
         }
     };
-    (snap(edge.angle_of(-k_in)), snap(edge.angle_of(k_out)))
+    (snap(a_in), snap(a_out))
 }
 
-/// Whether `k_out` leaves `edge` on the lit side of `k_in`'s shadow boundary.
-fn lit_side(edge: &Edge, k_in: DVec3, k_out: DVec3) -> bool {
-    let (phi_p, phi) = wedge_angles(edge, k_in, k_out);
+/// Whether the ray out of an edge at the [`wedge_angles`] `(phi', phi)` leaves on the lit side
+/// of the incident ray's shadow boundary.
+fn lit_side((phi_p, phi): (f64, f64)) -> bool {
     (phi - phi_p).abs() < std::f64::consts::PI
 }
 
@@ -704,9 +962,9 @@ pub fn slope_factor(e1: &Edge, e2: &Edge, k_mid: DVec3, s2_m: f64, k: f64) -> Co
 fn face_reflections(
     ctx: &Context<'_>,
     point: &DiffractionPoint<'_>,
+    (phi_p, phi): (f64, f64),
 ) -> Option<(FaceReflection, FaceReflection)> {
     let edge = point.edge;
-    let (phi_p, phi) = point.angles();
     let n_pi = edge.n * std::f64::consts::PI;
     let sin_b = point.sin_beta0();
     let at = |m: u32, grazing: f64| -> Option<FaceReflection> {
@@ -727,15 +985,26 @@ fn face_reflections(
 /// planes' bounds ([`crate::refine::plausible_in_bounds`]; necessary for [`refine_chain`],
 /// without its ray queries).
 fn within_bounds(ctx: &Context<'_>, chain: &Chain, a: DVec3, b: DVec3) -> bool {
+    chain.is_empty()
+        || within_images(
+            ctx,
+            chain,
+            &crate::refine::chain_images(chain, ctx.planes, a),
+            a,
+            b,
+        )
+}
+
+/// [`within_bounds`] with `a`'s images through `chain`.
+fn within_images(ctx: &Context<'_>, chain: &Chain, images: &Images, a: DVec3, b: DVec3) -> bool {
     if chain.is_empty() {
         return true;
     }
-    let images = crate::refine::chain_images(chain, ctx.planes, a);
     crate::refine::plausible_in_bounds(
         chain,
         ctx.planes,
         |p| ctx.plane_bounds_m[p],
-        &images,
+        images,
         a,
         b,
         ctx.tol_m,
@@ -770,10 +1039,25 @@ fn exact(
     let (edges, q) = (&edges_2[..count], &q_2[..count]);
     let pre_chain = tx_sides[c.pre as usize].chain;
     let post_chain = rx_sides[c.post as usize].chain.reversed();
-    if !within_bounds(ctx, &pre_chain, tx_m, q[0])
-        || !within_bounds(ctx, &post_chain, q[count - 1], rx_m)
-    {
-        return None;
+    // (The side chains were checked against their planes' bounds when collected.)
+    // The segment between two edges first: one ray query, where the side chains take several.
+    if count == 2 {
+        let d12 = q[1] - q[0];
+        let len = d12.length();
+        if len <= tol {
+            return None;
+        }
+        let d = d12 / len;
+        let skip = HitFilter::skip(grazed_plane(edges[0], d), grazed_plane(edges[1], -d));
+        let qy = Query {
+            origin: q[0].as_vec3a(),
+            dir: d.as_vec3a(),
+            t_min: tol as f32,
+            t_max: (len - tol) as f32,
+        };
+        if ctx.caster.occluded(&qy, skip) {
+            return None;
+        }
     }
     let pre = refine_chain(&pre_chain, ctx.planes, ctx.caster, tx_m, q[0], tol)?;
     let post = refine_chain(&post_chain, ctx.planes, ctx.caster, q[count - 1], rx_m, tol)?;
@@ -803,7 +1087,8 @@ fn exact(
         .map(|(w, l)| (w[1] - w[0]) / *l)
         .collect();
     let first_d = pre_chain.len();
-    // Both rays in each edge's free space, and off the edge's line.
+    // Both rays in each edge's free space, and off the edge's line; their wedge angles.
+    let mut angles = [(0.0, 0.0); 2];
     for j in 0..count {
         let (k_in, k_out) = (dirs[first_d + j], dirs[first_d + j + 1]);
         let e = edges[j];
@@ -811,26 +1096,11 @@ fn exact(
         if !across(k_in) || !across(k_out) {
             return None;
         }
-        if !e.in_free_space(e.angle_of(-k_in), ANGLE_TOL)
-            || !e.in_free_space(e.angle_of(k_out), ANGLE_TOL)
-        {
+        let raw = (e.angle_of(-k_in), e.angle_of(k_out));
+        if !e.in_free_space(raw.0, ANGLE_TOL) || !e.in_free_space(raw.1, ANGLE_TOL) {
             return None;
         }
-    }
-    // The segment between two edges.
-    if count == 2 {
-        let len = seg[first_d + 1];
-        let d = dirs[first_d + 1];
-        let skip = HitFilter::skip(grazed_plane(edges[0], d), grazed_plane(edges[1], -d));
-        let qy = Query {
-            origin: q[0].as_vec3a(),
-            dir: d.as_vec3a(),
-            t_min: tol as f32,
-            t_max: (len - tol) as f32,
-        };
-        if ctx.caster.occluded(&qy, skip) {
-            return None;
-        }
+        angles[j] = snapped(e, raw);
     }
     // Field: specular matrices as in the solver, UTD at the edges. With two edges the slope
     // term rides along: the same chain with dD1/dphi and dD2/dphi' at the edges.
@@ -846,13 +1116,14 @@ fn exact(
     // Which of them the path needs is known from the rays: the others are not computed.
     let mut parts = [CMat3::IDENTITY; 4];
     let lit = if count == 2 {
-        [0, 1].map(|j| lit_side(edges[j], dirs[first_d + j], dirs[first_d + j + 1]))
+        angles.map(lit_side)
     } else {
         [false; 2]
     };
-    let part_if = |on: bool, point: &DiffractionPoint<'_>, part: Part| {
+    // Each point's parts share its angles, bases and plain coefficient (computed once).
+    let part_if = |on: bool, point: &DiffractionPoint<'_>, prepared: &Prepared, part: Part| {
         if on {
-            point.matrix(part)
+            prepared.finish(prepared.coefficients(point, part, None))
         } else {
             CMat3::IDENTITY
         }
@@ -886,27 +1157,48 @@ fn exact(
                 r0: FaceReflection::NONE,
                 rn: FaceReflection::NONE,
             };
-            (point.r0, point.rn) = face_reflections(ctx, &point)?;
+            let point_angles = angles[edges_seen];
+            (point.r0, point.rn) = face_reflections(ctx, &point, point_angles)?;
+            let prepared = point.prepare(point_angles);
+            let coefficient = prepared.coefficients(&point, Part::Coefficient, None);
+            let part = |p: Part| prepared.finish(prepared.coefficients(&point, p, None));
+            let far_excess = |on: bool, to_rx: bool| {
+                if on {
+                    let p = Part::FarExcess { to_rx };
+                    prepared.finish(prepared.coefficients(&point, p, Some(coefficient)))
+                } else {
+                    CMat3::IDENTITY
+                }
+            };
             since_source = 0.0;
             edges_seen += 1;
             let m_parts = if count < 2 {
                 [CMat3::IDENTITY; 4]
             } else if edges_seen == 1 {
+                let [near, far] = prepared
+                    .slopes(&point, [Part::Phi { far: false }, Part::Phi { far: true }])
+                    .map(|d| prepared.finish(d));
                 [
-                    point.matrix(Part::Phi { far: false }),
-                    point.matrix(Part::Phi { far: true }),
-                    part_if(lit[0], &point, Part::ShadowTerm),
-                    part_if(lit[1], &point, Part::FarExcess { to_rx: true }),
+                    near,
+                    far,
+                    part_if(lit[0], &point, &prepared, Part::ShadowTerm),
+                    far_excess(lit[1], true),
                 ]
             } else {
+                let [far, near] = prepared
+                    .slopes(
+                        &point,
+                        [Part::PhiP { far: true }, Part::PhiP { far: false }],
+                    )
+                    .map(|d| prepared.finish(d));
                 [
-                    point.matrix(Part::PhiP { far: true }),
-                    point.matrix(Part::PhiP { far: false }),
-                    part_if(lit[0], &point, Part::FarExcess { to_rx: false }),
-                    part_if(lit[1], &point, Part::ShadowTerm),
+                    far,
+                    near,
+                    far_excess(lit[0], false),
+                    part_if(lit[1], &point, &prepared, Part::ShadowTerm),
                 ]
             };
-            let mut m = point.matrix(Part::Coefficient);
+            let mut m = prepared.finish(coefficient);
             if count == 1 {
                 let s_m = tx_sides[c.pre as usize].image_m;
                 let r_m = rx_sides[c.post as usize].image_m;
@@ -914,7 +1206,7 @@ fn exact(
                     // Penetrable wedge (module doc): the incident shadow boundary's term
                     // jumps by the incident wave less what the wedge lets through. The
                     // product in both orders keeps the path reciprocal.
-                    let isb = point.matrix(Part::ShadowTerm);
+                    let isb = part(Part::ShadowTerm);
                     let both = go.mul(&isb).add(&isb.mul(&go));
                     m = m.add(&both.scale(Complex64::new(-0.25, 0.0)));
                 }
@@ -976,4 +1268,61 @@ fn exact(
             transfer,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::edges::WedgeFace;
+
+    #[test]
+    fn keller_cones_keep_every_pair_the_solve_accepts() {
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let face = WedgeFace {
+            dir: DVec3::X,
+            plane: 0,
+            material: 0,
+        };
+        let (mut accepted, mut pruned) = (0, 0);
+        for _ in 0..200_000 {
+            let mut p = || DVec3::new(10.0 * next(), 8.0 * next(), 3.0 * next());
+            let (a1, a2, s, r) = (p(), p(), p(), p());
+            let mut edge = |a: DVec3| {
+                // Some edges vertical or along x (parallel pairs), the others anywhere.
+                let k = next();
+                let d = if k < 0.3 {
+                    DVec3::Z
+                } else if k < 0.4 {
+                    DVec3::X
+                } else {
+                    (DVec3::new(next(), next(), next()) - 0.5).normalize()
+                };
+                Edge {
+                    start_m: a,
+                    dir: d,
+                    length_m: 0.05 + 3.0 * next(),
+                    n: 1.5,
+                    face0: face,
+                    facen: face,
+                }
+            };
+            let (e1, e2) = (edge(a1), edge(a2));
+            let cones = PairCones::new(&e1, &e2);
+            let fits = cones.source_fits(&e1, s) && cones.receiver_fits(&e2, r);
+            if two_edge_points(s, &e1, &e2, r, 1e-6).is_some() {
+                accepted += 1;
+                assert!(fits, "{e1:?} {e2:?} {s} {r}");
+            } else if !fits {
+                pruned += 1;
+            }
+        }
+        // The test is worth its cost: it leaves out most of the pairs the solve rejects.
+        assert!(accepted > 1000 && pruned > 100_000, "{accepted} {pruned}");
+    }
 }

@@ -103,7 +103,37 @@ pub fn tail_envelope(a: f64) -> Complex64 {
 }
 
 /// `sum_m (2m-1)!! / (-2 j a^2)^m`, stopped at its smallest term (below 1e-15 for a >= 6).
+///
+/// The terms are alternately real and imaginary: only the nonzero part of each is computed,
+/// with the very operations of the complex product and quotient
+/// `term * (-(2m - 1)) / (j 2 a^2)` (the other part's are exact zeros that leave every
+/// nonzero value as it is), so the sum is the same to the bit at half the work.
 fn asymptotic_sum(a: f64) -> Complex64 {
+    let z = 2.0 * a * a;
+    let norm = 0.0 * 0.0 + z * z;
+    let (mut re, mut im) = (1.0, 0.0);
+    let mut term: f64 = 1.0;
+    for m in 1..80 {
+        let p = (term * (-((2 * m - 1) as f64))) * z;
+        // From a real term the quotient is imaginary, `-p / |z|^2`; from an imaginary one
+        // real, `p / |z|^2`.
+        let next = if m % 2 == 1 { -p / norm } else { p / norm };
+        let next_sq = next * next;
+        if next_sq > term * term || next_sq < 1e-34 {
+            break;
+        }
+        term = next;
+        if m % 2 == 1 {
+            im += term;
+        } else {
+            re += term;
+        }
+    }
+    Complex64::new(re, im)
+}
+
+#[cfg(test)]
+fn asymptotic_sum_complex(a: f64) -> Complex64 {
     let z = Complex64::new(0.0, 2.0 * a * a);
     let mut term = Complex64::new(1.0, 0.0);
     let mut sum = term;
@@ -154,16 +184,97 @@ fn envelope_table() -> &'static [EnvelopePiece] {
 /// One of the four terms, `cot(x / 2n) F(k L a(x))`, with its finite limit on a shadow or
 /// reflection boundary (`eps -> 0`: `n [sqrt(2 pi kL) sgn(eps) - 2 kL eps e^{j pi/4}] e^{j pi/4}`).
 fn term(n: f64, kl: f64, x: f64) -> Complex64 {
-    let m = (x / (2.0 * PI * n)).round();
-    let eps = x - 2.0 * PI * n * m;
-    if eps.abs() < 1e-9 {
-        let q = Complex64::from_polar(1.0, PI / 4.0);
-        let sgn = if eps >= 0.0 { 1.0 } else { -1.0 };
-        return n * ((2.0 * PI * kl).sqrt() * sgn - 2.0 * kl * eps * q) * q;
+    TermAngle::new(n, x).at(n, kl)
+}
+
+/// What a term depends on of its angle `x` alone (the trigonometry, shared by every distance
+/// parameter).
+#[derive(Debug, Clone, Copy)]
+enum TermAngle {
+    /// On a shadow or reflection boundary, `eps` off it.
+    Boundary { eps: f64 },
+    /// `a(x)` and `cot(x / 2n)`.
+    Regular { a: f64, cot: f64 },
+}
+
+impl TermAngle {
+    fn new(n: f64, x: f64) -> Self {
+        let m = (x / (2.0 * PI * n)).round();
+        let eps = x - 2.0 * PI * n * m;
+        if eps.abs() < 1e-9 {
+            return TermAngle::Boundary { eps };
+        }
+        TermAngle::Regular {
+            a: 2.0 * (0.5 * eps).sin().powi(2),
+            cot: 1.0 / (eps / (2.0 * n)).tan(),
+        }
     }
-    let a = 2.0 * (0.5 * eps).sin().powi(2);
-    let cot = 1.0 / (eps / (2.0 * n)).tan();
-    cot * transition_function(kl * a)
+
+    /// The term for `kl = k L`.
+    fn at(self, n: f64, kl: f64) -> Complex64 {
+        match self {
+            TermAngle::Boundary { eps } => {
+                let q = Complex64::from_polar(1.0, PI / 4.0);
+                let sgn = if eps >= 0.0 { 1.0 } else { -1.0 };
+                n * ((2.0 * PI * kl).sqrt() * sgn - 2.0 * kl * eps * q) * q
+            }
+            TermAngle::Regular { a, cot } => cot * transition_function(kl * a),
+        }
+    }
+}
+
+/// [`coefficients`] for one wedge geometry and wavenumber, ready for any distance parameter
+/// and faces (the prefactor and the four terms' trigonometry computed once).
+#[derive(Debug, Clone, Copy)]
+pub struct WedgeTerms {
+    n: f64,
+    k: f64,
+    pre: Complex64,
+    /// The terms at `pi + b-`, `pi - b-`, `pi - b+` and `pi + b+`.
+    terms: [TermAngle; 4],
+}
+
+impl WedgeTerms {
+    pub fn new(w: &WedgeGeometry, k: f64) -> Self {
+        let n = w.n;
+        let bm = w.phi - w.phi_p;
+        let bp = w.phi + w.phi_p;
+        WedgeTerms {
+            n,
+            k,
+            pre: prefactor(w, k),
+            terms: [PI + bm, PI - bm, PI - bp, PI + bp].map(|x| TermAngle::new(n, x)),
+        }
+    }
+
+    /// [`WedgeTerms::new`] of `w`, which differs from these terms' geometry in its angles
+    /// `phi`, `phi'` alone (the prefactor is kept).
+    pub fn at_angles(&self, w: &WedgeGeometry) -> Self {
+        debug_assert_eq!(w.n, self.n);
+        let bm = w.phi - w.phi_p;
+        let bp = w.phi + w.phi_p;
+        WedgeTerms {
+            terms: [PI + bm, PI - bm, PI - bp, PI + bp].map(|x| TermAngle::new(self.n, x)),
+            ..*self
+        }
+    }
+
+    /// The same as `coefficients(w, k, l_m, r0, rn)`, bit for bit.
+    pub fn coefficients(
+        &self,
+        l_m: f64,
+        r0: FaceReflection,
+        rn: FaceReflection,
+    ) -> (Complex64, Complex64) {
+        let (n, kl) = (self.n, self.k * l_m);
+        let [t0, t1, t2, t3] = self.terms;
+        let pre = self.pre;
+        let direct = t0.at(n, kl) + t1.at(n, kl);
+        let face0 = t2.at(n, kl);
+        let facen = t3.at(n, kl);
+        let d = |r0: Complex64, rn: Complex64| pre * (direct + r0 * face0 + rn * facen);
+        (d(r0.soft, rn.soft), d(r0.hard, rn.hard))
+    }
 }
 
 /// Reflection coefficients of a wedge's two faces for the soft (`E` along the edge-fixed
@@ -212,16 +323,7 @@ pub fn coefficients(
     r0: FaceReflection,
     rn: FaceReflection,
 ) -> (Complex64, Complex64) {
-    let n = w.n;
-    let kl = k * l_m;
-    let bm = w.phi - w.phi_p;
-    let bp = w.phi + w.phi_p;
-    let pre = prefactor(w, k);
-    let direct = term(n, kl, PI + bm) + term(n, kl, PI - bm);
-    let face0 = term(n, kl, PI - bp);
-    let facen = term(n, kl, PI + bp);
-    let d = |r0: Complex64, rn: Complex64| pre * (direct + r0 * face0 + rn * facen);
-    (d(r0.soft, rn.soft), d(r0.hard, rn.hard))
+    WedgeTerms::new(w, k).coefficients(l_m, r0, rn)
 }
 
 /// The incidence term singular on the nearer incident shadow boundary (`phi - phi' = +-pi`),
@@ -313,6 +415,27 @@ mod tests {
             let d = (tail_envelope(a + h) - tail_envelope(a - h)) / (2.0 * h);
             let want = 2.0 * J * a * tail_envelope(a) - 1.0;
             assert!((d - want).norm() < 1e-8, "a = {a}: {d} vs {want}");
+        }
+    }
+
+    #[test]
+    fn asymptotic_sum_is_the_complex_recurrence_bit_for_bit() {
+        let mut a: f64 = 6.0;
+        while a < 1e9 {
+            for x in [
+                a,
+                f64::from_bits(a.to_bits() + 1),
+                a * (1.0 + 1e-7),
+                a * 1.37,
+            ] {
+                let (got, want) = (asymptotic_sum(x), asymptotic_sum_complex(x));
+                assert_eq!(
+                    (got.re.to_bits(), got.im.to_bits()),
+                    (want.re.to_bits(), want.im.to_bits()),
+                    "a = {x}"
+                );
+            }
+            a *= 1.0013;
         }
     }
 
