@@ -447,20 +447,13 @@ impl LinkPaths {
         let n = self.len();
         match &self.grid {
             Some((df, steps)) => {
-                let mut f = self.factors(rx, dr_rx_m, *df);
-                for (k, &step) in steps.iter().enumerate() {
-                    if k > 0 {
-                        f.advance(step);
-                    }
-                    let (p_re, p_im) = (
-                        &self.phasor_re[k * n..(k + 1) * n],
-                        &self.phasor_im[k * n..(k + 1) * n],
-                    );
+                let f = self.factors(rx, dr_rx_m, *df);
+                self.each_subcarrier(f, steps, |k, f, p_re, p_im| {
                     for i in 0..n {
                         let r = Complex64::new(f.r_re[i], f.r_im[i]);
                         emit(k, i, r * Complex64::new(p_re[i], p_im[i]));
                     }
-                }
+                });
             }
             None => {
                 for (i, p) in self.paths.paths.iter().enumerate() {
@@ -494,22 +487,12 @@ impl LinkPaths {
     /// product of the state's factors with the stored phasors, summed in SIMD lanes.
     pub fn channel(&self, rx: &Antenna, dr_rx_m: DVec3, out: &mut [Complex64]) {
         out.iter_mut().for_each(|h| *h = Complex64::new(0.0, 0.0));
-        let n = self.len();
         match &self.grid {
             Some((df, steps)) => {
-                let mut f = self.factors(rx, dr_rx_m, *df);
-                for (k, &step) in steps.iter().enumerate() {
-                    if k > 0 {
-                        f.advance(step);
-                    }
-                    let rows = k * n..(k + 1) * n;
-                    out[k] = dot(
-                        &f.r_re,
-                        &f.r_im,
-                        &self.phasor_re[rows.clone()],
-                        &self.phasor_im[rows],
-                    );
-                }
+                let f = self.factors(rx, dr_rx_m, *df);
+                self.each_subcarrier(f, steps, |k, f, p_re, p_im| {
+                    out[k] = dot(&f.r_re, &f.r_im, p_re, p_im);
+                });
             }
             None => self.each_term(rx, dr_rx_m, |k, _, b| out[k] += b),
         }
@@ -538,15 +521,28 @@ impl LinkPaths {
         let f = self.factors_by(DVec3::ZERO, *df, |i, _| {
             rx.vector_to_world(table.field_at(&stencils[i]))
         });
+        // No phase-centre shift: nothing advances from one subcarrier to the next.
+        let steps = vec![0; out.len()];
+        self.each_subcarrier(f, &steps, |k, f, p_re, p_im| {
+            out[k] = dot(&f.r_re, &f.r_im, p_re, p_im);
+        });
+    }
+
+    /// Calls `visit(k, factors, phasors_re, phasors_im)` for every subcarrier `k`, the
+    /// factors advanced `steps[k]` grid steps from the last subcarrier's.
+    fn each_subcarrier(
+        &self,
+        mut f: StateFactors,
+        steps: &[u32],
+        mut visit: impl FnMut(usize, &StateFactors, &[f64], &[f64]),
+    ) {
         let n = self.len();
-        for (k, h) in out.iter_mut().enumerate() {
+        for (k, &step) in steps.iter().enumerate() {
+            if k > 0 {
+                f.advance(step);
+            }
             let rows = k * n..(k + 1) * n;
-            *h = dot(
-                &f.r_re,
-                &f.r_im,
-                &self.phasor_re[rows.clone()],
-                &self.phasor_im[rows],
-            );
+            visit(k, &f, &self.phasor_re[rows.clone()], &self.phasor_im[rows]);
         }
     }
 

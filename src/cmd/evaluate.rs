@@ -92,8 +92,8 @@ pub struct Args {
     /// run's R1-R5 again under the paper's cone and under the box traced as geometry, R2-R5
     /// at both bands, same seed, at most 10 repeats, R1 and R3 with --quick; the box's
     /// response versus arrival angle and an aperture/depth sweep). The traced box makes those
-    /// runs about five times slower than the cone: the study adds about 20 minutes to a full
-    /// run.
+    /// runs about four times slower than the cone: the study adds about 4 minutes to a full
+    /// run (a quick run's cone at 5 GHz is the main run itself, shared).
     #[arg(long)]
     pub no_box_study: bool,
     /// Run only the K-th of N disjoint slices of the work units (1 <= K <= N) and write a
