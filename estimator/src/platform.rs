@@ -448,7 +448,7 @@ impl LinkPaths {
         match &self.grid {
             Some((df, steps)) => {
                 let f = self.factors(rx, dr_rx_m, *df);
-                self.each_subcarrier(f, steps, |k, f, p_re, p_im| {
+                self.each_subcarrier(f, steps.iter().copied(), |k, f, p_re, p_im| {
                     for i in 0..n {
                         let r = Complex64::new(f.r_re[i], f.r_im[i]);
                         emit(k, i, r * Complex64::new(p_re[i], p_im[i]));
@@ -490,7 +490,7 @@ impl LinkPaths {
         match &self.grid {
             Some((df, steps)) => {
                 let f = self.factors(rx, dr_rx_m, *df);
-                self.each_subcarrier(f, steps, |k, f, p_re, p_im| {
+                self.each_subcarrier(f, steps.iter().copied(), |k, f, p_re, p_im| {
                     out[k] = dot(&f.r_re, &f.r_im, p_re, p_im);
                 });
             }
@@ -522,8 +522,8 @@ impl LinkPaths {
             rx.vector_to_world(table.field_at(&stencils[i]))
         });
         // No phase-centre shift: nothing advances from one subcarrier to the next.
-        let steps = vec![0; out.len()];
-        self.each_subcarrier(f, &steps, |k, f, p_re, p_im| {
+        let steps = std::iter::repeat_n(0, out.len());
+        self.each_subcarrier(f, steps, |k, f, p_re, p_im| {
             out[k] = dot(&f.r_re, &f.r_im, p_re, p_im);
         });
     }
@@ -533,11 +533,11 @@ impl LinkPaths {
     fn each_subcarrier(
         &self,
         mut f: StateFactors,
-        steps: &[u32],
+        steps: impl IntoIterator<Item = u32>,
         mut visit: impl FnMut(usize, &StateFactors, &[f64], &[f64]),
     ) {
         let n = self.len();
-        for (k, &step) in steps.iter().enumerate() {
+        for (k, step) in steps.into_iter().enumerate() {
             if k > 0 {
                 f.advance(step);
             }

@@ -1,6 +1,9 @@
-//! Solves one link in a built-in scene many times (for profiling) and prints the path count.
+//! Solves one link in a built-in scene many times (for profiling) and prints the path count
+//! and the time per solve; with `edges`, edge diffraction up to that many edges per path and
+//! diffracted paths up to `diffraction depth` interactions (default 3).
 //!
-//! `cargo run --release -p rt --example solve_link -- hall 2,3,2 10,8,1.2 [repeats]`
+//! `cargo run --release -p rt --example solve_link -- hall 2,3,2 10,8,1.2 [repeats] [edges]
+//! [diffraction depth]`
 use std::time::Instant;
 
 use glam::DVec3;
@@ -18,7 +21,14 @@ fn main() {
     let rx = point(args.get(3).map_or("10,8,1.2", |s| s));
     let repeats: usize = args.get(4).map_or(20, |s| s.parse().expect("repeats"));
     let tracer = Tracer::new(&scene).expect("tracer");
-    let params = TraceParams::fast();
+    let params = match args.get(5) {
+        None => TraceParams::fast(),
+        Some(edges) => TraceParams::builder()
+            .max_edges(edges.parse().expect("edges"))
+            .diffraction_depth(args.get(6).map_or(3, |s| s.parse().expect("depth")))
+            .build()
+            .expect("params"),
+    };
     let start = Instant::now();
     let mut n = 0;
     for _ in 0..repeats {
